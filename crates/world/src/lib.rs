@@ -1,1 +1,41 @@
-//! placeholder
+//! The world omninav's robot moves in.
+//!
+//! This crate owns:
+//! - obstacles: static parry2d shapes (discs, rotated boxes, convex polygons, and the
+//!   non-convex U/L/V traps built from convex parts) and moving discs in ping-pong
+//!   motion ([`ShapeSpec`], [`MoverSpec`]); the map boundary is a wall;
+//! - the simulated 2-D LiDAR: beam layout, ray casting and per-sector minimum
+//!   compression ([`Lidar`], [`World::scan`]);
+//! - footprint queries: clearance to each obstacle, the nearest one, collision;
+//! - scenarios as data: a fixed layout ([`Scenario`]) or a seeded generator
+//!   ([`ScenarioGenerator`]) that gives the same scenario for the same seed.
+//!
+//! Architecture invariant: the world knows nothing of rewards, goals-as-incentives,
+//! episodes or learning. It answers "what is where at time t" and "what does the
+//! sensor see", and never reads files (scenario structs are parsed by the caller).
+
+mod lidar;
+mod mover;
+mod scenario;
+mod shapes;
+mod world;
+
+pub use lidar::{Lidar, LidarConfig, LidarScan};
+pub use mover::MoverSpec;
+pub use scenario::{
+    Bounds, Heading, MoverGen, Placement, Scenario, ScenarioError, ScenarioGenerator, Span,
+    StaticGen, StaticKind, TargetGen,
+};
+pub use shapes::{ConvexPart, Part, ShapeSpec};
+pub use world::{MoverState, Nearest, ObstacleId, World, disc_clearance, wall_clearance};
+
+use thiserror::Error;
+
+/// A world that cannot be built as described.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum WorldError {
+    #[error("invalid shape: {0}")]
+    InvalidShape(String),
+    #[error("invalid LiDAR configuration: {0}")]
+    InvalidLidar(String),
+}

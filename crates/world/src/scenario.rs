@@ -1,0 +1,599 @@
+//! Scenarios as data: a fixed layout, or a generator config plus a seed (SPEC §5).
+
+use crate::mover::MoverSpec;
+use crate::shapes::ShapeSpec;
+use glam::Vec2;
+use omninav_kinematics::Pose;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::f32::consts::{PI, TAU};
+use thiserror::Error;
+
+/// An axis-aligned map; its edges are walls.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bounds {
+    pub min: Vec2,
+    pub max: Vec2,
+}
+
+impl Bounds {
+    /// A `width × height` map centred on the origin.
+    pub fn centred(width: f32, height: f32) -> Self {
+        let h = Vec2::new(width, height) / 2.0;
+        Self { min: -h, max: h }
+    }
+
+    pub fn size(&self) -> Vec2 {
+        self.max - self.min
+    }
+
+    pub fn diagonal(&self) -> f32 {
+        self.size().length()
+    }
+
+    /// Whether `p` lies at least `margin` inside every wall.
+    pub fn contains(&self, p: Vec2, margin: f32) -> bool {
+        p.x >= self.min.x + margin
+            && p.x <= self.max.x - margin
+            && p.y >= self.min.y + margin
+            && p.y <= self.max.y - margin
+    }
+}
+
+/// One concrete episode layout: map, start pose, targets in visiting order, obstacles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    #[serde(default)]
+    pub name: String,
+    pub bounds: Bounds,
+    pub start: Pose,
+    pub targets: Vec<Vec2>,
+    #[serde(default)]
+    pub static_obstacles: Vec<ShapeSpec>,
+    #[serde(default)]
+    pub moving_obstacles: Vec<MoverSpec>,
+}
+
+/// Why a scenario or a generator config is unusable.
+#[derive(Debug, Error, PartialEq)]
+pub enum ScenarioError {
+    #[error("{field}: {rule}")]
+    Invalid { field: String, rule: String },
+    #[error(
+        "could not place {what} after {tries} tries; loosen the generator's clearances or lower its counts"
+    )]
+    Placement { what: String, tries: u32 },
+}
+
+fn invalid(field: impl Into<String>, rule: impl Into<String>) -> ScenarioError {
+    ScenarioError::Invalid {
+        field: field.into(),
+        rule: rule.into(),
+    }
+}
+
+fn check_positive(field: &str, v: f32) -> Result<(), ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, format!("must be positive and finite, got {v}")))
+    }
+}
+
+impl Scenario {
+    /// Checks the layout for what would make an episode meaningless: an empty or
+    /// inverted map, no targets, points outside the map, invalid shapes or movers.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let b = &self.bounds;
+        if !(b.min.is_finite() && b.max.is_finite() && b.max.x > b.min.x && b.max.y > b.min.y) {
+            return Err(invalid("bounds", "max must exceed min on both axes"));
+        }
+        if !(self.start.x.is_finite() && self.start.y.is_finite() && self.start.theta.is_finite())
+        {
+            return Err(invalid("start", "must be finite"));
+        }
+        if !b.contains(self.start.position(), 0.0) {
+            return Err(invalid("start", "lies outside the map"));
+        }
+        if self.targets.is_empty() {
+            return Err(invalid("targets", "at least one target is needed"));
+        }
+        for (i, t) in self.targets.iter().enumerate() {
+            if !t.is_finite() || !b.contains(*t, 0.0) {
+                return Err(invalid(format!("targets[{i}]"), "lies outside the map"));
+            }
+        }
+        for (i, s) in self.static_obstacles.iter().enumerate() {
+            s.parts()
+                .map_err(|e| invalid(format!("static_obstacles[{i}]"), e.to_string()))?;
+        }
+        for (i, m) in self.moving_obstacles.iter().enumerate() {
+            let f = |n: &str| format!("moving_obstacles[{i}].{n}");
+            check_positive(&f("radius"), m.radius)?;
+            if !(m.speed.is_finite() && m.speed >= 0.0) {
+                return Err(invalid(f("speed"), "must be finite and not negative"));
+            }
+            if !(m.start.is_finite() && m.end.is_finite() && m.phase.is_finite()) {
+                return Err(invalid(f("start"), "start, end and phase must be finite"));
+            }
+            if !b.contains(m.start, 0.0) || !b.contains(m.end, 0.0) {
+                return Err(invalid(f("start"), "the segment leaves the map"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// An inclusive range `(low, high)` sampled uniformly.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Span(pub f32, pub f32);
+
+impl Span {
+    fn sample(&self, rng: &mut impl Rng) -> f32 {
+        if self.1 > self.0 {
+            rng.random_range(self.0..=self.1)
+        } else {
+            self.0
+        }
+    }
+
+    fn check(&self, field: &str, allow_zero: bool) -> Result<(), ScenarioError> {
+        let ok_low = if allow_zero { self.0 >= 0.0 } else { self.0 > 0.0 };
+        if !(self.0.is_finite() && self.1.is_finite() && ok_low && self.1 >= self.0) {
+            return Err(invalid(
+                field,
+                format!("needs 0 {} low <= high, got ({}, {})", if allow_zero { "<=" } else { "<" }, self.0, self.1),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// How the start heading is chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Heading {
+    /// Uniform in (−π, π].
+    Random,
+    Fixed(f32),
+}
+
+/// Target placement. Decision (the paper says only "randomly distributed"): uniform
+/// in the map inset by `wall_margin`, each at `min_spacing..=max_spacing` from the
+/// previous waypoint (the start for the first).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TargetGen {
+    pub count: usize,
+    pub wall_margin: f32,
+    pub min_spacing: f32,
+    pub max_spacing: f32,
+}
+
+impl Default for TargetGen {
+    fn default() -> Self {
+        Self {
+            count: 2,
+            wall_margin: 5.0,
+            min_spacing: 10.0,
+            max_spacing: 40.0,
+        }
+    }
+}
+
+/// Where movers are put.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Placement {
+    /// Segment centre uniform over the map (inset by the radius).
+    Uniform,
+    /// Segment centre at a uniform point of the start → targets route, shifted
+    /// sideways by up to `spread` metres: obstacles that block the way (E2d).
+    NearRoute { spread: f32 },
+}
+
+/// Moving-obstacle generation (SPEC §5): discs with radius and speed drawn from
+/// ranges, ping-pong along a segment of fixed length in a random direction.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MoverGen {
+    pub count: usize,
+    pub radius: Span,
+    pub speed: Span,
+    pub segment_length: f32,
+    pub placement: Placement,
+}
+
+impl Default for MoverGen {
+    fn default() -> Self {
+        Self {
+            count: 5,
+            radius: Span(1.5, 2.5),
+            speed: Span(1.0, 1.0),
+            segment_length: 6.0,
+            placement: Placement::Uniform,
+        }
+    }
+}
+
+/// Kinds of random static obstacle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StaticKind {
+    Disc,
+    Box,
+    UTrap,
+    LTrap,
+    VTrap,
+}
+
+/// Random static obstacles: `count` shapes of the listed kinds, sized by `size`
+/// (disc diameter, box length, trap width and depth), uniform position and orientation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StaticGen {
+    pub count: usize,
+    pub kinds: Vec<StaticKind>,
+    pub size: Span,
+    pub thickness: f32,
+}
+
+impl Default for StaticGen {
+    fn default() -> Self {
+        Self {
+            count: 0,
+            kinds: vec![
+                StaticKind::Disc,
+                StaticKind::Box,
+                StaticKind::UTrap,
+                StaticKind::LTrap,
+                StaticKind::VTrap,
+            ],
+            size: Span(3.0, 6.0),
+            thickness: 0.5,
+        }
+    }
+}
+
+/// A seeded scenario generator. Defaults: the paper's training scenario (50 × 50 m,
+/// start at the centre, 2 targets, 5 movers of radius 1.5–2.5 m at 1.0 m/s).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScenarioGenerator {
+    pub name: String,
+    /// Map width and height (m), centred on the origin.
+    pub map_size: Vec2,
+    pub start: Vec2,
+    pub heading: Heading,
+    pub targets: TargetGen,
+    pub movers: MoverGen,
+    pub statics: StaticGen,
+    /// Obstacles placed in every generated scenario, before the random ones.
+    pub fixed_obstacles: Vec<ShapeSpec>,
+    /// Gap (m) kept at t = 0 between every obstacle and the start and every target.
+    pub clearance: f32,
+    /// Tries per placed item before the generator gives up with an error.
+    pub max_tries: u32,
+}
+
+impl Default for ScenarioGenerator {
+    fn default() -> Self {
+        Self {
+            name: "generated".into(),
+            map_size: Vec2::new(50.0, 50.0),
+            start: Vec2::ZERO,
+            heading: Heading::Random,
+            targets: TargetGen::default(),
+            movers: MoverGen::default(),
+            statics: StaticGen::default(),
+            fixed_obstacles: vec![],
+            clearance: 3.0,
+            max_tries: 1000,
+        }
+    }
+}
+
+impl ScenarioGenerator {
+    /// Checks the generator's own parameters.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        check_positive("map_size.x", self.map_size.x)?;
+        check_positive("map_size.y", self.map_size.y)?;
+        if !Bounds::centred(self.map_size.x, self.map_size.y).contains(self.start, 0.0) {
+            return Err(invalid("start", "lies outside the map"));
+        }
+        if self.targets.count == 0 {
+            return Err(invalid("targets.count", "at least one target is needed"));
+        }
+        if !(self.targets.wall_margin.is_finite() && self.targets.wall_margin >= 0.0) {
+            return Err(invalid("targets.wall_margin", "must be finite and not negative"));
+        }
+        if !(self.targets.min_spacing >= 0.0 && self.targets.max_spacing >= self.targets.min_spacing) {
+            return Err(invalid(
+                "targets.min_spacing",
+                "needs 0 <= min_spacing <= max_spacing",
+            ));
+        }
+        self.movers.radius.check("movers.radius", false)?;
+        self.movers.speed.check("movers.speed", true)?;
+        if !(self.movers.segment_length.is_finite() && self.movers.segment_length >= 0.0) {
+            return Err(invalid("movers.segment_length", "must be finite and not negative"));
+        }
+        if let Placement::NearRoute { spread } = self.movers.placement
+            && !(spread.is_finite() && spread >= 0.0)
+        {
+            return Err(invalid("movers.placement.spread", "must be finite and not negative"));
+        }
+        if self.statics.count > 0 && self.statics.kinds.is_empty() {
+            return Err(invalid("statics.kinds", "list at least one kind"));
+        }
+        self.statics.size.check("statics.size", false)?;
+        check_positive("statics.thickness", self.statics.thickness)?;
+        if !(self.clearance.is_finite() && self.clearance >= 0.0) {
+            return Err(invalid("clearance", "must be finite and not negative"));
+        }
+        if self.max_tries == 0 {
+            return Err(invalid("max_tries", "must be at least 1"));
+        }
+        for (i, s) in self.fixed_obstacles.iter().enumerate() {
+            s.parts()
+                .map_err(|e| invalid(format!("fixed_obstacles[{i}]"), e.to_string()))?;
+        }
+        Ok(())
+    }
+
+    /// The scenario for `seed`: the same seed always gives the same scenario.
+    pub fn generate(&self, seed: u64) -> Result<Scenario, ScenarioError> {
+        self.validate()?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let bounds = Bounds::centred(self.map_size.x, self.map_size.y);
+        let theta = match self.heading {
+            Heading::Random => rng.random_range(-PI..PI),
+            Heading::Fixed(t) => t,
+        };
+        let start = Pose::new(self.start.x, self.start.y, theta);
+        let targets = self.place_targets(&mut rng, &bounds)?;
+        let keep_clear: Vec<Vec2> = std::iter::once(self.start).chain(targets.iter().copied()).collect();
+        let mut static_obstacles = self.fixed_obstacles.clone();
+        for k in 0..self.statics.count {
+            static_obstacles.push(self.place_static(&mut rng, &bounds, &keep_clear, k)?);
+        }
+        let mut moving_obstacles = Vec::with_capacity(self.movers.count);
+        for k in 0..self.movers.count {
+            moving_obstacles.push(self.place_mover(&mut rng, &bounds, &keep_clear, k)?);
+        }
+        let scenario = Scenario {
+            name: format!("{}#{seed}", self.name),
+            bounds,
+            start,
+            targets,
+            static_obstacles,
+            moving_obstacles,
+        };
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    fn place_targets(&self, rng: &mut ChaCha8Rng, bounds: &Bounds) -> Result<Vec<Vec2>, ScenarioError> {
+        let g = &self.targets;
+        let lo = bounds.min + Vec2::splat(g.wall_margin);
+        let hi = bounds.max - Vec2::splat(g.wall_margin);
+        if lo.x >= hi.x || lo.y >= hi.y {
+            return Err(invalid("targets.wall_margin", "leaves no room inside the map"));
+        }
+        let mut out: Vec<Vec2> = Vec::with_capacity(g.count);
+        for k in 0..g.count {
+            let prev = out.last().copied().unwrap_or(self.start);
+            let mut placed = None;
+            for _ in 0..self.max_tries {
+                let p = Vec2::new(rng.random_range(lo.x..hi.x), rng.random_range(lo.y..hi.y));
+                let d = (p - prev).length();
+                if d >= g.min_spacing && d <= g.max_spacing {
+                    placed = Some(p);
+                    break;
+                }
+            }
+            out.push(placed.ok_or_else(|| ScenarioError::Placement {
+                what: format!("target {k}"),
+                tries: self.max_tries,
+            })?);
+        }
+        Ok(out)
+    }
+
+    fn place_mover(
+        &self,
+        rng: &mut ChaCha8Rng,
+        bounds: &Bounds,
+        keep_clear: &[Vec2],
+        k: usize,
+    ) -> Result<MoverSpec, ScenarioError> {
+        let g = &self.movers;
+        for _ in 0..self.max_tries {
+            let radius = g.radius.sample(rng);
+            let speed = g.speed.sample(rng);
+            let dir = Vec2::from_angle(rng.random_range(0.0..TAU));
+            let centre = match g.placement {
+                Placement::Uniform => Vec2::new(
+                    rng.random_range(bounds.min.x..bounds.max.x),
+                    rng.random_range(bounds.min.y..bounds.max.y),
+                ),
+                Placement::NearRoute { spread } => {
+                    let leg = rng.random_range(0..keep_clear.len() - 1);
+                    let (a, b) = (keep_clear[leg], keep_clear[leg + 1]);
+                    let along = a + (b - a) * rng.random_range(0.0f32..=1.0);
+                    let side = (b - a).normalize_or_zero().perp();
+                    along + side * rng.random_range(-spread..=spread)
+                }
+            };
+            let half = dir * (g.segment_length / 2.0);
+            let (start, end) = (centre - half, centre + half);
+            if !bounds.contains(start, radius) || !bounds.contains(end, radius) {
+                continue;
+            }
+            let phase = if g.segment_length > 0.0 {
+                rng.random_range(0.0..2.0 * g.segment_length)
+            } else {
+                0.0
+            };
+            let m = MoverSpec {
+                start,
+                end,
+                radius,
+                speed,
+                phase,
+            };
+            let (p0, _) = m.state_at(0.0);
+            if keep_clear
+                .iter()
+                .all(|q| (p0 - *q).length() - radius >= self.clearance)
+            {
+                return Ok(m);
+            }
+        }
+        Err(ScenarioError::Placement {
+            what: format!("moving obstacle {k}"),
+            tries: self.max_tries,
+        })
+    }
+
+    fn place_static(
+        &self,
+        rng: &mut ChaCha8Rng,
+        bounds: &Bounds,
+        keep_clear: &[Vec2],
+        k: usize,
+    ) -> Result<ShapeSpec, ScenarioError> {
+        let g = &self.statics;
+        for _ in 0..self.max_tries {
+            let kind = g.kinds[rng.random_range(0..g.kinds.len())];
+            let s = g.size.sample(rng);
+            let at = Vec2::new(
+                rng.random_range(bounds.min.x..bounds.max.x),
+                rng.random_range(bounds.min.y..bounds.max.y),
+            );
+            let angle = rng.random_range(-PI..PI);
+            let t = g.thickness;
+            let shape = match kind {
+                StaticKind::Disc => ShapeSpec::Disc {
+                    center: at,
+                    radius: s / 2.0,
+                },
+                StaticKind::Box => ShapeSpec::Box {
+                    center: at,
+                    half_extents: Vec2::new(s / 2.0, rng.random_range(0.25..=0.5) * s / 2.0),
+                    angle,
+                },
+                StaticKind::UTrap => ShapeSpec::UTrap {
+                    base: at,
+                    facing: angle,
+                    inner_width: s,
+                    depth: s,
+                    thickness: t,
+                },
+                StaticKind::LTrap => ShapeSpec::LTrap {
+                    corner: at,
+                    angle,
+                    arm_a: s,
+                    arm_b: s,
+                    thickness: t,
+                },
+                StaticKind::VTrap => ShapeSpec::VTrap {
+                    apex: at,
+                    facing: angle,
+                    opening: PI / 3.0,
+                    arm_length: s,
+                    thickness: t,
+                },
+            };
+            let (c, r) = shape
+                .bounding_circle()
+                .map_err(|e| invalid("statics", e.to_string()))?;
+            if !bounds.contains(c, r) {
+                continue;
+            }
+            if keep_clear.iter().all(|q| (c - *q).length() - r >= self.clearance) {
+                return Ok(shape);
+            }
+        }
+        Err(ScenarioError::Placement {
+            what: format!("static obstacle {k}"),
+            tries: self.max_tries,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn same_seed_same_scenario_other_seed_other() {
+        let g = ScenarioGenerator::default();
+        assert_eq!(g.generate(7).unwrap(), g.generate(7).unwrap());
+        assert_ne!(g.generate(7).unwrap(), g.generate(8).unwrap());
+    }
+
+    #[test]
+    fn generated_scenarios_obey_the_spec() {
+        let g = ScenarioGenerator {
+            statics: StaticGen {
+                count: 3,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        for seed in 0..50 {
+            let s = g.generate(seed).unwrap();
+            assert_eq!(s.targets.len(), 2);
+            assert_eq!(s.moving_obstacles.len(), 5);
+            assert_eq!(s.static_obstacles.len(), 3);
+            let pts: Vec<Vec2> = std::iter::once(s.start.position()).chain(s.targets.clone()).collect();
+            for m in &s.moving_obstacles {
+                assert!((1.5..=2.5).contains(&m.radius));
+                assert!((m.segment_length() - 6.0).abs() < 1e-4);
+                assert!(s.bounds.contains(m.start, m.radius) && s.bounds.contains(m.end, m.radius));
+                let (p0, _) = m.state_at(0.0);
+                for q in &pts {
+                    assert!((p0 - *q).length() - m.radius >= 3.0 - 1e-4);
+                }
+            }
+            for (i, t) in s.targets.iter().enumerate() {
+                assert!(s.bounds.contains(*t, 5.0));
+                let prev = if i == 0 { s.start.position() } else { s.targets[i - 1] };
+                assert!((*t - prev).length() >= 10.0);
+            }
+        }
+    }
+
+    #[test]
+    fn impossible_placement_is_an_error_not_a_hang() {
+        let g = ScenarioGenerator {
+            map_size: Vec2::new(12.0, 12.0),
+            targets: TargetGen {
+                count: 1,
+                wall_margin: 1.0,
+                min_spacing: 1.0,
+                max_spacing: 10.0,
+            },
+            clearance: 20.0,
+            max_tries: 50,
+            ..Default::default()
+        };
+        assert!(matches!(g.generate(1), Err(ScenarioError::Placement { .. })));
+    }
+
+    #[test]
+    fn bad_generator_values_name_the_field() {
+        let g = ScenarioGenerator {
+            movers: MoverGen {
+                radius: Span(-1.0, 2.0),
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        match g.generate(0) {
+            Err(ScenarioError::Invalid { field, .. }) => assert_eq!(field, "movers.radius"),
+            other => panic!("{other:?}"),
+        }
+    }
+}

@@ -1,0 +1,414 @@
+//! The world at one instant: map walls, static parts, movers; LiDAR and footprint
+//! queries against it.
+
+use crate::lidar::{Lidar, LidarScan, beam_window, ray_to_disc, ray_to_walls};
+use crate::mover::MoverSpec;
+use crate::scenario::{Bounds, Scenario};
+use crate::shapes::{ConvexPart, Part};
+use crate::WorldError;
+use glam::Vec2;
+use omninav_kinematics::{Footprint, Pose, wrap_angle};
+use parry2d::math::Pose as PPose;
+use parry2d::query::{self, Ray, RayCast};
+use parry2d::shape::Cuboid;
+
+/// Which obstacle a query result refers to. Static indices count the scenario's
+/// `static_obstacles`, mover indices its `moving_obstacles`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ObstacleId {
+    Wall,
+    Static(usize),
+    Mover(usize),
+}
+
+/// The closest obstacle to the footprint and the clearance to it (m). Clearance is
+/// the gap between footprint and obstacle boundary; 0 or less means contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Nearest {
+    pub obstacle: ObstacleId,
+    pub clearance: f32,
+}
+
+/// A moving obstacle's state at the world's current time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MoverState {
+    pub position: Vec2,
+    pub velocity: Vec2,
+    pub radius: f32,
+}
+
+#[derive(Clone, Debug)]
+struct StaticDisc {
+    center: Vec2,
+    radius: f32,
+    owner: usize,
+}
+
+#[derive(Clone, Debug)]
+struct StaticConvex {
+    part: ConvexPart,
+    owner: usize,
+}
+
+/// Obstacles and walls at the current time. Built from a [`Scenario`]; time advances
+/// with [`World::set_time`]. Knows nothing of rewards or of the robot's goals.
+#[derive(Clone, Debug)]
+pub struct World {
+    bounds: Bounds,
+    discs: Vec<StaticDisc>,
+    convex: Vec<StaticConvex>,
+    mover_specs: Vec<MoverSpec>,
+    movers: Vec<MoverState>,
+    time: f64,
+}
+
+impl World {
+    /// Builds the world of `scenario` at time 0.
+    pub fn new(scenario: &Scenario) -> Result<Self, WorldError> {
+        let mut discs = Vec::new();
+        let mut convex = Vec::new();
+        for (owner, spec) in scenario.static_obstacles.iter().enumerate() {
+            for part in spec.parts()? {
+                match part {
+                    Part::Disc { center, radius } => discs.push(StaticDisc {
+                        center,
+                        radius,
+                        owner,
+                    }),
+                    Part::Convex(part) => convex.push(StaticConvex { part, owner }),
+                }
+            }
+        }
+        let mut world = Self {
+            bounds: scenario.bounds,
+            discs,
+            convex,
+            mover_specs: scenario.moving_obstacles.clone(),
+            movers: Vec::new(),
+            time: 0.0,
+        };
+        world.set_time(0.0);
+        Ok(world)
+    }
+
+    pub fn bounds(&self) -> Bounds {
+        self.bounds
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Moves every mover to its position at time `t` (seconds since the episode start).
+    pub fn set_time(&mut self, t: f64) {
+        self.time = t;
+        self.movers.clear();
+        self.movers.extend(self.mover_specs.iter().map(|m| {
+            let (position, velocity) = m.state_at(t);
+            MoverState {
+                position,
+                velocity,
+                radius: m.radius,
+            }
+        }));
+    }
+
+    /// Movers at the current time, in scenario order.
+    pub fn movers(&self) -> &[MoverState] {
+        &self.movers
+    }
+
+    /// Casts every beam of `lidar` from the robot centre at `pose` and fills `scan`
+    /// (ranges and sector minima).
+    ///
+    /// Speed matters here: walls are an analytic slab exit per beam; each disc and
+    /// each convex part is tested only on the beams inside the angular window its
+    /// bounding circle subtends, so a step costs O(beams + covered beams).
+    pub fn scan(&self, lidar: &Lidar, pose: &Pose, scan: &mut LidarScan) {
+        let range = lidar.config().range;
+        let n = lidar.config().beams;
+        let p = pose.position();
+        let rot = Vec2::from_angle(pose.theta);
+        scan.ranges.resize(n, range);
+        for (r, d) in scan.ranges.iter_mut().zip(lidar.body_directions()) {
+            let d = rot.rotate(*d);
+            *r = ray_to_walls(p, d, self.bounds.min, self.bounds.max).min(range);
+        }
+        let discs = self
+            .discs
+            .iter()
+            .map(|d| (d.center, d.radius))
+            .chain(self.movers.iter().map(|m| (m.position, m.radius)));
+        for (c, radius) in discs {
+            let oc = c - p;
+            let dist2 = oc.length_squared();
+            let c2 = dist2 - radius * radius;
+            if c2 <= 0.0 {
+                scan.ranges.fill(0.0);
+                break;
+            }
+            let dist = dist2.sqrt();
+            if dist - radius >= range {
+                continue;
+            }
+            let rel = wrap_angle(oc.y.atan2(oc.x) - pose.theta);
+            let half = (radius / dist).asin();
+            for_each_beam(lidar, rel, half, |i| {
+                let d = rot.rotate(lidar.body_directions()[i]);
+                if let Some(t) = ray_to_disc(oc, c2, d) {
+                    let r = &mut scan.ranges[i];
+                    if t < *r {
+                        *r = t;
+                    }
+                }
+            });
+        }
+        for c in &self.convex {
+            let oc = c.part.center - p;
+            let dist = oc.length();
+            if dist - c.part.bound_radius >= range {
+                continue;
+            }
+            let rel = wrap_angle(oc.y.atan2(oc.x) - pose.theta);
+            let half = if dist <= c.part.bound_radius {
+                std::f32::consts::PI
+            } else {
+                (c.part.bound_radius / dist).asin()
+            };
+            for_each_beam(lidar, rel, half, |i| {
+                let d = rot.rotate(lidar.body_directions()[i]);
+                let r = &mut scan.ranges[i];
+                if let Some(t) = c.part.polygon.cast_local_ray(&Ray::new(p, d), *r, true) {
+                    if t < *r {
+                        *r = t;
+                    }
+                }
+            });
+        }
+        lidar.compress(scan);
+    }
+
+    /// Clearance from the footprint at `pose` to one obstacle (m; ≤ 0 in contact).
+    /// Static obstacles made of several parts report their closest part.
+    pub fn clearance_to(&self, footprint: &Footprint, pose: &Pose, id: ObstacleId) -> f32 {
+        match id {
+            ObstacleId::Wall => wall_clearance(footprint, pose, &self.bounds),
+            ObstacleId::Mover(i) => {
+                let m = &self.movers[i];
+                disc_clearance(footprint, pose, m.position, m.radius)
+            }
+            ObstacleId::Static(k) => {
+                let discs = self
+                    .discs
+                    .iter()
+                    .filter(|d| d.owner == k)
+                    .map(|d| disc_clearance(footprint, pose, d.center, d.radius));
+                let convex = self
+                    .convex
+                    .iter()
+                    .filter(|c| c.owner == k)
+                    .map(|c| convex_clearance(footprint, pose, &c.part));
+                discs.chain(convex).fold(f32::INFINITY, f32::min)
+            }
+        }
+    }
+
+    /// The obstacle closest to the footprint at `pose`, walls included.
+    pub fn nearest(&self, footprint: &Footprint, pose: &Pose) -> Nearest {
+        let mut best = Nearest {
+            obstacle: ObstacleId::Wall,
+            clearance: wall_clearance(footprint, pose, &self.bounds),
+        };
+        let consider = |best: &mut Nearest, obstacle, clearance: f32| {
+            if clearance < best.clearance {
+                *best = Nearest {
+                    obstacle,
+                    clearance,
+                };
+            }
+        };
+        for (i, m) in self.movers.iter().enumerate() {
+            let c = disc_clearance(footprint, pose, m.position, m.radius);
+            consider(&mut best, ObstacleId::Mover(i), c);
+        }
+        for d in &self.discs {
+            let c = disc_clearance(footprint, pose, d.center, d.radius);
+            consider(&mut best, ObstacleId::Static(d.owner), c);
+        }
+        let p = pose.position();
+        let reach = footprint.circumradius();
+        for c in &self.convex {
+            // The GJK query is the expensive one: skip parts whose bounding circle
+            // cannot beat the best clearance so far.
+            let lower = (c.part.center - p).length() - c.part.bound_radius - reach;
+            if lower < best.clearance {
+                let d = convex_clearance(footprint, pose, &c.part);
+                consider(&mut best, ObstacleId::Static(c.owner), d);
+            }
+        }
+        best
+    }
+
+    /// Whether the footprint at `pose` touches any obstacle or the map wall.
+    pub fn collides(&self, footprint: &Footprint, pose: &Pose) -> bool {
+        self.nearest(footprint, pose).clearance <= 0.0
+    }
+}
+
+/// Visits beam indices in the window, wrapping around N.
+#[inline]
+fn for_each_beam(lidar: &Lidar, rel: f32, half: f32, mut f: impl FnMut(usize)) {
+    let n = lidar.config().beams as i64;
+    match beam_window(lidar, rel, half) {
+        None => (0..n as usize).for_each(f),
+        Some((lo, hi)) => {
+            let hi = hi.min(lo + n - 1);
+            for k in lo..=hi {
+                f(k.rem_euclid(n) as usize);
+            }
+        }
+    }
+}
+
+/// Signed distance from a point (in the footprint's frame) to the footprint rectangle.
+#[inline]
+fn rect_signed_distance(half: Vec2, local: Vec2) -> f32 {
+    let q = local.abs() - half;
+    q.max(Vec2::ZERO).length() + q.x.max(q.y).min(0.0)
+}
+
+/// Clearance from the footprint to a disc: exact, and negative when they overlap.
+pub fn disc_clearance(footprint: &Footprint, pose: &Pose, center: Vec2, radius: f32) -> f32 {
+    rect_signed_distance(footprint.half_extents(), pose.to_body(center)) - radius
+}
+
+/// Clearance from the footprint to the map walls: the closest corner decides, since
+/// the footprint is convex and each wall a half-plane. Negative once a corner is out.
+pub fn wall_clearance(footprint: &Footprint, pose: &Pose, bounds: &Bounds) -> f32 {
+    footprint
+        .corners(pose)
+        .iter()
+        .map(|c| {
+            (c.x - bounds.min.x)
+                .min(bounds.max.x - c.x)
+                .min(c.y - bounds.min.y)
+                .min(bounds.max.y - c.y)
+        })
+        .fold(f32::INFINITY, f32::min)
+}
+
+fn convex_clearance(footprint: &Footprint, pose: &Pose, part: &ConvexPart) -> f32 {
+    let cuboid = Cuboid::new(footprint.half_extents());
+    let fp_pose = PPose::new(pose.position(), pose.theta);
+    query::distance(&fp_pose, &cuboid, &PPose::identity(), &part.polygon)
+        .map(|d| d.distance)
+        .unwrap_or(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lidar::LidarConfig;
+    use crate::shapes::ShapeSpec;
+
+    fn empty(half: f32) -> Scenario {
+        Scenario {
+            name: "test".into(),
+            bounds: Bounds {
+                min: Vec2::splat(-half),
+                max: Vec2::splat(half),
+            },
+            start: Pose::default(),
+            targets: vec![Vec2::new(1.0, 0.0)],
+            static_obstacles: vec![],
+            moving_obstacles: vec![],
+        }
+    }
+
+    #[test]
+    fn wall_clearance_by_hand() {
+        let f = Footprint::default();
+        let b = empty(5.0).bounds;
+        // Facing +x at x = 4: the front corners sit at 4.383, 0.617 from the wall.
+        assert!((wall_clearance(&f, &Pose::new(4.0, 0.0, 0.0), &b) - 0.617).abs() < 1e-5);
+        // Turned 90°: the half width 0.316 faces the wall.
+        let c = wall_clearance(&f, &Pose::new(4.0, 0.0, std::f32::consts::FRAC_PI_2), &b);
+        assert!((c - (1.0 - 0.316)).abs() < 1e-5);
+        assert!(wall_clearance(&f, &Pose::new(4.8, 0.0, 0.0), &b) < 0.0);
+    }
+
+    #[test]
+    fn disc_clearance_by_hand() {
+        let f = Footprint::default();
+        let pose = Pose::new(0.0, 0.0, 0.0);
+        // Straight ahead: 2.0 − 0.383 − 0.5.
+        let c = disc_clearance(&f, &pose, Vec2::new(2.0, 0.0), 0.5);
+        assert!((c - 1.117).abs() < 1e-5);
+        // Off the front-left corner (0.383, 0.316) by (3, 4): 5 − 1.
+        let c = disc_clearance(&f, &pose, Vec2::new(3.383, 4.316), 1.0);
+        assert!((c - 4.0).abs() < 1e-4);
+        // Centre inside the footprint: penetration depth reported negative.
+        assert!(disc_clearance(&f, &pose, Vec2::new(0.1, 0.0), 0.2) < 0.0);
+    }
+
+    #[test]
+    fn box_clearance_by_hand_and_nearest_picks_it() {
+        let f = Footprint::default();
+        let mut s = empty(25.0);
+        s.static_obstacles.push(ShapeSpec::Box {
+            center: Vec2::new(3.0, 0.0),
+            half_extents: Vec2::new(0.5, 2.0),
+            angle: 0.0,
+        });
+        s.static_obstacles.push(ShapeSpec::Disc {
+            center: Vec2::new(-10.0, 0.0),
+            radius: 1.0,
+        });
+        let w = World::new(&s).unwrap();
+        let pose = Pose::default();
+        let c = w.clearance_to(&f, &pose, ObstacleId::Static(0));
+        assert!((c - (2.5 - 0.383)).abs() < 1e-4, "{c}");
+        let n = w.nearest(&f, &pose);
+        assert_eq!(n.obstacle, ObstacleId::Static(0));
+        assert!(!w.collides(&f, &pose));
+        assert!(w.collides(&f, &Pose::new(2.2, 0.0, 0.0)));
+    }
+
+    #[test]
+    fn scan_sees_a_disc_ahead_and_walls_elsewhere() {
+        let mut s = empty(10.0);
+        s.static_obstacles.push(ShapeSpec::Disc {
+            center: Vec2::new(5.0, 0.0),
+            radius: 1.0,
+        });
+        let w = World::new(&s).unwrap();
+        let lidar = Lidar::new(LidarConfig::default()).unwrap();
+        let mut scan = lidar.new_scan();
+        w.scan(&lidar, &Pose::default(), &mut scan);
+        assert!((scan.ranges[180] - 4.0).abs() < 1e-5); // straight ahead
+        assert!((scan.ranges[0] - 10.0).abs() < 1e-5); // straight behind: the wall
+        assert!((scan.ranges[90] - 10.0).abs() < 1e-4); // right (−90°)
+        assert!((scan.sectors[18] - 4.0).abs() < 1e-5);
+        // Turned around, the disc is behind.
+        w.scan(&lidar, &Pose::new(0.0, 0.0, std::f32::consts::PI), &mut scan);
+        assert!((scan.ranges[0] - 4.0).abs() < 1e-4);
+    }
+
+    #[test]
+    fn movers_follow_time() {
+        let mut s = empty(20.0);
+        s.moving_obstacles.push(MoverSpec {
+            start: Vec2::new(5.0, -3.0),
+            end: Vec2::new(5.0, 3.0),
+            radius: 1.0,
+            speed: 1.0,
+            phase: 0.0,
+        });
+        let mut w = World::new(&s).unwrap();
+        w.set_time(3.0);
+        assert!((w.movers()[0].position - Vec2::new(5.0, 0.0)).length() < 1e-5);
+        let f = Footprint::default();
+        let c = w.clearance_to(&f, &Pose::default(), ObstacleId::Mover(0));
+        assert!((c - (5.0 - 0.383 - 1.0)).abs() < 1e-5);
+    }
+}
