@@ -1,0 +1,352 @@
+//! Configuration of the OmniWheel environment and the RON loader every layer above uses.
+//!
+//! An environment file names the files of its parts (robot, sensor, reward, realism,
+//! scenario), each path relative to the file that names it, and holds the episode
+//! settings inline. Every struct denies unknown fields; missing fields take the
+//! paper's values. Errors name the file, the line and column, and the field.
+
+use crate::realism::RealismConfig;
+use crate::reward::RewardConfig;
+use omninav_kinematics::RobotConfig;
+use omninav_world::{LidarConfig, Scenario, ScenarioError, ScenarioGenerator};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// A configuration that cannot be used, with where and why.
+#[derive(Debug, Error)]
+pub enum ConfigError {
+    #[error("{}: cannot read: {source}", file.display())]
+    Io {
+        file: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}:{line}:{column}: {}{message}", file.display(), field.as_ref().map(|f| format!("field `{f}`: ")).unwrap_or_default())]
+    Parse {
+        file: PathBuf,
+        line: usize,
+        column: usize,
+        /// Dotted path of the field being read when the error happened, if known.
+        field: Option<String>,
+        message: String,
+    },
+    #[error("{}: field `{field}`: {rule}", file.display())]
+    Invalid {
+        file: PathBuf,
+        field: String,
+        rule: String,
+    },
+}
+
+impl ConfigError {
+    /// Turns a rule broken inside a value loaded from `file` into an error naming it.
+    pub fn invalid(file: &Path, field: impl Into<String>, rule: impl Into<String>) -> Self {
+        ConfigError::Invalid {
+            file: file.to_path_buf(),
+            field: field.into(),
+            rule: rule.into(),
+        }
+    }
+
+    fn from_scenario(file: &Path, prefix: &str, e: ScenarioError) -> Self {
+        match e {
+            ScenarioError::Invalid { field, rule } => {
+                Self::invalid(file, format!("{prefix}{field}"), rule)
+            }
+            other => Self::invalid(file, prefix.trim_end_matches('.'), other.to_string()),
+        }
+    }
+}
+
+/// Parses RON text into `T`. `file` only labels errors.
+///
+/// The `unwrap_variant_newtypes` extension is on, so an enum variant that wraps a
+/// struct is written `Generated(map_size: (50.0, 50.0), ...)`.
+pub fn parse_ron<T: DeserializeOwned>(text: &str, file: &Path) -> Result<T, ConfigError> {
+    let options = ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES);
+    let spanned = |e: ron::error::SpannedError, field: Option<String>| ConfigError::Parse {
+        file: file.to_path_buf(),
+        line: e.span.start.line,
+        column: e.span.start.col,
+        field,
+        message: e.code.to_string(),
+    };
+    let mut de = ron::Deserializer::from_str_with_options(text, &options)
+        .map_err(|e| spanned(e, None))?;
+    match serde_path_to_error::deserialize::<_, T>(&mut de) {
+        Ok(v) => {
+            de.end().map_err(|e| spanned(de.span_error(e), None))?;
+            Ok(v)
+        }
+        Err(e) => {
+            let path = e.path().to_string();
+            let field = (path != "." && !path.is_empty()).then_some(path);
+            let inner = e.into_inner();
+            Err(spanned(de.span_error(inner), field))
+        }
+    }
+}
+
+/// Reads and parses one RON file.
+pub fn load_ron<T: DeserializeOwned>(path: &Path) -> Result<T, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    parse_ron(&text, path)
+}
+
+/// Where each episode's layout comes from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum ScenarioSource {
+    /// The same layout every episode.
+    Fixed(Scenario),
+    /// A fresh layout per episode, drawn from the generator with the episode's seed.
+    Generated(ScenarioGenerator),
+}
+
+impl ScenarioSource {
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        match self {
+            ScenarioSource::Fixed(s) => s.validate(),
+            ScenarioSource::Generated(g) => g.validate(),
+        }
+    }
+
+    /// The layout of the episode seeded with `seed`.
+    pub fn scenario(&self, seed: u64) -> Result<Scenario, ScenarioError> {
+        match self {
+            ScenarioSource::Fixed(s) => Ok(s.clone()),
+            ScenarioSource::Generated(g) => g.generate(seed),
+        }
+    }
+}
+
+/// Training or evaluation semantics (SPEC §4–5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum EpisodeMode {
+    /// A collision is a failure: penalty and termination.
+    Training,
+    /// A collision is counted on each transition into contact, the move that caused it
+    /// is undone, and the episode goes on; any collision makes it a failure.
+    Evaluation,
+}
+
+/// Episode settings. Defaults: dt 0.1 s (the paper's DWA step), 1500 steps, targets
+/// reached within 1.0 m (our decision), training mode.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EpisodeConfig {
+    pub dt: f32,
+    pub max_steps: u32,
+    pub target_radius: f32,
+    pub mode: EpisodeMode,
+}
+
+impl Default for EpisodeConfig {
+    fn default() -> Self {
+        Self {
+            dt: 0.1,
+            max_steps: 1500,
+            target_radius: 1.0,
+            mode: EpisodeMode::Training,
+        }
+    }
+}
+
+/// Everything an [`crate::OmniWheel`] needs, resolved.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OmniWheelConfig {
+    pub robot: RobotConfig,
+    pub lidar: LidarConfig,
+    pub reward: RewardConfig,
+    pub realism: RealismConfig,
+    pub episode: EpisodeConfig,
+    pub scenario: ScenarioSource,
+}
+
+impl OmniWheelConfig {
+    /// The paper's defaults with the given scenario source.
+    pub fn with_scenario(scenario: ScenarioSource) -> Self {
+        Self {
+            robot: RobotConfig::default(),
+            lidar: LidarConfig::default(),
+            reward: RewardConfig::default(),
+            realism: RealismConfig::default(),
+            episode: EpisodeConfig::default(),
+            scenario,
+        }
+    }
+
+    /// Loads an environment file and the part files it names.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let file: EnvFile = load_ron(path)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let part = |p: &str| dir.join(p);
+        let robot_path = part(&file.robot);
+        let lidar_path = part(&file.sensor);
+        let reward_path = part(&file.reward);
+        let realism_path = part(&file.realism);
+        let scenario_path = part(&file.scenario);
+        let config = Self {
+            robot: load_ron(&robot_path)?,
+            lidar: load_ron(&lidar_path)?,
+            reward: load_ron(&reward_path)?,
+            realism: load_ron(&realism_path)?,
+            episode: file.episode,
+            scenario: load_scenario(&scenario_path)?,
+        };
+        validate_robot(&config.robot, &robot_path)?;
+        validate_lidar(&config.lidar, &lidar_path)?;
+        config.reward.validate(&reward_path)?;
+        config.realism.validate(&realism_path)?;
+        validate_episode(&config.episode, path)?;
+        Ok(config)
+    }
+
+    /// Checks every part; errors name the part rather than a file.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let here = Path::new("<config>");
+        validate_robot(&self.robot, here)?;
+        validate_lidar(&self.lidar, here)?;
+        self.reward.validate(here)?;
+        self.realism.validate(here)?;
+        validate_episode(&self.episode, here)?;
+        self.scenario
+            .validate()
+            .map_err(|e| ConfigError::from_scenario(here, "scenario.", e))
+    }
+}
+
+/// Loads a scenario file (`Fixed(...)` or `Generated(...)`) and validates it.
+pub fn load_scenario(path: &Path) -> Result<ScenarioSource, ConfigError> {
+    let source: ScenarioSource = load_ron(path)?;
+    source
+        .validate()
+        .map_err(|e| ConfigError::from_scenario(path, "", e))?;
+    Ok(source)
+}
+
+/// The on-disk form of an environment file.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EnvFile {
+    robot: String,
+    sensor: String,
+    reward: String,
+    realism: String,
+    scenario: String,
+    #[serde(default)]
+    episode: EpisodeConfig,
+}
+
+/// Fails with a field-named error unless `v` is finite and positive.
+pub(crate) fn require_positive(file: &Path, field: &str, v: f32) -> Result<(), ConfigError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            file,
+            field,
+            format!("must be positive and finite, got {v}"),
+        ))
+    }
+}
+
+/// Fails with a field-named error unless `v` is finite and not negative.
+pub(crate) fn require_non_negative(file: &Path, field: &str, v: f32) -> Result<(), ConfigError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            file,
+            field,
+            format!("must be finite and not negative, got {v}"),
+        ))
+    }
+}
+
+fn validate_robot(r: &RobotConfig, file: &Path) -> Result<(), ConfigError> {
+    require_positive(file, "footprint.length", r.footprint.length)?;
+    require_positive(file, "footprint.width", r.footprint.width)?;
+    require_positive(file, "geometry.wheel_radius", r.geometry.wheel_radius)?;
+    require_positive(file, "geometry.half_wheelbase", r.geometry.half_wheelbase)?;
+    require_positive(file, "geometry.half_track", r.geometry.half_track)?;
+    require_positive(file, "limits.linear", r.limits.linear)?;
+    require_positive(file, "limits.angular", r.limits.angular)?;
+    require_positive(file, "limits.wheel_rim", r.limits.wheel_rim)
+}
+
+fn validate_lidar(l: &LidarConfig, file: &Path) -> Result<(), ConfigError> {
+    require_positive(file, "range", l.range)?;
+    if l.beams == 0 || l.sectors == 0 || l.sectors > l.beams {
+        return Err(ConfigError::invalid(
+            file,
+            "sectors",
+            format!("needs 0 < sectors <= beams, got {} and {}", l.sectors, l.beams),
+        ));
+    }
+    Ok(())
+}
+
+fn validate_episode(e: &EpisodeConfig, file: &Path) -> Result<(), ConfigError> {
+    require_positive(file, "episode.dt", e.dt)?;
+    require_positive(file, "episode.target_radius", e.target_radius)?;
+    if e.max_steps == 0 {
+        return Err(ConfigError::invalid(
+            file,
+            "episode.max_steps",
+            "must be at least 1",
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn misspelt_field_names_file_line_and_field() {
+        let text = "(\n  w_dist: 1.0,\n  w_sooft: 4.0,\n)";
+        let err = parse_ron::<RewardConfig>(text, Path::new("reward.ron")).unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.starts_with("reward.ron:3:"), "{msg}");
+        assert!(msg.contains("w_sooft"), "{msg}");
+    }
+
+    #[test]
+    fn wrong_type_names_the_field() {
+        let text = "(\n  w_dist: \"one\",\n)";
+        let err = parse_ron::<RewardConfig>(text, Path::new("reward.ron")).unwrap_err();
+        match &err {
+            ConfigError::Parse { line, field, .. } => {
+                assert_eq!(*line, 2);
+                assert_eq!(field.as_deref(), Some("w_dist"));
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn nested_wrong_type_gives_the_dotted_path() {
+        let text = "(footprint: (length: true))";
+        let err = parse_ron::<RobotConfig>(text, Path::new("robot.ron")).unwrap_err();
+        assert!(err.to_string().contains("footprint.length"), "{err}");
+    }
+
+    #[test]
+    fn empty_struct_gives_paper_defaults() {
+        let r: RewardConfig = parse_ron("()", Path::new("x.ron")).unwrap();
+        assert_eq!(r, RewardConfig::default());
+    }
+
+    #[test]
+    fn trailing_garbage_is_an_error() {
+        assert!(parse_ron::<RewardConfig>("() )", Path::new("x.ron")).is_err());
+    }
+}

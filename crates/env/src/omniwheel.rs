@@ -1,0 +1,440 @@
+//! `OmniWheel`, the paper's OmniWheel-v0 environment.
+
+use crate::config::{EpisodeMode, OmniWheelConfig};
+use crate::realism::RealismStep;
+use crate::reward::{self, EventFlags, RewardTerms};
+use crate::{Env, EnvError, Step};
+use glam::Vec2;
+use omninav_kinematics::{BodyTwist, Pose, saturate, world_to_body};
+use omninav_world::{Lidar, LidarScan, Nearest, ObstacleId, Scenario, World, disc_clearance};
+use rand::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use std::f32::consts::PI;
+
+/// Where each feature sits in the observation vector (Eq. 3):
+/// `[d_goal, φ_goal, L_scan[0..S], v_x, v_y, v_ω]`.
+///
+/// Normalisation (SPEC §3, our decision): distance by the map diagonal, bearing by π,
+/// sector ranges by the LiDAR range, velocities by their limits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ObservationLayout {
+    pub sectors: usize,
+}
+
+impl ObservationLayout {
+    pub const GOAL_DISTANCE: usize = 0;
+    pub const GOAL_BEARING: usize = 1;
+    pub const SCAN_START: usize = 2;
+
+    pub fn dim(&self) -> usize {
+        2 + self.sectors + 3
+    }
+
+    pub fn velocity_start(&self) -> usize {
+        2 + self.sectors
+    }
+}
+
+/// The events of one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Events {
+    /// Index of the target reached in this step, if any.
+    pub target_reached: Option<usize>,
+    /// The last target was reached: the episode succeeded (unless it collided before,
+    /// in evaluation mode; see [`StepInfo::collisions`]).
+    pub all_targets_reached: bool,
+    /// A new contact with an obstacle or the wall began in this step.
+    pub collision: bool,
+}
+
+/// What a step (or a reset) reports besides observation and reward.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StepInfo {
+    /// Each reward term separately; their sum is the step's reward.
+    pub terms: RewardTerms,
+    pub events: Events,
+    /// True pose after the step.
+    pub pose: Pose,
+    /// Actual body velocity after the step (after the realism filters).
+    pub velocity: BodyTwist,
+    /// Commanded body velocity after limits and wheel saturation.
+    pub command: BodyTwist,
+    /// Factor the wheel-speed saturation applied (1 when untouched).
+    pub wheel_scale: f32,
+    /// Whether the action lay outside [−1, 1] and was clipped.
+    pub action_clipped: bool,
+    /// Slip intensity of the realism filter (0 when off).
+    pub slip: f32,
+    /// Steps taken in this episode.
+    pub step: u32,
+    /// Targets reached so far.
+    pub targets_reached: usize,
+    /// Collisions counted so far (evaluation mode can count several).
+    pub collisions: u32,
+    /// Clearance to the nearest obstacle (m) and which it is.
+    pub clearance: f32,
+    #[serde(skip)]
+    pub nearest: ObstacleId,
+    /// Distance and body-frame bearing to the current target (m, rad).
+    pub goal_distance: f32,
+    pub goal_bearing: f32,
+    /// Sum of rewards so far in this episode.
+    pub episode_return: f32,
+}
+
+/// The OmniWheel environment: one robot, one scenario per episode.
+///
+/// Each instance owns its RNG stream (ChaCha8), seeded by `reset(Some(seed))`; the
+/// scenario of an episode, the slip noise and the next episode's seed all come from
+/// it, so a copy's results never depend on other copies or on thread scheduling.
+pub struct OmniWheel {
+    config: OmniWheelConfig,
+    lidar: Lidar,
+    layout: ObservationLayout,
+    rng: ChaCha8Rng,
+    scenario: Scenario,
+    world: World,
+    scan: LidarScan,
+    pose: Pose,
+    velocity: BodyTwist,
+    last_command: BodyTwist,
+    target: usize,
+    step: u32,
+    in_contact: bool,
+    collisions: u32,
+    episode_return: f32,
+    episode_seed: u64,
+    done: bool,
+}
+
+impl OmniWheel {
+    /// Builds the environment; call [`Env::reset`] before stepping.
+    pub fn new(config: OmniWheelConfig) -> Result<Self, EnvError> {
+        config.validate()?;
+        let lidar = Lidar::new(config.lidar)?;
+        let layout = ObservationLayout {
+            sectors: config.lidar.sectors,
+        };
+        let scenario = config.scenario.scenario(0)?;
+        let world = World::new(&scenario)?;
+        let scan = lidar.new_scan();
+        Ok(Self {
+            lidar,
+            layout,
+            rng: ChaCha8Rng::seed_from_u64(0),
+            pose: scenario.start,
+            scenario,
+            world,
+            scan,
+            velocity: BodyTwist::ZERO,
+            last_command: BodyTwist::ZERO,
+            target: 0,
+            step: 0,
+            in_contact: false,
+            collisions: 0,
+            episode_return: 0.0,
+            episode_seed: 0,
+            done: true,
+            config,
+        })
+    }
+
+    pub fn config(&self) -> &OmniWheelConfig {
+        &self.config
+    }
+
+    pub fn layout(&self) -> ObservationLayout {
+        self.layout
+    }
+
+    /// The layout of the current episode.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The seed that generated the current episode's scenario.
+    pub fn episode_seed(&self) -> u64 {
+        self.episode_seed
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    pub fn lidar(&self) -> &Lidar {
+        &self.lidar
+    }
+
+    /// The latest LiDAR scan (full beams and sectors).
+    pub fn scan(&self) -> &LidarScan {
+        &self.scan
+    }
+
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+
+    pub fn velocity(&self) -> BodyTwist {
+        self.velocity
+    }
+
+    /// Index of the target being pursued (equals the number of targets once all are
+    /// reached).
+    pub fn current_target(&self) -> usize {
+        self.target
+    }
+
+    /// Whether the episode has ended (terminated or truncated).
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    fn goal_polar(&self) -> (f32, f32) {
+        let t = self
+            .scenario
+            .targets
+            .get(self.target)
+            .or(self.scenario.targets.last())
+            .copied()
+            .unwrap_or(Vec2::ZERO);
+        let local = world_to_body(self.pose.theta, t - self.pose.position());
+        (local.length(), local.y.atan2(local.x))
+    }
+
+    fn observation(&self) -> Vec<f32> {
+        let (d, phi) = self.goal_polar();
+        let limits = self.config.robot.limits;
+        let range = self.lidar.config().range;
+        let mut obs = Vec::with_capacity(self.layout.dim());
+        obs.push(d / self.scenario.bounds.diagonal());
+        obs.push(phi / PI);
+        obs.extend(self.scan.sectors.iter().map(|r| r / range));
+        obs.push(self.velocity.vx / limits.linear);
+        obs.push(self.velocity.vy / limits.linear);
+        obs.push(self.velocity.omega / limits.angular);
+        obs
+    }
+
+    fn info(
+        &self,
+        terms: RewardTerms,
+        events: Events,
+        nearest: Nearest,
+        extra: StepExtras,
+    ) -> StepInfo {
+        let (goal_distance, goal_bearing) = self.goal_polar();
+        StepInfo {
+            terms,
+            events,
+            pose: self.pose,
+            velocity: self.velocity,
+            command: extra.command,
+            wheel_scale: extra.wheel_scale,
+            action_clipped: extra.action_clipped,
+            slip: extra.slip,
+            step: self.step,
+            targets_reached: self.target,
+            collisions: self.collisions,
+            clearance: nearest.clearance,
+            nearest: nearest.obstacle,
+            goal_distance,
+            goal_bearing,
+            episode_return: self.episode_return,
+        }
+    }
+
+    /// Largest overspeed penalty over the movers inside the caution zone (Eq. 8–10).
+    fn dynamic_repulsion(&self) -> f32 {
+        let cfg = &self.config.reward;
+        let fp = &self.config.robot.footprint;
+        let v_world = self.pose.world_velocity(self.velocity);
+        let robot = self.pose.position();
+        self.world
+            .movers()
+            .iter()
+            .filter(|m| disc_clearance(fp, &self.pose, m.position, m.radius) < cfg.caution())
+            .map(|m| reward::overspeed_toward(cfg, v_world, robot, m.position))
+            .fold(0.0, f32::min)
+    }
+}
+
+#[derive(Clone, Copy, Default)]
+struct StepExtras {
+    command: BodyTwist,
+    wheel_scale: f32,
+    action_clipped: bool,
+    slip: f32,
+}
+
+impl Env for OmniWheel {
+    type Info = StepInfo;
+
+    fn observation_dim(&self) -> usize {
+        self.layout.dim()
+    }
+
+    fn action_dim(&self) -> usize {
+        3
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {
+        if let Some(s) = seed {
+            self.rng = ChaCha8Rng::seed_from_u64(s);
+        }
+        self.episode_seed = self.rng.next_u64();
+        self.scenario = self.config.scenario.scenario(self.episode_seed)?;
+        self.world = World::new(&self.scenario)?;
+        self.pose = self.scenario.start;
+        self.velocity = BodyTwist::ZERO;
+        self.last_command = BodyTwist::ZERO;
+        self.target = 0;
+        self.step = 0;
+        self.collisions = 0;
+        self.episode_return = 0.0;
+        self.done = false;
+        let fp = self.config.robot.footprint;
+        self.in_contact = self.world.collides(&fp, &self.pose);
+        self.world.scan(&self.lidar, &self.pose, &mut self.scan);
+        let nearest = self.world.nearest(&fp, &self.pose);
+        let info = self.info(
+            RewardTerms::default(),
+            Events::default(),
+            nearest,
+            StepExtras {
+                wheel_scale: 1.0,
+                ..Default::default()
+            },
+        );
+        Ok((self.observation(), info))
+    }
+
+    fn step(&mut self, action: &[f32]) -> Result<Step<StepInfo>, EnvError> {
+        if self.done {
+            return Err(EnvError::EpisodeOver);
+        }
+        if action.len() != 3 {
+            return Err(EnvError::ActionSize {
+                expected: 3,
+                got: action.len(),
+            });
+        }
+        if let Some(i) = action.iter().position(|a| !a.is_finite()) {
+            return Err(EnvError::NonFiniteAction {
+                index: i,
+                value: action[i],
+            });
+        }
+        let cfg = &self.config;
+        let dt = cfg.episode.dt;
+        let fp = cfg.robot.footprint;
+        let limits = cfg.robot.limits;
+        let action_clipped = action.iter().any(|a| a.abs() > 1.0);
+        let a = action.iter().map(|a| a.clamp(-1.0, 1.0)).collect::<Vec<_>>();
+        let requested = BodyTwist::new(a[0] * limits.linear, a[1] * limits.linear, a[2] * limits.angular);
+        let sat = saturate(&cfg.robot.geometry, &limits, requested);
+        let command = sat.twist;
+        let RealismStep {
+            velocity: v_next,
+            slip,
+            ..
+        } = cfg.realism.apply(self.velocity, command, dt, &mut self.rng);
+
+        let target_pos = self.scenario.targets[self.target];
+        let prev_pose = self.pose;
+        let d_prev = (target_pos - prev_pose.position()).length();
+        let moved = prev_pose.integrate(v_next, dt);
+        self.step += 1;
+        self.world.set_time(self.step as f64 * dt as f64);
+
+        let at_moved = self.world.nearest(&fp, &moved);
+        let contact = at_moved.clearance <= 0.0;
+        let new_contact = contact && !self.in_contact;
+        let training = cfg.episode.mode == EpisodeMode::Training;
+        let mut nearest = at_moved;
+        let failure;
+        if training {
+            self.pose = moved;
+            self.velocity = v_next;
+            failure = contact;
+        } else {
+            if contact && !self.world.collides(&fp, &prev_pose) {
+                // The move caused the contact: undo it; the robot stops.
+                self.pose = prev_pose;
+                self.velocity = BodyTwist::ZERO;
+                nearest = self.world.nearest(&fp, &self.pose);
+            } else {
+                self.pose = moved;
+                self.velocity = v_next;
+            }
+            failure = new_contact && cfg.reward.collision_penalty_in_evaluation;
+        }
+        let collision = if training { contact } else { new_contact };
+        if collision {
+            self.collisions += 1;
+        }
+        self.in_contact = contact;
+
+        // Shaping terms are measured against the target pursued during this step.
+        let rc = &cfg.reward;
+        let local_goal = world_to_body(self.pose.theta, target_pos - self.pose.position());
+        let d_now = local_goal.length();
+        let phi = local_goal.y.atan2(local_goal.x);
+        let reached = d_now <= cfg.episode.target_radius && !(failure && training);
+        let last = self.target + 1 == self.scenario.targets.len();
+        let mut terms = RewardTerms {
+            attraction: reward::goal_attraction(rc, d_prev, d_now),
+            repulsion: reward::obstacle_repulsion(rc, nearest.clearance),
+            dynamic: self.dynamic_repulsion(),
+            heading: reward::heading_alignment(rc, phi),
+            smoothness: reward::smoothness(rc, command, self.last_command),
+            yaw: reward::yaw_damping(rc, command.omega),
+            time: reward::time_cost(rc),
+            event: 0.0,
+        };
+        terms.event = reward::event_reward(
+            rc,
+            EventFlags {
+                failure,
+                intermediate_target: reached && !last,
+                final_target: reached && last,
+            },
+        );
+        self.last_command = command;
+
+        let mut events = Events {
+            collision,
+            ..Default::default()
+        };
+        if reached {
+            events.target_reached = Some(self.target);
+            self.target += 1;
+            events.all_targets_reached = last;
+        }
+        let terminated = (failure && training) || events.all_targets_reached;
+        let truncated = !terminated && self.step >= cfg.episode.max_steps;
+        self.done = terminated || truncated;
+        let reward = terms.total();
+        self.episode_return += reward;
+
+        self.world.scan(&self.lidar, &self.pose, &mut self.scan);
+        let info = self.info(
+            terms,
+            events,
+            nearest,
+            StepExtras {
+                command,
+                wheel_scale: sat.wheel_scale,
+                action_clipped,
+                slip,
+            },
+        );
+        Ok(Step {
+            observation: self.observation(),
+            reward,
+            terminated,
+            truncated,
+            info,
+        })
+    }
+}
