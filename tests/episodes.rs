@@ -21,24 +21,42 @@ fn scripted_controller_reaches_every_target_on_an_empty_map() {
     assert!(last.events.all_targets_reached);
     assert_eq!(last.targets_reached, 4);
     assert_eq!(last.collisions, 0);
-    let reached: Vec<usize> = steps.iter().filter_map(|s| s.0.events.target_reached).collect();
+    let reached: Vec<usize> = steps
+        .iter()
+        .filter_map(|s| s.0.events.target_reached)
+        .collect();
     assert_eq!(reached, vec![0, 1, 2, 3]);
     // Events: three intermediate targets and the final one.
     let events: f32 = steps.iter().map(|s| s.0.terms.event).sum();
     assert_eq!(events, 3.0 * 400.0 + 1000.0);
     // Total path ≈ sum of leg lengths; the robot goes near-straight at ≤ 3.26 m/s.
-    let legs = [(0.0, 0.0), (10.0, 5.0), (-12.0, 8.0), (-3.0, -15.0), (18.0, -18.0)]
-        .windows(2)
-        .map(|w| (Vec2::from(w[1]) - Vec2::from(w[0])).length())
-        .sum::<f32>();
+    let legs = [
+        (0.0, 0.0),
+        (10.0, 5.0),
+        (-12.0, 8.0),
+        (-3.0, -15.0),
+        (18.0, -18.0),
+    ]
+    .windows(2)
+    .map(|w| (Vec2::from(w[1]) - Vec2::from(w[0])).length())
+    .sum::<f32>();
     let min_steps = ((legs - 4.0) / (3.26 * 0.1)).floor() as usize;
-    assert!(steps.len() >= min_steps, "{} steps for {legs} m", steps.len());
+    assert!(
+        steps.len() >= min_steps,
+        "{} steps for {legs} m",
+        steps.len()
+    );
     assert!(steps.len() < 2 * min_steps);
 }
 
 #[test]
 fn scripted_controller_hits_a_disc_on_its_path_and_the_episode_says_so() {
-    let s = with_disc(scenario(Pose::new(0.0, 0.0, 0.0), &[(15.0, 0.0)]), 7.0, 0.0, 1.5);
+    let s = with_disc(
+        scenario(Pose::new(0.0, 0.0, 0.0), &[(15.0, 0.0)]),
+        7.0,
+        0.0,
+        1.5,
+    );
     let mut env = env_for(s);
     let steps = drive_to_goal(&mut env, 1);
     let (last, terminated, truncated) = steps.last().copied().unwrap();
@@ -54,7 +72,12 @@ fn scripted_controller_hits_a_disc_on_its_path_and_the_episode_says_so() {
 
 #[test]
 fn evaluation_mode_counts_the_collision_undoes_the_move_and_goes_on() {
-    let s = with_disc(scenario(Pose::new(0.0, 0.0, 0.0), &[(15.0, 0.0)]), 7.0, 0.0, 1.5);
+    let s = with_disc(
+        scenario(Pose::new(0.0, 0.0, 0.0), &[(15.0, 0.0)]),
+        7.0,
+        0.0,
+        1.5,
+    );
     let mut cfg = OmniWheelConfig::with_scenario(ScenarioSource::Fixed(s));
     cfg.episode.mode = EpisodeMode::Evaluation;
     cfg.episode.max_steps = 200;
@@ -65,8 +88,14 @@ fn evaluation_mode_counts_the_collision_undoes_the_move_and_goes_on() {
     assert!(!terminated && truncated);
     assert_eq!(last.collisions, 1);
     let first = steps.iter().position(|s| s.0.events.collision).unwrap();
-    assert!(steps[first].0.clearance > 0.0, "the move into contact was undone");
-    assert_eq!(steps[first].0.terms.event, 0.0, "no failure penalty in evaluation");
+    assert!(
+        steps[first].0.clearance > 0.0,
+        "the move into contact was undone"
+    );
+    assert_eq!(
+        steps[first].0.terms.event, 0.0,
+        "no failure penalty in evaluation"
+    );
     assert!(steps.iter().all(|s| s.0.clearance > 0.0));
 }
 
@@ -95,7 +124,10 @@ fn same_seed_gives_the_same_generated_episode() {
     let run = |seed| {
         let mut env = OmniWheel::new(cfg.clone()).unwrap();
         let steps = drive_to_goal(&mut env, seed);
-        (env.scenario().clone(), steps.iter().map(|s| s.0).collect::<Vec<_>>())
+        (
+            env.scenario().clone(),
+            steps.iter().map(|s| s.0).collect::<Vec<_>>(),
+        )
     };
     let (s1, a) = run(42);
     let (s2, b) = run(42);

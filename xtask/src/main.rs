@@ -1,1 +1,29 @@
-fn main() {}
+//! The omninav runner: `cargo xtask <command>`.
+//!
+//! It owns the outer layer of the project: reading configs, running episodes or
+//! experiments, writing results and printing where they went. For now it has the
+//! `demo` command; the experiments of the paper arrive as further commands.
+
+mod demo;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "xtask", about = "omninav experiment runner", version)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Build a scenario, drive it with the scripted go-to-goal controller, print the
+    /// episode summary and write the trajectory.
+    Demo(demo::DemoArgs),
+}
+
+fn main() -> anyhow::Result<()> {
+    match Cli::parse().command {
+        Command::Demo(args) => demo::run(&args),
+    }
+}

@@ -74,8 +74,8 @@ pub fn parse_ron<T: DeserializeOwned>(text: &str, file: &Path) -> Result<T, Conf
         field,
         message: e.code.to_string(),
     };
-    let mut de = ron::Deserializer::from_str_with_options(text, &options)
-        .map_err(|e| spanned(e, None))?;
+    let mut de =
+        ron::Deserializer::from_str_with_options(text, &options).map_err(|e| spanned(e, None))?;
     match serde_path_to_error::deserialize::<_, T>(&mut de) {
         Ok(v) => {
             de.end().map_err(|e| spanned(de.span_error(e), None))?;
@@ -287,7 +287,10 @@ fn validate_lidar(l: &LidarConfig, file: &Path) -> Result<(), ConfigError> {
         return Err(ConfigError::invalid(
             file,
             "sectors",
-            format!("needs 0 < sectors <= beams, got {} and {}", l.sectors, l.beams),
+            format!(
+                "needs 0 < sectors <= beams, got {} and {}",
+                l.sectors, l.beams
+            ),
         ));
     }
     Ok(())

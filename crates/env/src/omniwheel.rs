@@ -330,8 +330,15 @@ impl Env for OmniWheel {
         let fp = cfg.robot.footprint;
         let limits = cfg.robot.limits;
         let action_clipped = action.iter().any(|a| a.abs() > 1.0);
-        let a = action.iter().map(|a| a.clamp(-1.0, 1.0)).collect::<Vec<_>>();
-        let requested = BodyTwist::new(a[0] * limits.linear, a[1] * limits.linear, a[2] * limits.angular);
+        let a = action
+            .iter()
+            .map(|a| a.clamp(-1.0, 1.0))
+            .collect::<Vec<_>>();
+        let requested = BodyTwist::new(
+            a[0] * limits.linear,
+            a[1] * limits.linear,
+            a[2] * limits.angular,
+        );
         let sat = saturate(&cfg.robot.geometry, &limits, requested);
         let command = sat.twist;
         let RealismStep {

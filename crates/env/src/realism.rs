@@ -118,7 +118,11 @@ impl RealismConfig {
             (a_des, false)
         };
         // Eq. 23: slip intensity.
-        let slip = if norm > a_max { 1.0 - a_max / norm } else { 0.0 };
+        let slip = if norm > a_max {
+            1.0 - a_max / norm
+        } else {
+            0.0
+        };
         // Eq. 24–26: ξ ~ N(0, diag(σ²)·S).
         let mut noise = [0.0f32; 3];
         if slip > 0.0 {
@@ -167,7 +171,11 @@ mod tests {
         for k in 1..=10 {
             v = c.apply(v, cmd, 0.1, &mut rng).velocity;
             let expect = 1.0 - (-(k as f32) * 0.1 / 0.1).exp();
-            assert!((v.vx - expect).abs() < 1e-5, "step {k}: {} vs {expect}", v.vx);
+            assert!(
+                (v.vx - expect).abs() < 1e-5,
+                "step {k}: {} vs {expect}",
+                v.vx
+            );
             assert!((v.omega - expect).abs() < 1e-5);
         }
     }
@@ -182,7 +190,12 @@ mod tests {
             ..Default::default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(0);
-        let v = c.apply(BodyTwist::ZERO, BodyTwist::new(1.0, 0.0, 0.0), 0.1, &mut rng);
+        let v = c.apply(
+            BodyTwist::ZERO,
+            BodyTwist::new(1.0, 0.0, 0.0),
+            0.1,
+            &mut rng,
+        );
         assert!((v.velocity.vx - 2.0).abs() < 1e-6);
     }
 }

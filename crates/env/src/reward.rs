@@ -288,7 +288,11 @@ mod tests {
         let c = RewardConfig::default();
         assert!((goal_attraction(&c, 10.0, 9.674) - 0.326).abs() < 1e-5);
         assert!((heading_alignment(&c, std::f32::consts::PI) + 1.0).abs() < 1e-6);
-        let s = smoothness(&c, BodyTwist::new(1.0, 2.0, 0.5), BodyTwist::new(0.0, 0.0, 0.0));
+        let s = smoothness(
+            &c,
+            BodyTwist::new(1.0, 2.0, 0.5),
+            BodyTwist::new(0.0, 0.0, 0.0),
+        );
         assert!((s + 0.05 * 5.25).abs() < 1e-6);
         assert!((yaw_damping(&c, 2.0) + 0.04).abs() < 1e-7);
         assert_eq!(time_cost(&c), -0.5);

@@ -425,7 +425,13 @@ mod tests {
         for a in [-7.0, -PI, 0.0, PI, 3.5 * PI, 100.0] {
             let w = wrap_angle(a);
             assert!(w > -PI - 1e-6 && w <= PI + 1e-6, "{a} -> {w}");
-            assert!(close((a - w).rem_euclid(2.0 * PI).min(2.0 * PI - (a - w).rem_euclid(2.0 * PI)), 0.0, 1e-4));
+            assert!(close(
+                (a - w)
+                    .rem_euclid(2.0 * PI)
+                    .min(2.0 * PI - (a - w).rem_euclid(2.0 * PI)),
+                0.0,
+                1e-4
+            ));
         }
     }
 

@@ -56,9 +56,7 @@ impl Lidar {
         let body_dirs = (0..n)
             .map(|i| Vec2::from_angle(Self::angle_of(n, i)))
             .collect();
-        let sector_of = (0..n)
-            .map(|i| (i * config.sectors / n) as u32)
-            .collect();
+        let sector_of = (0..n).map(|i| (i * config.sectors / n) as u32).collect();
         Ok(Self {
             config,
             body_dirs,
@@ -154,12 +152,16 @@ pub(crate) fn ray_to_walls(p: Vec2, d: Vec2, min: Vec2, max: Vec2) -> f32 {
     tx.min(ty).max(0.0)
 }
 
-/// First hit of a unit ray from `p` with a solid disc, if any. `oc = c − p`,
-/// `c2 = |oc|² − r²` are passed in because the caller reuses them across beams.
+/// First hit of a unit ray from `p` with a solid disc of radius² `r2`, if any.
+/// `oc = c − p` and `c2 = |oc|² − r²` are passed in because the caller reuses them
+/// across beams. The discriminant is formed as `r² − h²`, `h` the distance from the
+/// centre to the ray's line, which keeps grazing beams accurate in f32 (the textbook
+/// `b² − c2` cancels two large numbers there).
 #[inline]
-pub(crate) fn ray_to_disc(oc: Vec2, c2: f32, d: Vec2) -> Option<f32> {
+pub(crate) fn ray_to_disc(oc: Vec2, r2: f32, c2: f32, d: Vec2) -> Option<f32> {
     let b = d.dot(oc);
-    let disc = b * b - c2;
+    let h = oc - d * b;
+    let disc = r2 - h.length_squared();
     if disc < 0.0 {
         return None;
     }

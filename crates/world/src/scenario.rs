@@ -79,7 +79,10 @@ fn check_positive(field: &str, v: f32) -> Result<(), ScenarioError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(invalid(field, format!("must be positive and finite, got {v}")))
+        Err(invalid(
+            field,
+            format!("must be positive and finite, got {v}"),
+        ))
     }
 }
 
@@ -91,8 +94,7 @@ impl Scenario {
         if !(b.min.is_finite() && b.max.is_finite() && b.max.x > b.min.x && b.max.y > b.min.y) {
             return Err(invalid("bounds", "max must exceed min on both axes"));
         }
-        if !(self.start.x.is_finite() && self.start.y.is_finite() && self.start.theta.is_finite())
-        {
+        if !(self.start.x.is_finite() && self.start.y.is_finite() && self.start.theta.is_finite()) {
             return Err(invalid("start", "must be finite"));
         }
         if !b.contains(self.start.position(), 0.0) {
@@ -141,11 +143,20 @@ impl Span {
     }
 
     fn check(&self, field: &str, allow_zero: bool) -> Result<(), ScenarioError> {
-        let ok_low = if allow_zero { self.0 >= 0.0 } else { self.0 > 0.0 };
+        let ok_low = if allow_zero {
+            self.0 >= 0.0
+        } else {
+            self.0 > 0.0
+        };
         if !(self.0.is_finite() && self.1.is_finite() && ok_low && self.1 >= self.0) {
             return Err(invalid(
                 field,
-                format!("needs 0 {} low <= high, got ({}, {})", if allow_zero { "<=" } else { "<" }, self.0, self.1),
+                format!(
+                    "needs 0 {} low <= high, got ({}, {})",
+                    if allow_zero { "<=" } else { "<" },
+                    self.0,
+                    self.1
+                ),
             ));
         }
         Ok(())
@@ -305,9 +316,14 @@ impl ScenarioGenerator {
             return Err(invalid("targets.count", "at least one target is needed"));
         }
         if !(self.targets.wall_margin.is_finite() && self.targets.wall_margin >= 0.0) {
-            return Err(invalid("targets.wall_margin", "must be finite and not negative"));
+            return Err(invalid(
+                "targets.wall_margin",
+                "must be finite and not negative",
+            ));
         }
-        if !(self.targets.min_spacing >= 0.0 && self.targets.max_spacing >= self.targets.min_spacing) {
+        if !(self.targets.min_spacing >= 0.0
+            && self.targets.max_spacing >= self.targets.min_spacing)
+        {
             return Err(invalid(
                 "targets.min_spacing",
                 "needs 0 <= min_spacing <= max_spacing",
@@ -316,12 +332,18 @@ impl ScenarioGenerator {
         self.movers.radius.check("movers.radius", false)?;
         self.movers.speed.check("movers.speed", true)?;
         if !(self.movers.segment_length.is_finite() && self.movers.segment_length >= 0.0) {
-            return Err(invalid("movers.segment_length", "must be finite and not negative"));
+            return Err(invalid(
+                "movers.segment_length",
+                "must be finite and not negative",
+            ));
         }
         if let Placement::NearRoute { spread } = self.movers.placement
             && !(spread.is_finite() && spread >= 0.0)
         {
-            return Err(invalid("movers.placement.spread", "must be finite and not negative"));
+            return Err(invalid(
+                "movers.placement.spread",
+                "must be finite and not negative",
+            ));
         }
         if self.statics.count > 0 && self.statics.kinds.is_empty() {
             return Err(invalid("statics.kinds", "list at least one kind"));
@@ -352,7 +374,9 @@ impl ScenarioGenerator {
         };
         let start = Pose::new(self.start.x, self.start.y, theta);
         let targets = self.place_targets(&mut rng, &bounds)?;
-        let keep_clear: Vec<Vec2> = std::iter::once(self.start).chain(targets.iter().copied()).collect();
+        let keep_clear: Vec<Vec2> = std::iter::once(self.start)
+            .chain(targets.iter().copied())
+            .collect();
         let mut static_obstacles = self.fixed_obstacles.clone();
         for k in 0..self.statics.count {
             static_obstacles.push(self.place_static(&mut rng, &bounds, &keep_clear, k)?);
@@ -373,12 +397,19 @@ impl ScenarioGenerator {
         Ok(scenario)
     }
 
-    fn place_targets(&self, rng: &mut ChaCha8Rng, bounds: &Bounds) -> Result<Vec<Vec2>, ScenarioError> {
+    fn place_targets(
+        &self,
+        rng: &mut ChaCha8Rng,
+        bounds: &Bounds,
+    ) -> Result<Vec<Vec2>, ScenarioError> {
         let g = &self.targets;
         let lo = bounds.min + Vec2::splat(g.wall_margin);
         let hi = bounds.max - Vec2::splat(g.wall_margin);
         if lo.x >= hi.x || lo.y >= hi.y {
-            return Err(invalid("targets.wall_margin", "leaves no room inside the map"));
+            return Err(invalid(
+                "targets.wall_margin",
+                "leaves no room inside the map",
+            ));
         }
         let mut out: Vec<Vec2> = Vec::with_capacity(g.count);
         for k in 0..g.count {
@@ -511,7 +542,10 @@ impl ScenarioGenerator {
             if !bounds.contains(c, r) {
                 continue;
             }
-            if keep_clear.iter().all(|q| (c - *q).length() - r >= self.clearance) {
+            if keep_clear
+                .iter()
+                .all(|q| (c - *q).length() - r >= self.clearance)
+            {
                 return Ok(shape);
             }
         }
@@ -547,7 +581,9 @@ mod tests {
             assert_eq!(s.targets.len(), 2);
             assert_eq!(s.moving_obstacles.len(), 5);
             assert_eq!(s.static_obstacles.len(), 3);
-            let pts: Vec<Vec2> = std::iter::once(s.start.position()).chain(s.targets.clone()).collect();
+            let pts: Vec<Vec2> = std::iter::once(s.start.position())
+                .chain(s.targets.clone())
+                .collect();
             for m in &s.moving_obstacles {
                 assert!((1.5..=2.5).contains(&m.radius));
                 assert!((m.segment_length() - 6.0).abs() < 1e-4);
@@ -559,7 +595,11 @@ mod tests {
             }
             for (i, t) in s.targets.iter().enumerate() {
                 assert!(s.bounds.contains(*t, 5.0));
-                let prev = if i == 0 { s.start.position() } else { s.targets[i - 1] };
+                let prev = if i == 0 {
+                    s.start.position()
+                } else {
+                    s.targets[i - 1]
+                };
                 assert!((*t - prev).length() >= 10.0);
             }
         }
@@ -579,7 +619,10 @@ mod tests {
             max_tries: 50,
             ..Default::default()
         };
-        assert!(matches!(g.generate(1), Err(ScenarioError::Placement { .. })));
+        assert!(matches!(
+            g.generate(1),
+            Err(ScenarioError::Placement { .. })
+        ));
     }
 
     #[test]

@@ -196,13 +196,26 @@ impl ShapeSpec {
                 positive("U thickness", t)?;
                 let arm_y = inner_width / 2.0 + t / 2.0;
                 let boxes = [
-                    (Vec2::new(t / 2.0, 0.0), Vec2::new(t / 2.0, inner_width / 2.0 + t)),
-                    (Vec2::new(t + depth / 2.0, arm_y), Vec2::new(depth / 2.0, t / 2.0)),
-                    (Vec2::new(t + depth / 2.0, -arm_y), Vec2::new(depth / 2.0, t / 2.0)),
+                    (
+                        Vec2::new(t / 2.0, 0.0),
+                        Vec2::new(t / 2.0, inner_width / 2.0 + t),
+                    ),
+                    (
+                        Vec2::new(t + depth / 2.0, arm_y),
+                        Vec2::new(depth / 2.0, t / 2.0),
+                    ),
+                    (
+                        Vec2::new(t + depth / 2.0, -arm_y),
+                        Vec2::new(depth / 2.0, t / 2.0),
+                    ),
                 ];
                 boxes
                     .iter()
-                    .map(|(c, h)| Ok(Part::Convex(ConvexPart::new(local_box(base, facing, *c, *h))?)))
+                    .map(|(c, h)| {
+                        Ok(Part::Convex(ConvexPart::new(local_box(
+                            base, facing, *c, *h,
+                        ))?))
+                    })
                     .collect()
             }
             ShapeSpec::LTrap {
@@ -216,12 +229,22 @@ impl ShapeSpec {
                 positive("L arm_b", arm_b)?;
                 positive("L thickness", t)?;
                 let boxes = [
-                    (Vec2::new(arm_a / 2.0, t / 2.0), Vec2::new(arm_a / 2.0, t / 2.0)),
-                    (Vec2::new(t / 2.0, arm_b / 2.0), Vec2::new(t / 2.0, arm_b / 2.0)),
+                    (
+                        Vec2::new(arm_a / 2.0, t / 2.0),
+                        Vec2::new(arm_a / 2.0, t / 2.0),
+                    ),
+                    (
+                        Vec2::new(t / 2.0, arm_b / 2.0),
+                        Vec2::new(t / 2.0, arm_b / 2.0),
+                    ),
                 ];
                 boxes
                     .iter()
-                    .map(|(c, h)| Ok(Part::Convex(ConvexPart::new(local_box(corner, angle, *c, *h))?)))
+                    .map(|(c, h)| {
+                        Ok(Part::Convex(ConvexPart::new(local_box(
+                            corner, angle, *c, *h,
+                        ))?))
+                    })
                     .collect()
             }
             ShapeSpec::VTrap {
@@ -314,7 +337,11 @@ mod tests {
             .map(|k| Vec2::from_angle(k as f32 * 4.0 * std::f32::consts::PI / 5.0))
             .collect();
         assert!(ShapeSpec::Polygon { points: star }.parts().is_err());
-        let cw = vec![Vec2::new(0.0, 0.0), Vec2::new(0.0, 1.0), Vec2::new(1.0, 0.0)];
+        let cw = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.0, 1.0),
+            Vec2::new(1.0, 0.0),
+        ];
         assert!(ShapeSpec::Polygon { points: cw }.parts().is_ok());
     }
 

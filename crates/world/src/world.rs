@@ -1,11 +1,11 @@
 //! The world at one instant: map walls, static parts, movers; LiDAR and footprint
 //! queries against it.
 
+use crate::WorldError;
 use crate::lidar::{Lidar, LidarScan, beam_window, ray_to_disc, ray_to_walls};
 use crate::mover::MoverSpec;
 use crate::scenario::{Bounds, Scenario};
 use crate::shapes::{ConvexPart, Part};
-use crate::WorldError;
 use glam::Vec2;
 use omninav_kinematics::{Footprint, Pose, wrap_angle};
 use parry2d::math::Pose as PPose;
@@ -142,7 +142,8 @@ impl World {
         for (c, radius) in discs {
             let oc = c - p;
             let dist2 = oc.length_squared();
-            let c2 = dist2 - radius * radius;
+            let r2 = radius * radius;
+            let c2 = dist2 - r2;
             if c2 <= 0.0 {
                 scan.ranges.fill(0.0);
                 break;
@@ -155,7 +156,7 @@ impl World {
             let half = (radius / dist).asin();
             for_each_beam(lidar, rel, half, |i| {
                 let d = rot.rotate(lidar.body_directions()[i]);
-                if let Some(t) = ray_to_disc(oc, c2, d) {
+                if let Some(t) = ray_to_disc(oc, r2, c2, d) {
                     let r = &mut scan.ranges[i];
                     if t < *r {
                         *r = t;
@@ -178,10 +179,10 @@ impl World {
             for_each_beam(lidar, rel, half, |i| {
                 let d = rot.rotate(lidar.body_directions()[i]);
                 let r = &mut scan.ranges[i];
-                if let Some(t) = c.part.polygon.cast_local_ray(&Ray::new(p, d), *r, true) {
-                    if t < *r {
-                        *r = t;
-                    }
+                if let Some(t) = c.part.polygon.cast_local_ray(&Ray::new(p, d), *r, true)
+                    && t < *r
+                {
+                    *r = t;
                 }
             });
         }
@@ -390,7 +391,11 @@ mod tests {
         assert!((scan.ranges[90] - 10.0).abs() < 1e-4); // right (−90°)
         assert!((scan.sectors[18] - 4.0).abs() < 1e-5);
         // Turned around, the disc is behind.
-        w.scan(&lidar, &Pose::new(0.0, 0.0, std::f32::consts::PI), &mut scan);
+        w.scan(
+            &lidar,
+            &Pose::new(0.0, 0.0, std::f32::consts::PI),
+            &mut scan,
+        );
         assert!((scan.ranges[0] - 4.0).abs() < 1e-4);
     }
 

@@ -122,7 +122,10 @@ fn build(s: &Scene) -> (Scenario, Bounds) {
 /// Whether the sensor origin lies inside (or within `eps` of) any solid obstacle.
 fn origin_inside(s: &Scene, eps: f32) -> bool {
     let p = s.pose.position();
-    s.discs.iter().chain(&s.movers).any(|(c, r)| (p - *c).length() <= r + eps)
+    s.discs
+        .iter()
+        .chain(&s.movers)
+        .any(|(c, r)| (p - *c).length() <= r + eps)
         || s.boxes.iter().any(|(c, h, a)| {
             let l = Vec2::from_angle(-*a).rotate(p - *c);
             l.x.abs() <= h.x + eps && l.y.abs() <= h.y + eps
@@ -147,18 +150,16 @@ fn check_scan(s: &Scene, beams: usize, sectors: usize) -> Result<(), TestCaseErr
         (b.max, Vec2::new(b.min.x, b.max.y)),
         (Vec2::new(b.min.x, b.max.y), b.min),
     ];
-    let mut sector_min = vec![20.0f64; sectors];
-    for i in 0..beams {
-        let a = s.pose.theta as f64 - std::f64::consts::PI + i as f64 * std::f64::consts::TAU / beams as f64;
-        let d = Vec2::new(a.cos() as f32, a.sin() as f32);
+    // The reference along beam i with every obstacle grown by `grow` metres.
+    let reference = |d: Vec2, grow: f32| {
         let mut best = 20.0f64;
         for (c, r) in s.discs.iter().chain(&s.movers) {
-            if let Some(t) = ray_circle(p, d, *c, *r) {
+            if let Some(t) = ray_circle(p, d, *c, (*r + grow).max(1e-4)) {
                 best = best.min(t);
             }
         }
         for (c, h, ang) in &s.boxes {
-            let k = box_corners(*c, *h, *ang);
+            let k = box_corners(*c, (*h + Vec2::splat(grow)).max(Vec2::splat(1e-4)), *ang);
             for e in 0..4 {
                 if let Some(t) = ray_segment(p, d, k[e], k[(e + 1) % 4]) {
                     best = best.min(t);
@@ -170,22 +171,41 @@ fn check_scan(s: &Scene, beams: usize, sectors: usize) -> Result<(), TestCaseErr
                 best = best.min(t);
             }
         }
+        best
+    };
+    let mut sector_min = vec![20.0f64; sectors];
+    for i in 0..beams {
+        let a = s.pose.theta as f64 - std::f64::consts::PI
+            + i as f64 * std::f64::consts::TAU / beams as f64;
+        let d = Vec2::new(a.cos() as f32, a.sin() as f32);
+        let best = reference(d, 0.0);
         let got = scan.ranges[i] as f64;
+        // A beam that grazes an obstacle is ill-conditioned: a 1e-7 rad change of
+        // direction moves its hit by millimetres. The truth for any nearby ray lies
+        // between the references for slightly grown and slightly shrunk obstacles.
+        let (lo, hi) = (reference(d, 1e-3), reference(d, -1e-3));
         prop_assert!(
-            (got - best).abs() < 2e-3,
-            "beam {i}: scan {got} vs reference {best} in {s:?}"
+            got >= lo - 2e-3 && got <= hi + 2e-3,
+            "beam {i}: scan {got} outside [{lo}, {hi}] in {s:?}"
         );
+        if hi - lo < 1e-2 {
+            prop_assert!(
+                (got - best).abs() < 2e-3,
+                "beam {i}: scan {got} vs reference {best} in {s:?}"
+            );
+        }
         let k = i * sectors / beams;
-        sector_min[k] = sector_min[k].min(best);
+        sector_min[k] = sector_min[k].min(got);
     }
-    for k in 0..sectors {
-        prop_assert!((scan.sectors[k] as f64 - sector_min[k]).abs() < 2e-3);
+    // Sectors are the minima of their beams.
+    for (got, want) in scan.sectors.iter().zip(&sector_min) {
+        prop_assert_eq!(*got as f64, *want);
     }
     Ok(())
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(ProptestConfig::with_cases(1000))]
 
     #[test]
     fn scan_matches_analytic_reference(s in scene()) {
