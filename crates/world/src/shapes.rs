@@ -59,17 +59,31 @@ pub enum Part {
     Convex(ConvexPart),
 }
 
-/// A convex polygon with the bounding circle the ray and distance loops cull with.
+/// A convex polygon with what the hot loops need: counter-clockwise vertices with
+/// outward edge normals for the ray test, and a bounding circle for culling. The
+/// parry2d polygon serves the distance queries.
 #[derive(Clone, Debug)]
 pub struct ConvexPart {
     pub polygon: ConvexPolygon,
     pub center: Vec2,
     pub bound_radius: f32,
+    vertices: Vec<Vec2>,
+    normals: Vec<Vec2>,
 }
 
 impl ConvexPart {
-    fn new(points: Vec<Vec2>) -> Result<Self, WorldError> {
+    /// A part from the vertices of a strictly convex polygon, in either winding order.
+    pub fn new(points: Vec<Vec2>) -> Result<Self, WorldError> {
         let points = counter_clockwise_convex(points)?;
+        let n = points.len();
+        // For a counter-clockwise polygon the outside lies to the right of each edge.
+        let normals = (0..n)
+            .map(|i| {
+                let e = points[(i + 1) % n] - points[i];
+                Vec2::new(e.y, -e.x)
+            })
+            .collect();
+        let vertices = points.clone();
         let center = points.iter().copied().sum::<Vec2>() / points.len() as f32;
         let bound_radius = points
             .iter()
@@ -81,7 +95,46 @@ impl ConvexPart {
             polygon,
             center,
             bound_radius,
+            vertices,
+            normals,
         })
+    }
+
+    /// Counter-clockwise vertices.
+    pub fn vertices(&self) -> &[Vec2] {
+        &self.vertices
+    }
+
+    /// Whether `p` lies inside or on the boundary.
+    pub fn contains(&self, p: Vec2) -> bool {
+        self.vertices
+            .iter()
+            .zip(&self.normals)
+            .all(|(v, n)| n.dot(p - *v) <= 0.0)
+    }
+
+    /// First hit of the unit ray `p + t·d`, `0 ≤ t ≤ max`, with the solid polygon
+    /// (0 when `p` is inside). Cyrus–Beck clipping against each edge's half-plane:
+    /// a handful of multiply-adds, several times cheaper than the generic parry2d
+    /// query it is tested against.
+    #[inline]
+    pub fn cast_ray(&self, p: Vec2, d: Vec2, max: f32) -> Option<f32> {
+        let (mut t_in, mut t_out) = (0.0f32, max);
+        for (v, n) in self.vertices.iter().zip(&self.normals) {
+            let denom = n.dot(d);
+            let num = n.dot(*v - p);
+            if denom < 0.0 {
+                t_in = t_in.max(num / denom);
+            } else if denom > 0.0 {
+                t_out = t_out.min(num / denom);
+            } else if num < 0.0 {
+                return None;
+            }
+            if t_in > t_out {
+                return None;
+            }
+        }
+        Some(t_in)
     }
 }
 

@@ -9,7 +9,7 @@ use crate::shapes::{ConvexPart, Part};
 use glam::Vec2;
 use omninav_kinematics::{Footprint, Pose, wrap_angle};
 use parry2d::math::Pose as PPose;
-use parry2d::query::{self, Ray, RayCast};
+use parry2d::query;
 use parry2d::shape::Cuboid;
 
 /// Which obstacle a query result refers to. Static indices count the scenario's
@@ -57,6 +57,7 @@ pub struct World {
     bounds: Bounds,
     discs: Vec<StaticDisc>,
     convex: Vec<StaticConvex>,
+    static_count: usize,
     mover_specs: Vec<MoverSpec>,
     movers: Vec<MoverState>,
     time: f64,
@@ -83,6 +84,7 @@ impl World {
             bounds: scenario.bounds,
             discs,
             convex,
+            static_count: scenario.static_obstacles.len(),
             mover_specs: scenario.moving_obstacles.clone(),
             movers: Vec::new(),
             time: 0.0,
@@ -165,21 +167,31 @@ impl World {
             });
         }
         for c in &self.convex {
-            let oc = c.part.center - p;
-            let dist = oc.length();
-            if dist - c.part.bound_radius >= range {
+            let part = &c.part;
+            let oc = part.center - p;
+            if oc.length() - part.bound_radius >= range {
                 continue;
             }
-            let rel = wrap_angle(oc.y.atan2(oc.x) - pose.theta);
-            let half = if dist <= c.part.bound_radius {
-                std::f32::consts::PI
-            } else {
-                (c.part.bound_radius / dist).asin()
-            };
-            for_each_beam(lidar, rel, half, |i| {
+            if part.contains(p) {
+                scan.ranges.fill(0.0);
+                break;
+            }
+            // Seen from outside, a convex polygon spans less than π: its window runs
+            // between the extreme vertex bearings, far tighter than the bounding
+            // circle for the long thin walls traps are made of.
+            let base = oc.y.atan2(oc.x);
+            let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+            for v in part.vertices() {
+                let w = *v - p;
+                let a = wrap_angle(w.y.atan2(w.x) - base);
+                lo = lo.min(a);
+                hi = hi.max(a);
+            }
+            let rel = wrap_angle(base - pose.theta + (lo + hi) / 2.0);
+            for_each_beam(lidar, rel, (hi - lo) / 2.0, |i| {
                 let d = rot.rotate(lidar.body_directions()[i]);
                 let r = &mut scan.ranges[i];
-                if let Some(t) = c.part.polygon.cast_local_ray(&Ray::new(p, d), *r, true)
+                if let Some(t) = part.cast_ray(p, d, *r)
                     && t < *r
                 {
                     *r = t;
@@ -212,6 +224,21 @@ impl World {
                 discs.chain(convex).fold(f32::INFINITY, f32::min)
             }
         }
+    }
+
+    /// Every obstacle: the wall, each static obstacle, each mover.
+    pub fn obstacle_ids(&self) -> impl Iterator<Item = ObstacleId> + '_ {
+        std::iter::once(ObstacleId::Wall)
+            .chain((0..self.static_count).map(ObstacleId::Static))
+            .chain((0..self.movers.len()).map(ObstacleId::Mover))
+    }
+
+    /// Clearance from the footprint at `pose` to every obstacle, in
+    /// [`World::obstacle_ids`] order.
+    pub fn clearances(&self, footprint: &Footprint, pose: &Pose) -> Vec<(ObstacleId, f32)> {
+        self.obstacle_ids()
+            .map(|id| (id, self.clearance_to(footprint, pose, id)))
+            .collect()
     }
 
     /// The obstacle closest to the footprint at `pose`, walls included.
@@ -371,6 +398,11 @@ mod tests {
         assert!((c - (2.5 - 0.383)).abs() < 1e-4, "{c}");
         let n = w.nearest(&f, &pose);
         assert_eq!(n.obstacle, ObstacleId::Static(0));
+        let all = w.clearances(&f, &pose);
+        assert_eq!(all.len(), 3);
+        let min = all.iter().map(|c| c.1).fold(f32::INFINITY, f32::min);
+        assert_eq!(min, n.clearance);
+        assert!((all[2].1 - (10.0 - 1.0 - 0.383)).abs() < 1e-4);
         assert!(!w.collides(&f, &pose));
         assert!(w.collides(&f, &Pose::new(2.2, 0.0, 0.0)));
     }

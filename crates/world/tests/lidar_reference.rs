@@ -255,3 +255,33 @@ proptest! {
         prop_assert_eq!(world.collides(&f, &pose), parry <= 0.0 && ours <= 0.0);
     }
 }
+
+proptest! {
+    #[test]
+    fn convex_ray_test_matches_parry(
+        pts in prop::collection::vec((-3.0f32..3.0, -3.0f32..3.0), 3..10),
+        origin in (-8.0f32..8.0, -8.0f32..8.0),
+        angle in -3.2f32..3.2,
+    ) {
+        use parry2d::query::{Ray, RayCast};
+        use parry2d::shape::ConvexPolygon;
+        let pts: Vec<Vec2> = pts.into_iter().map(|(x, y)| Vec2::new(x, y)).collect();
+        let Some(hull) = ConvexPolygon::from_convex_hull(&pts) else { return Ok(()) };
+        let Ok(part) = omninav_world::ConvexPart::new(hull.points().to_vec()) else { return Ok(()) };
+        let p = Vec2::new(origin.0, origin.1);
+        let d = Vec2::from_angle(angle);
+        let ours = part.cast_ray(p, d, 30.0);
+        let theirs = hull.cast_local_ray(&Ray::new(p, d), 30.0, true);
+        match (ours, theirs) {
+            (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-3, "{a} vs {b}"),
+            (None, None) => {}
+            // A ray that only grazes a vertex may be called either way.
+            (a, b) => {
+                let t = a.or(b).unwrap();
+                let hit = p + d * t;
+                let near_vertex = part.vertices().iter().any(|v| (*v - hit).length() < 1e-2);
+                prop_assert!(near_vertex, "ours {a:?} parry {b:?}");
+            }
+        }
+    }
+}
