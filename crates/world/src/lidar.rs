@@ -133,23 +133,14 @@ impl LidarScan {
 }
 
 /// Distance along a unit ray from `p` inside an axis-aligned box to the box boundary.
+/// Written without branches (selects and one division per axis) so the beam loop
+/// vectorises; a zero direction component gives +∞ (or NaN, which `min` skips).
 #[inline]
 pub(crate) fn ray_to_walls(p: Vec2, d: Vec2, min: Vec2, max: Vec2) -> f32 {
-    let tx = if d.x > 0.0 {
-        (max.x - p.x) / d.x
-    } else if d.x < 0.0 {
-        (min.x - p.x) / d.x
-    } else {
-        f32::INFINITY
-    };
-    let ty = if d.y > 0.0 {
-        (max.y - p.y) / d.y
-    } else if d.y < 0.0 {
-        (min.y - p.y) / d.y
-    } else {
-        f32::INFINITY
-    };
-    tx.min(ty).max(0.0)
+    let gap_x = if d.x >= 0.0 { max.x - p.x } else { p.x - min.x };
+    let gap_y = if d.y >= 0.0 { max.y - p.y } else { p.y - min.y };
+    let t = (gap_x / d.x.abs()).min(gap_y / d.y.abs());
+    t.max(0.0)
 }
 
 /// First hit of a unit ray from `p` with a solid disc of radius² `r2`, if any.

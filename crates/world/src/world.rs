@@ -291,8 +291,17 @@ fn for_each_beam(lidar: &Lidar, rel: f32, half: f32, mut f: impl FnMut(usize)) {
         None => (0..n as usize).for_each(f),
         Some((lo, hi)) => {
             let hi = hi.min(lo + n - 1);
+            // The window lies within one turn of [0, N), so one add or subtract wraps
+            // it (an integer remainder per beam costs more than the beam test).
             for k in lo..=hi {
-                f(k.rem_euclid(n) as usize);
+                let i = if k < 0 {
+                    k + n
+                } else if k >= n {
+                    k - n
+                } else {
+                    k
+                };
+                f(i as usize);
             }
         }
     }
