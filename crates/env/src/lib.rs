@@ -25,11 +25,11 @@ mod scripted;
 mod vec_env;
 
 pub use config::{ConfigError, EpisodeConfig, EpisodeMode, OmniWheelConfig, ScenarioSource};
-pub use omniwheel::{Events, ObservationLayout, OmniWheel, StepInfo};
+pub use omniwheel::{Events, ObservationLayout, OmniWheel, OmniWheelState, StepInfo};
 pub use realism::{LagModel, RealismConfig};
 pub use reward::{RewardConfig, RewardTerms};
 pub use scripted::GoToGoal;
-pub use vec_env::{VecEnv, derive_seed};
+pub use vec_env::{VecEnv, VecEnvState, derive_seed};
 
 use omninav_world::{ScenarioError, WorldError};
 use thiserror::Error;
@@ -59,6 +59,17 @@ pub trait Env {
 
     /// Advances one control period.
     fn step(&mut self, action: &[f32]) -> Result<Step<Self::Info>, EnvError>;
+}
+
+/// An environment whose whole state can be saved and restored, so that a training run
+/// resumed from a checkpoint continues exactly where it stopped.
+pub trait Snapshot {
+    type State: serde::Serialize + serde::de::DeserializeOwned + Clone;
+
+    fn snapshot(&self) -> Self::State;
+
+    /// Puts the environment back in a saved state (config and code must be the same).
+    fn restore(&mut self, state: Self::State) -> Result<(), EnvError>;
 }
 
 /// Errors a caller of an environment can see.

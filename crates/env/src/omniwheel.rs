@@ -3,13 +3,13 @@
 use crate::config::{EpisodeMode, OmniWheelConfig};
 use crate::realism::RealismStep;
 use crate::reward::{self, EventFlags, RewardTerms};
-use crate::{Env, EnvError, Step};
+use crate::{Env, EnvError, Snapshot, Step};
 use glam::Vec2;
 use omninav_kinematics::{BodyTwist, Pose, saturate, world_to_body};
 use omninav_world::{Lidar, LidarScan, Nearest, ObstacleId, Scenario, World, disc_clearance};
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::f32::consts::PI;
 
 /// Where each feature sits in the observation vector (Eq. 3):
@@ -443,5 +443,64 @@ impl Env for OmniWheel {
             truncated,
             info,
         })
+    }
+}
+
+/// Everything that changes during an episode; with the config it determines the future.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OmniWheelState {
+    rng: ChaCha8Rng,
+    scenario: Scenario,
+    pose: Pose,
+    velocity: BodyTwist,
+    last_command: BodyTwist,
+    target: usize,
+    step: u32,
+    in_contact: bool,
+    collisions: u32,
+    episode_return: f32,
+    episode_seed: u64,
+    done: bool,
+}
+
+impl Snapshot for OmniWheel {
+    type State = OmniWheelState;
+
+    fn snapshot(&self) -> OmniWheelState {
+        OmniWheelState {
+            rng: self.rng.clone(),
+            scenario: self.scenario.clone(),
+            pose: self.pose,
+            velocity: self.velocity,
+            last_command: self.last_command,
+            target: self.target,
+            step: self.step,
+            in_contact: self.in_contact,
+            collisions: self.collisions,
+            episode_return: self.episode_return,
+            episode_seed: self.episode_seed,
+            done: self.done,
+        }
+    }
+
+    fn restore(&mut self, s: OmniWheelState) -> Result<(), EnvError> {
+        s.scenario.validate()?;
+        self.world = World::new(&s.scenario)?;
+        self.world
+            .set_time(s.step as f64 * self.config.episode.dt as f64);
+        self.rng = s.rng;
+        self.scenario = s.scenario;
+        self.pose = s.pose;
+        self.velocity = s.velocity;
+        self.last_command = s.last_command;
+        self.target = s.target;
+        self.step = s.step;
+        self.in_contact = s.in_contact;
+        self.collisions = s.collisions;
+        self.episode_return = s.episode_return;
+        self.episode_seed = s.episode_seed;
+        self.done = s.done;
+        self.world.scan(&self.lidar, &self.pose, &mut self.scan);
+        Ok(())
     }
 }

@@ -1,6 +1,6 @@
 //! N environment copies stepped together, with automatic reset.
 
-use crate::{Env, EnvError};
+use crate::{Env, EnvError, Snapshot};
 use rayon::prelude::*;
 
 /// A well-mixed seed for copy `index` of a run seeded with `base` (SplitMix64), so
@@ -176,5 +176,46 @@ where
 
     pub fn env(&self, i: usize) -> &E {
         &self.slots[i].env
+    }
+}
+
+/// A saved [`VecEnv`]: every copy's state and current observation.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct VecEnvState<S> {
+    pub envs: Vec<S>,
+    pub observations: Vec<Vec<f32>>,
+}
+
+impl<E: Env + Snapshot + Send> VecEnv<E>
+where
+    E::Info: Send,
+{
+    pub fn snapshot(&self) -> VecEnvState<E::State> {
+        VecEnvState {
+            envs: self.slots.iter().map(|s| s.env.snapshot()).collect(),
+            observations: self.slots.iter().map(|s| s.observation.clone()).collect(),
+        }
+    }
+
+    /// Restores a snapshot taken from a `VecEnv` of the same size and config.
+    pub fn restore(&mut self, state: VecEnvState<E::State>) -> Result<(), EnvError> {
+        if state.envs.len() != self.slots.len() || state.observations.len() != self.slots.len() {
+            return Err(EnvError::ActionSize {
+                expected: self.slots.len(),
+                got: state.envs.len(),
+            });
+        }
+        for ((slot, env), obs) in self
+            .slots
+            .iter_mut()
+            .zip(state.envs)
+            .zip(state.observations)
+        {
+            slot.env.restore(env)?;
+            slot.observation = obs;
+            slot.final_observation = None;
+        }
+        self.gather();
+        Ok(())
     }
 }

@@ -1,0 +1,232 @@
+//! Agent configuration: the policy architecture, PPO's hyper-parameters (Table 4 and
+//! SPEC §7), and the training run. All RON, all with the paper's defaults.
+
+use omninav_env::config::ConfigError;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Which actor-critic.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum PolicyKind {
+    /// Separate actor and critic MLPs (the paper's PPO).
+    Mlp,
+    /// One shared GRU feeding actor and critic heads (the paper's PPO-GRU, Fig. 8).
+    Gru,
+}
+
+/// Hidden-layer activation of the MLPs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Activation {
+    Tanh,
+    Relu,
+}
+
+/// The network. Defaults: the paper's sizes (3 × 512 MLPs; GRU hidden 512), tanh,
+/// orthogonal init with CleanRL's gains (√2 body, 0.01 policy head, 1.0 value head),
+/// state-independent log-σ starting at 0.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PolicyConfig {
+    pub kind: PolicyKind,
+    /// MLP hidden layer widths (each of actor and critic).
+    pub mlp_hidden: Vec<usize>,
+    /// GRU hidden size.
+    pub gru_hidden: usize,
+    pub activation: Activation,
+    pub body_gain: f64,
+    pub policy_head_gain: f64,
+    pub value_head_gain: f64,
+    pub initial_log_std: f32,
+}
+
+impl Default for PolicyConfig {
+    fn default() -> Self {
+        Self {
+            kind: PolicyKind::Gru,
+            mlp_hidden: vec![512, 512, 512],
+            gru_hidden: 512,
+            activation: Activation::Tanh,
+            body_gain: std::f64::consts::SQRT_2,
+            policy_head_gain: 0.01,
+            value_head_gain: 1.0,
+            initial_log_std: 0.0,
+        }
+    }
+}
+
+/// PPO. Defaults: Table 4 (lr 1e-4 actor / 2e-4 critic, 4096 steps per update from 20
+/// envs, batch 2048, γ 0.99, λ 0.95, ε 0.1, c2 0.01) and SPEC §7's decisions (c1 0.5,
+/// 10 epochs, global grad-norm clip 0.5, Adam ε 1e-5).
+///
+/// The learning rates apply by parameter: the critic head (and, for the MLP, the whole
+/// critic network) uses `critic_lr`; everything else — the actor network or the shared
+/// GRU, the actor head and log-σ — uses `actor_lr`. The shared GRU thus moves at the
+/// actor's rate while receiving the gradients of the whole loss (our decision).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PpoConfig {
+    pub actor_lr: f64,
+    pub critic_lr: f64,
+    pub num_envs: usize,
+    /// Transitions per update (split evenly over the envs, rounded up).
+    pub steps_per_update: usize,
+    /// Transitions per minibatch; for the GRU, whole env sequences are grouped to about
+    /// this many.
+    pub minibatch_size: usize,
+    pub epochs: usize,
+    pub gamma: f32,
+    pub gae_lambda: f32,
+    pub clip_epsilon: f32,
+    /// c1, value-loss weight (Eq. 19).
+    pub value_coef: f32,
+    /// c2, entropy bonus weight (Eq. 19).
+    pub entropy_coef: f32,
+    pub max_grad_norm: f32,
+    pub adam_epsilon: f32,
+    /// Stop an update's epochs once the approximate KL exceeds this.
+    pub target_kl: Option<f32>,
+    /// Linearly anneal both learning rates to 0 over the run.
+    pub anneal_lr: bool,
+    pub normalize_observations: bool,
+    /// Divide rewards by the running std of the discounted return (SPEC §9: required).
+    pub scale_rewards: bool,
+    /// Clip for normalised observations and scaled rewards.
+    pub clip_normalized: f32,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            actor_lr: 1e-4,
+            critic_lr: 2e-4,
+            num_envs: 20,
+            steps_per_update: 4096,
+            minibatch_size: 2048,
+            epochs: 10,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            clip_epsilon: 0.1,
+            value_coef: 0.5,
+            entropy_coef: 0.01,
+            max_grad_norm: 0.5,
+            adam_epsilon: 1e-5,
+            target_kl: None,
+            anneal_lr: false,
+            normalize_observations: true,
+            scale_rewards: true,
+            clip_normalized: 10.0,
+        }
+    }
+}
+
+impl PpoConfig {
+    /// Steps each env takes per rollout.
+    pub fn rollout_len(&self) -> usize {
+        self.steps_per_update.div_ceil(self.num_envs)
+    }
+
+    pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(
+                    file,
+                    name,
+                    format!("must be positive and finite, got {v}"),
+                ))
+            }
+        };
+        pos("actor_lr", self.actor_lr)?;
+        pos("critic_lr", self.critic_lr)?;
+        pos("clip_epsilon", self.clip_epsilon as f64)?;
+        pos("max_grad_norm", self.max_grad_norm as f64)?;
+        pos("adam_epsilon", self.adam_epsilon as f64)?;
+        pos("clip_normalized", self.clip_normalized as f64)?;
+        for (name, v) in [("gamma", self.gamma), ("gae_lambda", self.gae_lambda)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(ConfigError::invalid(
+                    file,
+                    name,
+                    format!("must lie in [0, 1], got {v}"),
+                ));
+            }
+        }
+        for (name, v) in [
+            ("value_coef", self.value_coef),
+            ("entropy_coef", self.entropy_coef),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ConfigError::invalid(
+                    file,
+                    name,
+                    format!("must be finite and not negative, got {v}"),
+                ));
+            }
+        }
+        for (name, v) in [
+            ("num_envs", self.num_envs),
+            ("steps_per_update", self.steps_per_update),
+            ("minibatch_size", self.minibatch_size),
+            ("epochs", self.epochs),
+        ] {
+            if v == 0 {
+                return Err(ConfigError::invalid(file, name, "must be at least 1"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One training run: which environment, which policy, how long, where to write.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Environment file, relative to this file.
+    pub env: String,
+    pub policy: PolicyConfig,
+    pub ppo: PpoConfig,
+    pub total_steps: u64,
+    pub seed: u64,
+    /// Save a checkpoint every this many updates (and always at the end).
+    pub checkpoint_every: usize,
+    /// Episodes averaged in the logged mean reward and success rate.
+    pub stats_window: usize,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            env: "env/train.ron".into(),
+            policy: PolicyConfig::default(),
+            ppo: PpoConfig::default(),
+            total_steps: 2_000_000,
+            seed: 0,
+            checkpoint_every: 10,
+            stats_window: 50,
+        }
+    }
+}
+
+impl TrainConfig {
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let cfg: TrainConfig = omninav_env::config::load_ron(path)?;
+        cfg.ppo.validate(path)?;
+        if cfg.policy.gru_hidden == 0 || cfg.policy.mlp_hidden.iter().any(|h| *h == 0) {
+            return Err(ConfigError::invalid(
+                path,
+                "policy",
+                "layer sizes must be at least 1",
+            ));
+        }
+        Ok(cfg)
+    }
+
+    /// The environment file this config names, resolved against the config's folder.
+    pub fn env_path(&self, config_path: &Path) -> std::path::PathBuf {
+        config_path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&self.env)
+    }
+}

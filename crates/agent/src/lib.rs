@@ -1,0 +1,33 @@
+//! Learned navigation for omninav: clipped PPO with GAE on burn.
+//!
+//! This crate owns:
+//! - the actor-critics ([`policy`]): separate actor and critic MLPs (the paper's PPO)
+//!   and one shared GRU feeding actor and critic heads (PPO-GRU), with a Gaussian
+//!   policy of state-independent log-σ;
+//! - rollouts from a [`omninav_env::VecEnv`], GAE that bootstraps truncated episodes
+//!   ([`gae`]), the PPO update in the paper's order ([`ppo`]), observation
+//!   normalisation and reward scaling ([`normalize`]);
+//! - the training loop with metrics, checkpoints and exact resume ([`train`]);
+//! - a trained policy as a deterministic controller ([`controller`]);
+//! - configuration with Table 4's defaults ([`config`]) and the backend choice
+//!   ([`backend`]); small diagnostic tasks ([`tasks`]).
+//!
+//! Architecture invariant: the agent sees the environment only through the `Env`
+//! trait; it knows nothing of geometry, LiDAR or rewards' terms. It never names a burn
+//! backend outside [`backend`].
+
+pub mod backend;
+pub mod config;
+pub mod controller;
+pub mod gae;
+pub mod normalize;
+pub mod policy;
+pub mod ppo;
+pub mod tasks;
+pub mod train;
+
+pub use backend::Backend;
+pub use config::{Activation, PolicyConfig, PolicyKind, PpoConfig, TrainConfig};
+pub use controller::PolicyController;
+pub use policy::{ActorCritic, GruActorCritic, MlpActorCritic};
+pub use train::{BuildPolicy, EpisodeOutcome, TrainError, Trainer, UpdateMetrics};

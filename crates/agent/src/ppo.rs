@@ -1,0 +1,503 @@
+//! The PPO update, in the paper's order (Eq. 14–19): for each epoch, for each
+//! minibatch — log-probabilities under the new policy, ratio, clipped surrogate, value
+//! loss, entropy, one optimiser step.
+
+use crate::config::PpoConfig;
+use crate::policy::ActorCritic;
+use burn::module::{Module, ModuleVisitor, Param, ParamId};
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::Rng;
+use rand::seq::SliceRandom;
+use serde::{Deserialize, Serialize};
+
+const LN_2PI: f32 = 1.837_877_1;
+
+/// log N(a | μ, σ) summed over action dimensions: `[B, A]` → `[B]`.
+pub fn gaussian_log_prob(mean: Tensor<2>, log_std: Tensor<1>, actions: Tensor<2>) -> Tensor<1> {
+    let [_, a] = mean.dims();
+    let log_std = log_std.unsqueeze_dim::<2>(0);
+    let z = (actions - mean) / log_std.clone().exp();
+    let quad = z
+        .powi_scalar(2)
+        .sum_dim(1)
+        .squeeze_dim::<1>(1)
+        .mul_scalar(-0.5);
+    quad - log_std.sum() - 0.5 * a as f32 * LN_2PI
+}
+
+/// Entropy of the diagonal Gaussian (independent of the state): `Σ log σ + A(1 + ln 2π)/2`.
+pub fn gaussian_entropy(log_std: Tensor<1>) -> Tensor<1> {
+    let a = log_std.dims()[0];
+    log_std.sum().add_scalar(0.5 * a as f32 * (1.0 + LN_2PI))
+}
+
+/// The terms of Eq. 19 for one minibatch, each a one-element tensor.
+pub struct Loss {
+    /// `−L_CLIP + c1·L_VF − c2·S`.
+    pub total: Tensor<1>,
+    /// `−L_CLIP`: the negated clipped surrogate (Eq. 14–15).
+    pub policy: Tensor<1>,
+    /// `L_VF`: mean squared error of the value (Eq. 17).
+    pub value: Tensor<1>,
+    /// `S`: the policy entropy (Eq. 18).
+    pub entropy: Tensor<1>,
+    /// `mean((r − 1) − log r)`, an estimate of KL(old ‖ new).
+    pub approx_kl: Tensor<1>,
+    /// Fraction of samples whose ratio left `[1 − ε, 1 + ε]`.
+    pub clip_fraction: Tensor<1>,
+}
+
+/// PPO's loss for one minibatch. Advantages are normalised within the minibatch.
+pub fn ppo_loss(
+    new_log_prob: Tensor<1>,
+    old_log_prob: Tensor<1>,
+    advantages: Tensor<1>,
+    values: Tensor<1>,
+    returns: Tensor<1>,
+    entropy: Tensor<1>,
+    cfg: &PpoConfig,
+) -> Loss {
+    let n = advantages.dims()[0];
+    let adv_mean = advantages.clone().mean();
+    let centred = advantages - adv_mean.unsqueeze();
+    let adv_std = if n > 1 {
+        (centred.clone().powi_scalar(2).sum() / (n as f32 - 1.0)).sqrt()
+    } else {
+        Tensor::ones([1], &centred.device())
+    };
+    let adv = centred / adv_std.add_scalar(1e-8).unsqueeze();
+    let log_ratio = new_log_prob - old_log_prob;
+    let ratio = log_ratio.clone().exp();
+    let eps = cfg.clip_epsilon;
+    let unclipped = ratio.clone() * adv.clone();
+    let clipped = ratio.clone().clamp(1.0 - eps, 1.0 + eps) * adv;
+    let policy = unclipped.min_pair(clipped).mean().neg();
+    let value = (values - returns).powi_scalar(2).mean();
+    let total = policy.clone() + value.clone().mul_scalar(cfg.value_coef)
+        - entropy.clone().mul_scalar(cfg.entropy_coef);
+    let approx_kl = (ratio.clone().sub_scalar(1.0) - log_ratio).mean().detach();
+    let clip_fraction = ratio
+        .sub_scalar(1.0)
+        .abs()
+        .greater_elem(eps)
+        .float()
+        .mean()
+        .detach();
+    Loss {
+        total,
+        policy,
+        value,
+        entropy,
+        approx_kl,
+        clip_fraction,
+    }
+}
+
+/// A rollout ready for the update, time-major (`index = t·N + i`).
+#[derive(Clone, Debug, Default)]
+pub struct Batch {
+    pub steps: usize,
+    pub envs: usize,
+    pub obs_dim: usize,
+    pub act_dim: usize,
+    pub observations: Vec<f32>,
+    pub actions: Vec<f32>,
+    pub log_probs: Vec<f32>,
+    pub values: Vec<f32>,
+    pub advantages: Vec<f32>,
+    pub returns: Vec<f32>,
+    /// 1 where the observation is the first of an episode (the hidden state was zeroed
+    /// before the policy saw it).
+    pub starts: Vec<f32>,
+    /// Each env's hidden state at the rollout start, `[N, H]` (empty for an MLP).
+    pub initial_hidden: Vec<f32>,
+    pub hidden: usize,
+}
+
+/// Per-update diagnostics, averaged over the minibatches run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct UpdateStats {
+    pub policy_loss: f32,
+    pub value_loss: f32,
+    pub entropy: f32,
+    pub approx_kl: f32,
+    pub clip_fraction: f32,
+    pub grad_norm: f32,
+    pub explained_variance: f32,
+    pub epochs_run: usize,
+    pub minibatches: usize,
+}
+
+/// The two Adam optimisers: one for the critic's parameters, one for the rest.
+pub struct Optimisers {
+    pub actor: burn::optim::ModuleOptimizer,
+    pub critic: burn::optim::ModuleOptimizer,
+}
+
+impl Optimisers {
+    pub fn new(cfg: &PpoConfig) -> Self {
+        let adam = || AdamConfig::new().with_epsilon(cfg.adam_epsilon).init();
+        Self {
+            actor: adam(),
+            critic: adam(),
+        }
+    }
+}
+
+/// Sums the squares of every gradient the visitor finds.
+struct SquaredNorm<'a> {
+    grads: &'a GradientsParams,
+    total: Option<Tensor<1>>,
+}
+
+impl ModuleVisitor for SquaredNorm<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        if let Some(g) = self.grads.get::<D>(param.id) {
+            let s = g.powi_scalar(2).sum();
+            self.total = Some(match self.total.take() {
+                Some(t) => t + s,
+                None => s,
+            });
+        }
+    }
+}
+
+struct Scale<'a> {
+    grads: &'a mut GradientsParams,
+    factor: f32,
+}
+
+impl ModuleVisitor for Scale<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        if let Some(g) = self.grads.remove::<D>(param.id) {
+            self.grads.register(param.id, g.mul_scalar(self.factor));
+        }
+    }
+}
+
+/// Clips the global L2 norm of all gradients (both groups together) to `max`;
+/// returns the norm before clipping.
+pub fn clip_global_norm<M: Module>(
+    model: &M,
+    groups: &mut [&mut GradientsParams],
+    max: f32,
+) -> f32 {
+    let mut total = 0.0f32;
+    for g in groups.iter() {
+        let mut v = SquaredNorm {
+            grads: g,
+            total: None,
+        };
+        model.visit(&mut v);
+        if let Some(t) = v.total {
+            total += t.into_scalar::<f32>();
+        }
+    }
+    let norm = total.sqrt();
+    if norm > max && norm.is_finite() {
+        let factor = max / (norm + 1e-6);
+        for g in groups.iter_mut() {
+            model.visit(&mut Scale { grads: g, factor });
+        }
+    }
+    norm
+}
+
+fn tensor3(data: Vec<f32>, shape: [usize; 3], device: &Device) -> Tensor<3> {
+    Tensor::from_data(TensorData::new(data, shape), device)
+}
+
+fn tensor2(data: Vec<f32>, shape: [usize; 2], device: &Device) -> Tensor<2> {
+    Tensor::from_data(TensorData::new(data, shape), device)
+}
+
+fn tensor1(data: Vec<f32>, device: &Device) -> Tensor<1> {
+    let n = data.len();
+    Tensor::from_data(TensorData::new(data, [n]), device)
+}
+
+/// One minibatch as sequences: which `(env, t_start, len)` windows it holds.
+struct Minibatch {
+    /// `(env, first step)` of each sequence; all sequences have length `len`.
+    sequences: Vec<(usize, usize)>,
+    len: usize,
+    /// Whether each sequence replays from the stored initial hidden state.
+    from_rollout_start: bool,
+}
+
+/// Minibatches for one epoch. A recurrent policy gets whole env sequences (so the
+/// hidden state can be replayed from the rollout start); a feed-forward one gets
+/// random single transitions.
+fn minibatches(
+    batch: &Batch,
+    cfg: &PpoConfig,
+    recurrent: bool,
+    rng: &mut impl Rng,
+) -> Vec<Minibatch> {
+    if recurrent {
+        let mut envs: Vec<usize> = (0..batch.envs).collect();
+        envs.shuffle(rng);
+        let per = (cfg.minibatch_size / batch.steps).clamp(1, batch.envs);
+        envs.chunks(per)
+            .map(|c| Minibatch {
+                sequences: c.iter().map(|e| (*e, 0)).collect(),
+                len: batch.steps,
+                from_rollout_start: true,
+            })
+            .collect()
+    } else {
+        let mut idx: Vec<usize> = (0..batch.steps * batch.envs).collect();
+        idx.shuffle(rng);
+        idx.chunks(cfg.minibatch_size.min(idx.len()))
+            .map(|c| Minibatch {
+                sequences: c.iter().map(|k| (k % batch.envs, k / batch.envs)).collect(),
+                len: 1,
+                from_rollout_start: false,
+            })
+            .collect()
+    }
+}
+
+/// The minibatch's data as tensors on `device`, sequence-major `[B, T, ·]`.
+struct MinibatchTensors {
+    obs: Tensor<3>,
+    starts: Tensor<2>,
+    h0: Option<Tensor<2>>,
+    actions: Tensor<2>,
+    old_log_prob: Tensor<1>,
+    advantages: Tensor<1>,
+    returns: Tensor<1>,
+}
+
+fn gather(batch: &Batch, mb: &Minibatch, device: &Device) -> MinibatchTensors {
+    let (n, d, a) = (batch.envs, batch.obs_dim, batch.act_dim);
+    let b = mb.sequences.len();
+    let len = mb.len;
+    let mut obs = Vec::with_capacity(b * len * d);
+    let mut starts = Vec::with_capacity(b * len);
+    let mut actions = Vec::with_capacity(b * len * a);
+    let mut old = Vec::with_capacity(b * len);
+    let mut adv = Vec::with_capacity(b * len);
+    let mut ret = Vec::with_capacity(b * len);
+    for &(e, t0) in &mb.sequences {
+        for t in t0..t0 + len {
+            let k = t * n + e;
+            obs.extend_from_slice(&batch.observations[k * d..(k + 1) * d]);
+            starts.push(batch.starts[k]);
+            actions.extend_from_slice(&batch.actions[k * a..(k + 1) * a]);
+            old.push(batch.log_probs[k]);
+            adv.push(batch.advantages[k]);
+            ret.push(batch.returns[k]);
+        }
+    }
+    let h0 = (mb.from_rollout_start && batch.hidden > 0).then(|| {
+        let h = batch.hidden;
+        let mut v = Vec::with_capacity(b * h);
+        for &(e, _) in &mb.sequences {
+            v.extend_from_slice(&batch.initial_hidden[e * h..(e + 1) * h]);
+        }
+        tensor2(v, [b, h], device)
+    });
+    MinibatchTensors {
+        obs: tensor3(obs, [b, len, d], device),
+        starts: tensor2(starts, [b, len], device),
+        h0,
+        actions: tensor2(actions, [b * len, a], device),
+        old_log_prob: tensor1(old, device),
+        advantages: tensor1(adv, device),
+        returns: tensor1(ret, device),
+    }
+}
+
+/// Log-probs and values of a minibatch under `model`, flattened to `[B·T]`.
+fn evaluate<P: ActorCritic>(model: &P, t: &MinibatchTensors) -> (Tensor<1>, Tensor<1>, Tensor<1>) {
+    let (mean, value) = model.sequence(t.obs.clone(), t.starts.clone(), t.h0.clone());
+    let [b, len, a] = mean.dims();
+    let mean = mean.reshape([b * len, a]);
+    let log_std = model.log_std();
+    let logp = gaussian_log_prob(mean, log_std.clone(), t.actions.clone());
+    (logp, value.reshape([b * len]), gaussian_entropy(log_std))
+}
+
+/// Replays a whole rollout through the training path: the log-probs and values the
+/// minibatches would see, in rollout order. For tests and diagnostics.
+pub fn replay<P: ActorCritic>(model: &P, batch: &Batch, device: &Device) -> (Vec<f32>, Vec<f32>) {
+    let recurrent = model.hidden_size().is_some();
+    let mb = if recurrent {
+        Minibatch {
+            sequences: (0..batch.envs).map(|e| (e, 0)).collect(),
+            len: batch.steps,
+            from_rollout_start: true,
+        }
+    } else {
+        Minibatch {
+            sequences: (0..batch.steps * batch.envs)
+                .map(|k| (k % batch.envs, k / batch.envs))
+                .collect(),
+            len: 1,
+            from_rollout_start: false,
+        }
+    };
+    let t = gather(batch, &mb, device);
+    let (logp, value, _) = evaluate(model, &t);
+    let logp: Vec<f32> = logp.into_data().try_into_vec::<f32>().expect("f32 data");
+    let value: Vec<f32> = value.into_data().try_into_vec::<f32>().expect("f32 data");
+    // Back from sequence-major to time-major.
+    let mut lp = vec![0.0; logp.len()];
+    let mut v = vec![0.0; value.len()];
+    for (j, &(e, t0)) in mb.sequences.iter().enumerate() {
+        for s in 0..mb.len {
+            let k = (t0 + s) * batch.envs + e;
+            lp[k] = logp[j * mb.len + s];
+            v[k] = value[j * mb.len + s];
+        }
+    }
+    (lp, v)
+}
+
+fn explained_variance(values: &[f32], returns: &[f32]) -> f32 {
+    let n = returns.len() as f64;
+    let mean = returns.iter().map(|r| *r as f64).sum::<f64>() / n;
+    let var_r = returns
+        .iter()
+        .map(|r| (*r as f64 - mean).powi(2))
+        .sum::<f64>()
+        / n;
+    let res: Vec<f64> = returns
+        .iter()
+        .zip(values)
+        .map(|(r, v)| (*r - *v) as f64)
+        .collect();
+    let mean_res = res.iter().sum::<f64>() / n;
+    let var_res = res.iter().map(|x| (x - mean_res).powi(2)).sum::<f64>() / n;
+    if var_r == 0.0 {
+        f32::NAN
+    } else {
+        (1.0 - var_res / var_r) as f32
+    }
+}
+
+/// Runs `cfg.epochs` epochs of minibatch updates on `batch`. `lr_scale` multiplies
+/// both learning rates (annealing). `device` is the autodiff device the model is on.
+pub fn update<P: ActorCritic>(
+    mut model: P,
+    opts: &mut Optimisers,
+    batch: &Batch,
+    cfg: &PpoConfig,
+    lr_scale: f64,
+    rng: &mut impl Rng,
+    device: &Device,
+) -> (P, UpdateStats) {
+    let recurrent = model.hidden_size().is_some();
+    let critic_ids: Vec<ParamId> = model.critic_param_ids();
+    let mut stats = UpdateStats {
+        explained_variance: explained_variance(&batch.values, &batch.returns),
+        ..Default::default()
+    };
+    'epochs: for _ in 0..cfg.epochs {
+        stats.epochs_run += 1;
+        for mb in minibatches(batch, cfg, recurrent, rng) {
+            let t = gather(batch, &mb, device);
+            let (logp, value, entropy) = evaluate(&model, &t);
+            let loss = ppo_loss(
+                logp,
+                t.old_log_prob.clone(),
+                t.advantages.clone(),
+                value,
+                t.returns.clone(),
+                entropy,
+                cfg,
+            );
+            let mut grads = loss.total.backward();
+            let mut critic = GradientsParams::from_params(&mut grads, &model, &critic_ids);
+            let mut actor = GradientsParams::from_module(&mut grads, &model);
+            let norm = clip_global_norm(&model, &mut [&mut actor, &mut critic], cfg.max_grad_norm);
+            model = opts.actor.step(cfg.actor_lr * lr_scale, model, actor);
+            model = opts.critic.step(cfg.critic_lr * lr_scale, model, critic);
+            let scalar = |x: Tensor<1>| x.into_scalar::<f32>();
+            let kl = scalar(loss.approx_kl);
+            stats.policy_loss += scalar(loss.policy);
+            stats.value_loss += scalar(loss.value);
+            stats.entropy += scalar(loss.entropy);
+            stats.approx_kl += kl;
+            stats.clip_fraction += scalar(loss.clip_fraction);
+            stats.grad_norm += norm;
+            stats.minibatches += 1;
+            if cfg.target_kl.is_some_and(|k| kl > k) {
+                break 'epochs;
+            }
+        }
+    }
+    let m = stats.minibatches.max(1) as f32;
+    stats.policy_loss /= m;
+    stats.value_loss /= m;
+    stats.entropy /= m;
+    stats.approx_kl /= m;
+    stats.clip_fraction /= m;
+    stats.grad_norm /= m;
+    (model, stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dev() -> Device {
+        crate::backend::Backend::default().device()
+    }
+
+    #[test]
+    fn gaussian_log_prob_by_hand() {
+        let d = dev();
+        let mean = tensor2(vec![0.0, 1.0], [1, 2], &d);
+        let log_std = tensor1(vec![0.0, (2.0f32).ln()], &d);
+        let a = tensor2(vec![1.0, 2.0], [1, 2], &d);
+        let lp: f32 = gaussian_log_prob(mean, log_std.clone(), a).into_scalar::<f32>();
+        // −½(1² + (1/2)²) − ln 2 − ln(2π)
+        let want = -0.5 * (1.0 + 0.25) - (2.0f32).ln() - LN_2PI;
+        assert!((lp - want).abs() < 1e-5, "{lp} vs {want}");
+        let h: f32 = gaussian_entropy(log_std).into_scalar::<f32>();
+        assert!((h - ((2.0f32).ln() + (1.0 + LN_2PI))).abs() < 1e-5);
+    }
+
+    /// Two samples, worked by hand: ε = 0.2, c1 = 0.5, c2 = 0.01.
+    #[test]
+    fn ppo_loss_terms_by_hand() {
+        let d = dev();
+        let cfg = PpoConfig {
+            clip_epsilon: 0.2,
+            value_coef: 0.5,
+            entropy_coef: 0.01,
+            ..Default::default()
+        };
+        // ratios e^{0.5} = 1.6487 and e^{−0.1} = 0.9048.
+        let new = tensor1(vec![0.5, -0.1], &d);
+        let old = tensor1(vec![0.0, 0.0], &d);
+        // Advantages (3, 1): mean 2, sample std √2 → normalised (1/√2, −1/√2).
+        let adv = tensor1(vec![3.0, 1.0], &d);
+        let values = tensor1(vec![1.0, 0.0], &d);
+        let returns = tensor1(vec![2.0, 2.0], &d);
+        let entropy = tensor1(vec![1.5], &d);
+        let l = ppo_loss(new, old, adv, values, returns, entropy, &cfg);
+        let s = |t: Tensor<1>| t.into_scalar::<f32>();
+        let a = std::f32::consts::FRAC_1_SQRT_2;
+        // Sample 1: min(1.6487·a, 1.2·a) = 1.2a. Sample 2: min(0.9048·(−a), 0.9048·(−a)).
+        let surrogate = (1.2 * a + 0.904_837_4 * -a) / 2.0;
+        assert!((s(l.policy) + surrogate).abs() < 1e-5);
+        assert!((s(l.value) - (1.0 + 4.0) / 2.0).abs() < 1e-6);
+        let total = -surrogate + 0.5 * 2.5 - 0.01 * 1.5;
+        assert!((s(l.total) - total).abs() < 1e-5);
+        // approx KL: ((e^0.5 − 1 − 0.5) + (e^−0.1 − 1 + 0.1)) / 2.
+        let kl = ((0.5f32.exp() - 1.5) + ((-0.1f32).exp() - 0.9)) / 2.0;
+        assert!((s(l.approx_kl) - kl).abs() < 1e-5);
+        assert!((s(l.clip_fraction) - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn explained_variance_of_perfect_and_useless_critics() {
+        let r = [1.0, 2.0, 3.0, 4.0];
+        assert!((explained_variance(&r, &r) - 1.0).abs() < 1e-6);
+        assert!(explained_variance(&[2.5; 4], &r).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,438 @@
+//! The training loop: rollouts from the vectorised environment, GAE, PPO updates,
+//! metrics, checkpoints and exact resume.
+
+use crate::config::{PolicyConfig, TrainConfig};
+use crate::gae::{self, GaeInput};
+use crate::normalize::{ObsNormalizer, RewardScaler};
+use crate::policy::{ActorCritic, GruActorCritic, MlpActorCritic};
+use crate::ppo::{self, Batch, Optimisers, UpdateStats, gaussian_log_prob};
+use burn::tensor::{Device, Tensor, TensorData};
+use omninav_env::{Env, EnvError, Snapshot, VecEnv, VecEnvState};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Whether a finished episode counts as a success, read from its last step's info.
+pub trait EpisodeOutcome {
+    fn success(&self) -> bool;
+}
+
+impl EpisodeOutcome for omninav_env::StepInfo {
+    fn success(&self) -> bool {
+        self.events.all_targets_reached && self.collisions == 0
+    }
+}
+
+/// A policy type that the trainer can build from config.
+pub trait BuildPolicy: ActorCritic + Sized {
+    fn build(cfg: &PolicyConfig, obs_dim: usize, act_dim: usize, device: &Device) -> Self;
+}
+
+impl BuildPolicy for MlpActorCritic {
+    fn build(cfg: &PolicyConfig, obs_dim: usize, act_dim: usize, device: &Device) -> Self {
+        MlpActorCritic::new(cfg, obs_dim, act_dim, device)
+    }
+}
+
+impl BuildPolicy for GruActorCritic {
+    fn build(cfg: &PolicyConfig, obs_dim: usize, act_dim: usize, device: &Device) -> Self {
+        GruActorCritic::new(cfg, obs_dim, act_dim, device)
+    }
+}
+
+#[derive(Debug, Error)]
+pub enum TrainError {
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    #[error("{path}: {message}")]
+    Checkpoint { path: PathBuf, message: String },
+    #[error("{0}")]
+    Io(#[from] std::io::Error),
+}
+
+fn ck_err(path: &Path, e: impl std::fmt::Display) -> TrainError {
+    TrainError::Checkpoint {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// One line of the metrics log.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UpdateMetrics {
+    pub update: usize,
+    pub steps: u64,
+    pub episodes: u64,
+    /// Mean raw (unscaled) return of the last `stats_window` episodes.
+    pub mean_return: f32,
+    /// Success rate of the last `stats_window` episodes.
+    pub success_rate: f32,
+    pub steps_per_second: f32,
+    pub actor_lr: f64,
+    pub log_std_mean: f32,
+    #[serde(flatten)]
+    pub ppo: UpdateStats,
+}
+
+/// What is saved besides the network and optimiser files.
+#[derive(Serialize, Deserialize)]
+struct TrainerState<S> {
+    config: TrainConfig,
+    steps: u64,
+    updates: usize,
+    episodes: u64,
+    rng: ChaCha8Rng,
+    obs_norm: ObsNormalizer,
+    reward_scaler: RewardScaler,
+    hidden: Vec<f32>,
+    starts: Vec<bool>,
+    episode_returns: Vec<f64>,
+    recent: VecDeque<(f32, bool)>,
+    envs: VecEnvState<S>,
+}
+
+/// PPO training of policy `P` on environment `E`.
+pub struct Trainer<P: BuildPolicy, E: Env + Snapshot + Send> {
+    pub config: TrainConfig,
+    model: P,
+    opts: Optimisers,
+    envs: VecEnv<E>,
+    obs_norm: ObsNormalizer,
+    reward_scaler: RewardScaler,
+    rng: ChaCha8Rng,
+    hidden: Vec<f32>,
+    starts: Vec<bool>,
+    episode_returns: Vec<f64>,
+    recent: VecDeque<(f32, bool)>,
+    steps: u64,
+    updates: usize,
+    episodes: u64,
+    device: Device,
+}
+
+fn tensor2(data: Vec<f32>, shape: [usize; 2], device: &Device) -> Tensor<2> {
+    Tensor::from_data(TensorData::new(data, shape), device)
+}
+
+fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().try_into_vec::<f32>().expect("f32 tensor")
+}
+
+impl<P, E> Trainer<P, E>
+where
+    P: BuildPolicy,
+    E: Env + Snapshot + Send,
+    E::Info: EpisodeOutcome + Send,
+{
+    /// A fresh run: envs seeded from `config.seed`, network initialised from it.
+    /// `device` is the plain device; training runs on its autodiff decorator.
+    pub fn new(config: TrainConfig, envs: Vec<E>, device: Device) -> Result<Self, TrainError> {
+        let n = envs.len();
+        let envs = VecEnv::new(envs, config.seed)?;
+        let (obs_dim, act_dim) = (envs.observation_dim(), envs.action_dim());
+        let ad = device.autodiff();
+        ad.seed(config.seed);
+        let model = P::build(&config.policy, obs_dim, act_dim, &ad);
+        let h = model.hidden_size().unwrap_or(0);
+        let ppo = &config.ppo;
+        Ok(Self {
+            opts: Optimisers::new(ppo),
+            obs_norm: ObsNormalizer::new(obs_dim, ppo.clip_normalized, ppo.normalize_observations),
+            reward_scaler: RewardScaler::new(n, ppo.gamma, ppo.clip_normalized, ppo.scale_rewards),
+            rng: ChaCha8Rng::seed_from_u64(omninav_env::derive_seed(config.seed, 1 << 32)),
+            hidden: vec![0.0; n * h],
+            starts: vec![true; n],
+            episode_returns: vec![0.0; n],
+            recent: VecDeque::new(),
+            steps: 0,
+            updates: 0,
+            episodes: 0,
+            model,
+            envs,
+            device: ad,
+            config,
+        })
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    pub fn updates(&self) -> usize {
+        self.updates
+    }
+
+    pub fn model(&self) -> &P {
+        &self.model
+    }
+
+    pub fn obs_normalizer(&self) -> &ObsNormalizer {
+        &self.obs_norm
+    }
+
+    /// Updates needed to reach `total_steps`.
+    pub fn total_updates(&self) -> usize {
+        let per = (self.config.ppo.rollout_len() * self.envs.len()) as u64;
+        self.config.total_steps.div_ceil(per) as usize
+    }
+
+    pub fn is_done(&self) -> bool {
+        self.updates >= self.total_updates()
+    }
+
+    /// Collects one rollout with the current policy (sampling actions).
+    pub fn collect(&mut self) -> Result<Batch, TrainError> {
+        let infer = self.model.valid();
+        let dev = self.device.clone().inner();
+        let (n, d, a) = (
+            self.envs.len(),
+            self.envs.observation_dim(),
+            self.envs.action_dim(),
+        );
+        let h = infer.hidden_size().unwrap_or(0);
+        let steps = self.config.ppo.rollout_len();
+        let mut batch = Batch {
+            steps,
+            envs: n,
+            obs_dim: d,
+            act_dim: a,
+            hidden: h,
+            initial_hidden: self.hidden.clone(),
+            ..Default::default()
+        };
+        let mut rewards = Vec::with_capacity(steps * n);
+        let mut terminated = Vec::with_capacity(steps * n);
+        let mut truncated = Vec::with_capacity(steps * n);
+        let mut bootstrap = vec![0.0f32; steps * n];
+        let log_std = infer.log_std();
+        let std: Vec<f32> = to_vec(log_std.clone().exp());
+        for t in 0..steps {
+            let mut obs = self.envs.observations().to_vec();
+            self.obs_norm.update(&obs);
+            self.obs_norm.normalize(&mut obs);
+            let hidden = (h > 0).then(|| tensor2(self.hidden.clone(), [n, h], &dev));
+            let (mean, value, next_h) = infer.step(tensor2(obs.clone(), [n, d], &dev), hidden);
+            let mean_v = to_vec(mean.clone());
+            let mut actions = Vec::with_capacity(n * a);
+            for (k, m) in mean_v.iter().enumerate() {
+                let z: f32 = StandardNormal.sample(&mut self.rng);
+                actions.push(m + std[k % a] * z);
+            }
+            let logp = gaussian_log_prob(
+                mean,
+                log_std.clone(),
+                tensor2(actions.clone(), [n, a], &dev),
+            );
+            batch.observations.extend_from_slice(&obs);
+            batch.actions.extend_from_slice(&actions);
+            batch.log_probs.extend(to_vec(logp));
+            batch.values.extend(to_vec(value));
+            batch
+                .starts
+                .extend(self.starts.iter().map(|s| if *s { 1.0 } else { 0.0 }));
+            if let Some(nh) = next_h {
+                self.hidden = to_vec(nh);
+            }
+
+            self.envs.step(&actions)?;
+            let raw = self.envs.rewards();
+            let done: Vec<bool> = (0..n)
+                .map(|i| self.envs.terminated(i) || self.envs.truncated(i))
+                .collect();
+            rewards.extend(self.reward_scaler.scale(&raw, &done));
+            for i in 0..n {
+                terminated.push(self.envs.terminated(i));
+                truncated.push(self.envs.truncated(i));
+                self.episode_returns[i] += raw[i] as f64;
+                if self.envs.truncated(i) && !self.envs.terminated(i) {
+                    // Bootstrap the cut episode from its final observation, seen with
+                    // the hidden state it would have had.
+                    let mut fin = self.envs.final_observation(i).expect("ended").to_vec();
+                    self.obs_norm.normalize(&mut fin);
+                    let hi = (h > 0)
+                        .then(|| tensor2(self.hidden[i * h..(i + 1) * h].to_vec(), [1, h], &dev));
+                    let (_, v, _) = infer.step(tensor2(fin, [1, d], &dev), hi);
+                    bootstrap[t * n + i] = to_vec(v)[0];
+                }
+                if done[i] {
+                    let success = self.envs.info(i).success();
+                    self.recent
+                        .push_back((self.episode_returns[i] as f32, success));
+                    while self.recent.len() > self.config.stats_window.max(1) {
+                        self.recent.pop_front();
+                    }
+                    self.episode_returns[i] = 0.0;
+                    self.episodes += 1;
+                    self.hidden[i * h..(i + 1) * h].fill(0.0);
+                }
+                self.starts[i] = done[i];
+            }
+        }
+        let mut last = self.envs.observations().to_vec();
+        self.obs_norm.normalize(&mut last);
+        let hidden = (h > 0).then(|| tensor2(self.hidden.clone(), [n, h], &dev));
+        let (_, last_v, _) = infer.step(tensor2(last, [n, d], &dev), hidden);
+        let last_values = to_vec(last_v);
+        let (adv, ret) = gae::compute(
+            &GaeInput {
+                num_envs: n,
+                rewards: &rewards,
+                values: &batch.values,
+                terminated: &terminated,
+                truncated: &truncated,
+                bootstrap: &bootstrap,
+                last_values: &last_values,
+            },
+            self.config.ppo.gamma,
+            self.config.ppo.gae_lambda,
+        );
+        batch.advantages = adv;
+        batch.returns = ret;
+        self.steps += (steps * n) as u64;
+        Ok(batch)
+    }
+
+    /// One rollout and one PPO update; returns the update's metrics.
+    pub fn train_update(&mut self) -> Result<UpdateMetrics, TrainError> {
+        let start = std::time::Instant::now();
+        let batch = self.collect()?;
+        let cfg = self.config.ppo.clone();
+        let lr_scale = if cfg.anneal_lr {
+            1.0 - self.updates as f64 / self.total_updates().max(1) as f64
+        } else {
+            1.0
+        };
+        let model = self.model.clone();
+        let (model, stats) = ppo::update(
+            model,
+            &mut self.opts,
+            &batch,
+            &cfg,
+            lr_scale,
+            &mut self.rng,
+            &self.device,
+        );
+        self.model = model;
+        self.updates += 1;
+        let secs = start.elapsed().as_secs_f32().max(1e-9);
+        let k = self.recent.len().max(1) as f32;
+        Ok(UpdateMetrics {
+            update: self.updates,
+            steps: self.steps,
+            episodes: self.episodes,
+            mean_return: self.recent.iter().map(|r| r.0).sum::<f32>() / k,
+            success_rate: self.recent.iter().filter(|r| r.1).count() as f32 / k,
+            steps_per_second: (batch.steps * batch.envs) as f32 / secs,
+            actor_lr: cfg.actor_lr * lr_scale,
+            log_std_mean: to_vec(self.model.log_std()).iter().sum::<f32>()
+                / self.envs.action_dim() as f32,
+            ppo: stats,
+        })
+    }
+
+    /// Writes model, optimisers and the rest of the run's state into `dir`. Each file
+    /// is written under a temporary name and renamed, so an interrupted save leaves
+    /// the previous checkpoint intact file by file.
+    pub fn save(&self, dir: &Path) -> Result<(), TrainError> {
+        std::fs::create_dir_all(dir)?;
+        let tmp = |name: &str| dir.join(format!(".{name}.tmp"));
+        let model_tmp = tmp("model.bpk");
+        self.model
+            .valid()
+            .save_file(&model_tmp)
+            .map_err(|e| ck_err(&model_tmp, e))?;
+        let actor_tmp = tmp("optim_actor.bin");
+        self.opts
+            .actor
+            .save(&actor_tmp)
+            .map_err(|e| ck_err(&actor_tmp, e))?;
+        let critic_tmp = tmp("optim_critic.bin");
+        self.opts
+            .critic
+            .save(&critic_tmp)
+            .map_err(|e| ck_err(&critic_tmp, e))?;
+        let state = TrainerState {
+            config: self.config.clone(),
+            steps: self.steps,
+            updates: self.updates,
+            episodes: self.episodes,
+            rng: self.rng.clone(),
+            obs_norm: self.obs_norm.clone(),
+            reward_scaler: self.reward_scaler.clone(),
+            hidden: self.hidden.clone(),
+            starts: self.starts.clone(),
+            episode_returns: self.episode_returns.clone(),
+            recent: self.recent.clone(),
+            envs: self.envs.snapshot(),
+        };
+        let state_tmp = tmp("state.json");
+        std::fs::write(
+            &state_tmp,
+            serde_json::to_vec(&state).map_err(|e| ck_err(&state_tmp, e))?,
+        )?;
+        for (t, name) in [
+            (model_tmp, "model.bpk"),
+            (actor_tmp, "optim_actor.bin"),
+            (critic_tmp, "optim_critic.bin"),
+            (state_tmp, "state.json"),
+        ] {
+            std::fs::rename(t, dir.join(name))?;
+        }
+        Ok(())
+    }
+
+    /// Continues a run saved by [`Trainer::save`]. `envs` must be built from the same
+    /// environment config; their state is overwritten by the checkpoint's.
+    pub fn resume(dir: &Path, envs: Vec<E>, device: Device) -> Result<Self, TrainError> {
+        let state_path = dir.join("state.json");
+        let text = std::fs::read(&state_path).map_err(|e| ck_err(&state_path, e))?;
+        let state: TrainerState<E::State> =
+            serde_json::from_slice(&text).map_err(|e| ck_err(&state_path, e))?;
+        let mut t = Self::new(state.config.clone(), envs, device)?;
+        let model_path = dir.join("model.bpk");
+        t.model = t
+            .model
+            .clone()
+            .try_load_file(&model_path)
+            .map_err(|e| ck_err(&model_path, e))?;
+        let actor_path = dir.join("optim_actor.bin");
+        t.opts.actor = t
+            .opts
+            .actor
+            .clone()
+            .load(&actor_path)
+            .map_err(|e| ck_err(&actor_path, e))?;
+        let critic_path = dir.join("optim_critic.bin");
+        t.opts.critic = t
+            .opts
+            .critic
+            .clone()
+            .load(&critic_path)
+            .map_err(|e| ck_err(&critic_path, e))?;
+        t.envs.restore(state.envs)?;
+        t.steps = state.steps;
+        t.updates = state.updates;
+        t.episodes = state.episodes;
+        t.rng = state.rng;
+        t.obs_norm = state.obs_norm;
+        t.reward_scaler = state.reward_scaler;
+        t.hidden = state.hidden;
+        t.starts = state.starts;
+        t.episode_returns = state.episode_returns;
+        t.recent = state.recent;
+        Ok(t)
+    }
+
+    /// A deterministic controller from the current policy, normaliser frozen.
+    pub fn controller(&self) -> crate::controller::PolicyController<P> {
+        crate::controller::PolicyController::new(
+            self.model.valid(),
+            self.obs_norm.clone(),
+            self.device.clone().inner(),
+        )
+    }
+}

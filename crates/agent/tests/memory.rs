@@ -1,0 +1,71 @@
+//! A task that needs memory: PPO-GRU learns it, PPO-MLP cannot.
+
+use omninav_agent::tasks::CueMemory;
+use omninav_agent::{
+    Backend, BuildPolicy, GruActorCritic, MlpActorCritic, PolicyConfig, PolicyKind, TrainConfig,
+    Trainer,
+};
+use omninav_env::Env;
+
+const DELAY: usize = 3;
+
+fn config(kind: PolicyKind) -> TrainConfig {
+    let mut cfg = TrainConfig {
+        policy: PolicyConfig {
+            kind,
+            mlp_hidden: vec![32, 32],
+            gru_hidden: 32,
+            ..Default::default()
+        },
+        seed: 5,
+        total_steps: 60_000,
+        ..Default::default()
+    };
+    let p = &mut cfg.ppo;
+    p.num_envs = 8;
+    p.steps_per_update = 8 * 32;
+    p.minibatch_size = 128;
+    p.epochs = 4;
+    p.actor_lr = 3e-3;
+    p.critic_lr = 3e-3;
+    p.clip_epsilon = 0.2;
+    cfg
+}
+
+/// Trains, then scores the deterministic policy: mean answer reward over 200 episodes.
+fn train_and_score<P: BuildPolicy>(kind: PolicyKind, updates: usize) -> f32 {
+    let envs = (0..8).map(|_| CueMemory::new(DELAY)).collect();
+    let mut t =
+        Trainer::<P, CueMemory>::new(config(kind), envs, Backend::default().device()).unwrap();
+    for _ in 0..updates {
+        t.train_update().unwrap();
+    }
+    let mut ctl = t.controller();
+    let mut env = CueMemory::new(DELAY);
+    let mut total = 0.0;
+    for ep in 0..200 {
+        let (mut obs, _) = env.reset(Some(10_000 + ep)).unwrap();
+        ctl.reset();
+        loop {
+            let s = env.step(&ctl.act(&obs)).unwrap();
+            if s.terminated {
+                total += s.info.answer_reward;
+                break;
+            }
+            obs = s.observation;
+        }
+    }
+    total / 200.0
+}
+
+#[test]
+fn gru_remembers_the_cue_and_mlp_cannot() {
+    let gru = train_and_score::<GruActorCritic>(PolicyKind::Gru, 120);
+    let mlp = train_and_score::<MlpActorCritic>(PolicyKind::Mlp, 120);
+    eprintln!("mean answer reward: GRU {gru:.3}, MLP {mlp:.3} (memoryless optimum 0, perfect 1)");
+    assert!(gru > 0.8, "GRU only reached {gru}");
+    assert!(
+        mlp < 0.3,
+        "a memoryless MLP cannot beat 0 on average, got {mlp}"
+    );
+}

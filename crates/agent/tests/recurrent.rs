@@ -1,0 +1,96 @@
+//! The recurrent path: our masked GRU loop against burn's `Gru`, and replaying a
+//! recorded rollout through the minibatch path.
+
+use burn::module::Module;
+use burn::tensor::{Distribution, Tensor};
+use omninav_agent::policy::ActorCritic;
+use omninav_agent::ppo::replay;
+use omninav_agent::tasks::CueMemory;
+use omninav_agent::{Backend, GruActorCritic, PolicyConfig, PolicyKind, TrainConfig, Trainer};
+
+fn small_gru() -> PolicyConfig {
+    PolicyConfig {
+        kind: PolicyKind::Gru,
+        gru_hidden: 16,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn masked_cell_matches_burns_gru_when_nothing_resets() {
+    let dev = Backend::default().device();
+    dev.seed(3);
+    let p = GruActorCritic::new(&small_gru(), 5, 2, &dev);
+    let x = Tensor::<3>::random([4, 7, 5], Distribution::Normal(0.0, 1.0), &dev);
+    let h0 = Tensor::<2>::random([4, 16], Distribution::Normal(0.0, 0.5), &dev);
+    let ours = p.hidden_states(x.clone(), Tensor::zeros([4, 7], &dev), Some(h0.clone()));
+    let theirs = p.gru().forward(x, Some(h0));
+    let diff: f32 = (ours - theirs).abs().max().into_scalar::<f32>();
+    assert!(diff < 1e-5, "max difference {diff}");
+}
+
+#[test]
+fn a_start_inside_a_sequence_zeroes_the_hidden_state() {
+    let dev = Backend::default().device();
+    dev.seed(4);
+    let p = GruActorCritic::new(&small_gru(), 5, 2, &dev);
+    let x = Tensor::<3>::random([2, 6, 5], Distribution::Normal(0.0, 1.0), &dev);
+    let h0 = Tensor::<2>::random([2, 16], Distribution::Normal(0.0, 0.5), &dev);
+    let mut s = vec![0.0f32; 12];
+    s[3] = 1.0; // env 0 starts an episode at t = 3
+    let starts = Tensor::<2>::from_data(burn::tensor::TensorData::new(s, [2, 6]), &dev);
+    let masked = p.hidden_states(x.clone(), starts, Some(h0));
+    // From t = 3 on, env 0 must equal a fresh run of its tail from zero.
+    let tail = x.clone().narrow(0, 0, 1).narrow(1, 3, 3);
+    let fresh = p.hidden_states(tail, Tensor::zeros([1, 3], &dev), None);
+    let got = masked.narrow(0, 0, 1).narrow(1, 3, 3);
+    let diff: f32 = (got - fresh).abs().max().into_scalar::<f32>();
+    assert!(diff < 1e-6, "{diff}");
+}
+
+#[test]
+fn replaying_a_rollout_reproduces_its_log_probs_and_values() {
+    let mut cfg = TrainConfig {
+        policy: small_gru(),
+        seed: 11,
+        ..Default::default()
+    };
+    cfg.ppo.num_envs = 3;
+    cfg.ppo.steps_per_update = 3 * 14; // episodes of 4 steps: starts inside each sequence
+    let envs = (0..3).map(|_| CueMemory::new(3)).collect();
+    let mut t =
+        Trainer::<GruActorCritic, CueMemory>::new(cfg, envs, Backend::default().device()).unwrap();
+    // A second rollout starts from non-zero hidden states.
+    t.collect().unwrap();
+    let batch = t.collect().unwrap();
+    assert!(batch.starts.iter().filter(|s| **s == 1.0).count() >= 6);
+    assert!(batch.initial_hidden.iter().any(|h| *h != 0.0));
+    let dev = Backend::default().device();
+    let model = t.model().clone().valid();
+    let (lp, v) = replay(&model, &batch, &dev);
+    for k in 0..lp.len() {
+        assert!(
+            (lp[k] - batch.log_probs[k]).abs() < 1e-4,
+            "log-prob {k}: {} vs {}",
+            lp[k],
+            batch.log_probs[k]
+        );
+        assert!(
+            (v[k] - batch.values[k]).abs() < 1e-4,
+            "value {k}: {} vs {}",
+            v[k],
+            batch.values[k]
+        );
+    }
+    // Without the episode-start mask the replay would not match.
+    let mut unmasked = batch.clone();
+    unmasked.starts.iter_mut().for_each(|s| *s = 0.0);
+    let (_, v2) = replay(&model, &unmasked, &dev);
+    let worst = v2
+        .iter()
+        .zip(&batch.values)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f32::max);
+    assert!(worst > 1e-3, "the mask made no difference ({worst})");
+    let _ = model.hidden_size();
+}
