@@ -69,7 +69,7 @@ impl<P: BuildPolicy> PolicyController<P> {
         let head: Head = serde_json::from_slice(&text).map_err(|e| err(&e))?;
         let policy: &PolicyConfig = &head.config.policy;
         let model_path = dir.join("model.bpk");
-        let model = P::build(policy, obs_dim, act_dim, &device)
+        let model = P::build(policy, obs_dim, act_dim, 0, &device)
             .try_load_file(&model_path)
             .map_err(|e| TrainError::Checkpoint {
                 path: model_path.clone(),

@@ -4,10 +4,12 @@
 
 use crate::config::{Activation, PolicyConfig};
 use burn::module::{Module, Param, ParamId};
+use burn::nn::Linear;
 use burn::nn::gru::{Gru, GruConfig};
-use burn::nn::{Initializer, Linear, LinearConfig};
 use burn::tensor::activation::{relu, sigmoid, tanh};
-use burn::tensor::{Device, Tensor};
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
 
 /// What PPO needs from a policy network.
 pub trait ActorCritic: Module + 'static {
@@ -39,13 +41,49 @@ pub trait ActorCritic: Module + 'static {
     fn critic_param_ids(&self) -> Vec<ParamId>;
 }
 
-fn orthogonal(d_in: usize, d_out: usize, gain: f64, device: &Device) -> Linear {
-    let mut l = LinearConfig::new(d_in, d_out)
-        .with_initializer(Initializer::Orthogonal { gain })
-        .with_bias(false)
-        .init(device);
-    l.bias = Some(Param::from_tensor(Tensor::zeros([d_out], device)));
-    l
+/// A `rows × cols` matrix with orthonormal rows or columns (whichever are fewer),
+/// times `gain`: Gram–Schmidt on a Gaussian matrix, in f64.
+///
+/// Drawn from our own seeded RNG rather than burn's, whose seed is global to the
+/// backend: two trainers initialising on different threads would race for it.
+pub fn orthogonal_matrix(rows: usize, cols: usize, gain: f64, rng: &mut impl Rng) -> Vec<f32> {
+    let (n, m) = if rows >= cols {
+        (rows, cols)
+    } else {
+        (cols, rows)
+    };
+    // m orthonormal vectors of length n.
+    let mut q: Vec<Vec<f64>> = Vec::with_capacity(m);
+    while q.len() < m {
+        let mut v: Vec<f64> = (0..n).map(|_| StandardNormal.sample(rng)).collect();
+        for u in &q {
+            let d: f64 = v.iter().zip(u).map(|(a, b)| a * b).sum();
+            v.iter_mut().zip(u).for_each(|(a, b)| *a -= d * b);
+        }
+        let norm = v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        if norm > 1e-6 {
+            v.iter_mut().for_each(|a| *a /= norm);
+            q.push(v);
+        }
+    }
+    let mut out = vec![0.0f32; rows * cols];
+    for r in 0..rows {
+        for c in 0..cols {
+            let x = if rows >= cols { q[c][r] } else { q[r][c] };
+            out[r * cols + c] = (gain * x) as f32;
+        }
+    }
+    out
+}
+
+/// A linear layer with orthogonal weights (stored `[in, out]`, burn's layout) and zero
+/// bias.
+fn orthogonal(d_in: usize, d_out: usize, gain: f64, rng: &mut impl Rng, device: &Device) -> Linear {
+    let w = orthogonal_matrix(d_in, d_out, gain, rng);
+    Linear {
+        weight: Param::from_tensor(Tensor::from_data(TensorData::new(w, [d_in, d_out]), device)),
+        bias: Some(Param::from_tensor(Tensor::zeros([d_out], device))),
+    }
 }
 
 fn param_ids<M: Module>(m: &M) -> Vec<ParamId> {
@@ -76,25 +114,38 @@ pub struct MlpCritic {
     head: Linear,
 }
 
-fn stack(sizes: &[usize], d_in: usize, gain: f64, device: &Device) -> Vec<Linear> {
+fn stack(
+    sizes: &[usize],
+    d_in: usize,
+    gain: f64,
+    rng: &mut impl Rng,
+    device: &Device,
+) -> Vec<Linear> {
     let mut layers = Vec::with_capacity(sizes.len());
     let mut d = d_in;
     for &h in sizes {
-        layers.push(orthogonal(d, h, gain, device));
+        layers.push(orthogonal(d, h, gain, rng, device));
         d = h;
     }
     layers
 }
 
 impl MlpActorCritic {
-    pub fn new(cfg: &PolicyConfig, obs_dim: usize, act_dim: usize, device: &Device) -> Self {
+    /// A fresh network; all initial weights come from `rng`.
+    pub fn new(
+        cfg: &PolicyConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        rng: &mut impl Rng,
+        device: &Device,
+    ) -> Self {
         let last = *cfg.mlp_hidden.last().unwrap_or(&obs_dim);
         Self {
-            actor_body: stack(&cfg.mlp_hidden, obs_dim, cfg.body_gain, device),
-            actor_head: orthogonal(last, act_dim, cfg.policy_head_gain, device),
+            actor_body: stack(&cfg.mlp_hidden, obs_dim, cfg.body_gain, rng, device),
+            actor_head: orthogonal(last, act_dim, cfg.policy_head_gain, rng, device),
             critic: MlpCritic {
-                body: stack(&cfg.mlp_hidden, obs_dim, cfg.body_gain, device),
-                head: orthogonal(last, 1, cfg.value_head_gain, device),
+                body: stack(&cfg.mlp_hidden, obs_dim, cfg.body_gain, rng, device),
+                head: orthogonal(last, 1, cfg.value_head_gain, rng, device),
             },
             log_std: Param::from_tensor(Tensor::full([act_dim], cfg.initial_log_std, device)),
             relu: cfg.activation == Activation::Relu,
@@ -165,22 +216,28 @@ pub struct GruActorCritic {
 }
 
 impl GruActorCritic {
-    pub fn new(cfg: &PolicyConfig, obs_dim: usize, act_dim: usize, device: &Device) -> Self {
+    /// A fresh network; all initial weights come from `rng`.
+    pub fn new(
+        cfg: &PolicyConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        rng: &mut impl Rng,
+        device: &Device,
+    ) -> Self {
         let h = cfg.gru_hidden;
         let mut gru = GruConfig::new(obs_dim, h, true)
             .with_reset_after(true)
             .init(device);
         // Orthogonal weights (gain 1) and zero biases for every gate, as CleanRL does
-        // for its recurrent cell; burn's initialiser cannot give a 1-D bias an
-        // orthogonal init, so the gates' layers are rebuilt.
+        // for its recurrent cell; the gates' layers are rebuilt from our RNG.
         for gate in [&mut gru.update_gate, &mut gru.reset_gate, &mut gru.new_gate] {
-            gate.input_transform = orthogonal(obs_dim, h, 1.0, device);
-            gate.hidden_transform = orthogonal(h, h, 1.0, device);
+            gate.input_transform = orthogonal(obs_dim, h, 1.0, rng, device);
+            gate.hidden_transform = orthogonal(h, h, 1.0, rng, device);
         }
         Self {
             gru,
-            actor_head: orthogonal(h, act_dim, cfg.policy_head_gain, device),
-            critic_head: orthogonal(h, 1, cfg.value_head_gain, device),
+            actor_head: orthogonal(h, act_dim, cfg.policy_head_gain, rng, device),
+            critic_head: orthogonal(h, 1, cfg.value_head_gain, rng, device),
             log_std: Param::from_tensor(Tensor::full([act_dim], cfg.initial_log_std, device)),
             hidden: h,
         }
@@ -263,5 +320,32 @@ impl ActorCritic for GruActorCritic {
 
     fn critic_param_ids(&self) -> Vec<ParamId> {
         param_ids(&self.critic_head)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn orthogonal_matrices_are_orthogonal_with_the_gain() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        for (r, c) in [(5, 3), (3, 5), (8, 8)] {
+            let w = orthogonal_matrix(r, c, 2.0, &mut rng);
+            let k = r.min(c);
+            // Gram matrix of the shorter side: 4·I.
+            for i in 0..k {
+                for j in 0..k {
+                    let dot: f32 = if r >= c {
+                        (0..r).map(|x| w[x * c + i] * w[x * c + j]).sum()
+                    } else {
+                        (0..c).map(|x| w[i * c + x] * w[j * c + x]).sum()
+                    };
+                    let want = if i == j { 4.0 } else { 0.0 };
+                    assert!((dot - want).abs() < 1e-4, "{r}x{c} [{i},{j}] = {dot}");
+                }
+            }
+        }
     }
 }

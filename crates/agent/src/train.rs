@@ -29,18 +29,49 @@ impl EpisodeOutcome for omninav_env::StepInfo {
 
 /// A policy type that the trainer can build from config.
 pub trait BuildPolicy: ActorCritic + Sized {
-    fn build(cfg: &PolicyConfig, obs_dim: usize, act_dim: usize, device: &Device) -> Self;
+    /// A fresh network whose initial weights depend only on `seed`.
+    fn build(
+        cfg: &PolicyConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Self;
 }
 
 impl BuildPolicy for MlpActorCritic {
-    fn build(cfg: &PolicyConfig, obs_dim: usize, act_dim: usize, device: &Device) -> Self {
-        MlpActorCritic::new(cfg, obs_dim, act_dim, device)
+    fn build(
+        cfg: &PolicyConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Self {
+        MlpActorCritic::new(
+            cfg,
+            obs_dim,
+            act_dim,
+            &mut ChaCha8Rng::seed_from_u64(seed),
+            device,
+        )
     }
 }
 
 impl BuildPolicy for GruActorCritic {
-    fn build(cfg: &PolicyConfig, obs_dim: usize, act_dim: usize, device: &Device) -> Self {
-        GruActorCritic::new(cfg, obs_dim, act_dim, device)
+    fn build(
+        cfg: &PolicyConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Self {
+        GruActorCritic::new(
+            cfg,
+            obs_dim,
+            act_dim,
+            &mut ChaCha8Rng::seed_from_u64(seed),
+            device,
+        )
     }
 }
 
@@ -135,8 +166,7 @@ where
         let envs = VecEnv::new(envs, config.seed)?;
         let (obs_dim, act_dim) = (envs.observation_dim(), envs.action_dim());
         let ad = device.autodiff();
-        ad.seed(config.seed);
-        let model = P::build(&config.policy, obs_dim, act_dim, &ad);
+        let model = P::build(&config.policy, obs_dim, act_dim, config.seed, &ad);
         let h = model.hidden_size().unwrap_or(0);
         let ppo = &config.ppo;
         Ok(Self {

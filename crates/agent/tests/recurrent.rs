@@ -7,6 +7,7 @@ use omninav_agent::policy::ActorCritic;
 use omninav_agent::ppo::replay;
 use omninav_agent::tasks::CueMemory;
 use omninav_agent::{Backend, GruActorCritic, PolicyConfig, PolicyKind, TrainConfig, Trainer};
+use rand::SeedableRng;
 
 fn small_gru() -> PolicyConfig {
     PolicyConfig {
@@ -20,7 +21,13 @@ fn small_gru() -> PolicyConfig {
 fn masked_cell_matches_burns_gru_when_nothing_resets() {
     let dev = Backend::default().device();
     dev.seed(3);
-    let p = GruActorCritic::new(&small_gru(), 5, 2, &dev);
+    let p = GruActorCritic::new(
+        &small_gru(),
+        5,
+        2,
+        &mut rand_chacha::ChaCha8Rng::seed_from_u64(3),
+        &dev,
+    );
     let x = Tensor::<3>::random([4, 7, 5], Distribution::Normal(0.0, 1.0), &dev);
     let h0 = Tensor::<2>::random([4, 16], Distribution::Normal(0.0, 0.5), &dev);
     let ours = p.hidden_states(x.clone(), Tensor::zeros([4, 7], &dev), Some(h0.clone()));
@@ -33,7 +40,13 @@ fn masked_cell_matches_burns_gru_when_nothing_resets() {
 fn a_start_inside_a_sequence_zeroes_the_hidden_state() {
     let dev = Backend::default().device();
     dev.seed(4);
-    let p = GruActorCritic::new(&small_gru(), 5, 2, &dev);
+    let p = GruActorCritic::new(
+        &small_gru(),
+        5,
+        2,
+        &mut rand_chacha::ChaCha8Rng::seed_from_u64(3),
+        &dev,
+    );
     let x = Tensor::<3>::random([2, 6, 5], Distribution::Normal(0.0, 1.0), &dev);
     let h0 = Tensor::<2>::random([2, 16], Distribution::Normal(0.0, 0.5), &dev);
     let mut s = vec![0.0f32; 12];

@@ -1,0 +1,104 @@
+//! Save and load, exact resume, and seeded reproducibility.
+
+use omninav_agent::tasks::CueMemory;
+use omninav_agent::{
+    Backend, GruActorCritic, MlpActorCritic, PolicyConfig, PolicyController, PolicyKind,
+    TrainConfig, Trainer,
+};
+
+fn config(kind: PolicyKind) -> TrainConfig {
+    let mut cfg = TrainConfig {
+        policy: PolicyConfig {
+            kind,
+            mlp_hidden: vec![16, 16],
+            gru_hidden: 16,
+            ..Default::default()
+        },
+        seed: 9,
+        ..Default::default()
+    };
+    cfg.ppo.num_envs = 4;
+    cfg.ppo.steps_per_update = 4 * 10;
+    cfg.ppo.minibatch_size = 20;
+    cfg.ppo.epochs = 2;
+    cfg
+}
+
+fn envs() -> Vec<CueMemory> {
+    (0..4).map(|_| CueMemory::new(3)).collect()
+}
+
+fn dev() -> burn::tensor::Device {
+    Backend::default().device()
+}
+
+#[test]
+fn save_then_load_gives_identical_actions() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut t =
+        Trainer::<GruActorCritic, CueMemory>::new(config(PolicyKind::Gru), envs(), dev()).unwrap();
+    t.train_update().unwrap();
+    t.save(dir.path()).unwrap();
+    let mut a = t.controller();
+    let mut b = PolicyController::<GruActorCritic>::load(dir.path(), 2, 1, dev()).unwrap();
+    for step in 0..6 {
+        let obs = [if step == 0 { 1.0 } else { 0.0 }, step as f32 / 3.0];
+        assert_eq!(a.act(&obs), b.act(&obs), "step {step}");
+    }
+}
+
+#[test]
+fn same_seed_same_first_update_and_other_seed_differs() {
+    let run = |seed| {
+        let mut cfg = config(PolicyKind::Mlp);
+        cfg.seed = seed;
+        let mut t = Trainer::<MlpActorCritic, CueMemory>::new(cfg, envs(), dev()).unwrap();
+        let m = t.train_update().unwrap();
+        (
+            m.ppo.policy_loss,
+            m.ppo.value_loss,
+            m.ppo.approx_kl,
+            m.mean_return,
+        )
+    };
+    assert_eq!(run(1), run(1));
+    assert_ne!(run(1), run(2));
+}
+
+#[test]
+fn resume_continues_the_run_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut straight =
+        Trainer::<GruActorCritic, CueMemory>::new(config(PolicyKind::Gru), envs(), dev()).unwrap();
+    for _ in 0..2 {
+        straight.train_update().unwrap();
+    }
+    straight.save(dir.path()).unwrap();
+    let want: Vec<_> = (0..2).map(|_| straight.train_update().unwrap()).collect();
+
+    let mut resumed =
+        Trainer::<GruActorCritic, CueMemory>::resume(dir.path(), envs(), dev()).unwrap();
+    assert_eq!(resumed.updates(), 2);
+    let got: Vec<_> = (0..2).map(|_| resumed.train_update().unwrap()).collect();
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!(g.steps, w.steps);
+        assert_eq!(g.episodes, w.episodes);
+        assert_eq!(g.ppo.policy_loss, w.ppo.policy_loss);
+        assert_eq!(g.ppo.value_loss, w.ppo.value_loss);
+        assert_eq!(g.mean_return, w.mean_return);
+    }
+    let mut a = straight.controller();
+    let mut b = resumed.controller();
+    assert_eq!(a.act(&[1.0, 0.0]), b.act(&[1.0, 0.0]));
+}
+
+#[test]
+fn a_corrupt_checkpoint_is_an_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let t =
+        Trainer::<MlpActorCritic, CueMemory>::new(config(PolicyKind::Mlp), envs(), dev()).unwrap();
+    t.save(dir.path()).unwrap();
+    std::fs::write(dir.path().join("model.bpk"), b"not a model").unwrap();
+    assert!(PolicyController::<MlpActorCritic>::load(dir.path(), 2, 1, dev()).is_err());
+    assert!(Trainer::<MlpActorCritic, CueMemory>::resume(dir.path(), envs(), dev()).is_err());
+}
