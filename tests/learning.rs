@@ -1,0 +1,69 @@
+//! PPO actually improves a policy on OmniWheel: one target, no obstacles.
+
+use omninav::agent::{
+    Backend, MlpActorCritic, PolicyConfig, PolicyController, PolicyKind, TrainConfig, Trainer,
+};
+use omninav::env::{Env, OmniWheel, OmniWheelConfig};
+
+fn env_config() -> OmniWheelConfig {
+    let mut cfg = OmniWheelConfig::load(&omninav::configs_dir().join("env/easy.ron")).unwrap();
+    cfg.episode.max_steps = 300;
+    cfg
+}
+
+fn success_rate(ctl: &mut PolicyController<MlpActorCritic>, episodes: u64) -> f32 {
+    let mut env = OmniWheel::new(env_config()).unwrap();
+    let mut wins = 0;
+    for ep in 0..episodes {
+        let (mut obs, _) = env.reset(Some(50_000 + ep)).unwrap();
+        ctl.reset();
+        loop {
+            let s = env.step(&ctl.act(&obs)).unwrap();
+            if s.terminated || s.truncated {
+                wins += u32::from(s.info.events.all_targets_reached);
+                break;
+            }
+            obs = s.observation;
+        }
+    }
+    wins as f32 / episodes as f32
+}
+
+#[test]
+fn ppo_learns_to_reach_a_target() {
+    let mut cfg = TrainConfig {
+        policy: PolicyConfig {
+            kind: PolicyKind::Mlp,
+            mlp_hidden: vec![64, 64],
+            ..Default::default()
+        },
+        seed: 3,
+        total_steps: 80_000,
+        ..Default::default()
+    };
+    let p = &mut cfg.ppo;
+    p.num_envs = 8;
+    p.steps_per_update = 8 * 128;
+    p.minibatch_size = 256;
+    p.epochs = 4;
+    p.actor_lr = 1e-3;
+    p.critic_lr = 2e-3;
+    let envs = (0..8)
+        .map(|_| OmniWheel::new(env_config()).unwrap())
+        .collect();
+    let mut t =
+        Trainer::<MlpActorCritic, OmniWheel>::new(cfg, envs, Backend::default().device()).unwrap();
+    let before = success_rate(&mut t.controller(), 40);
+    let mut last = None;
+    while !t.is_done() {
+        last = Some(t.train_update().unwrap());
+    }
+    let after = success_rate(&mut t.controller(), 40);
+    let m = last.unwrap();
+    eprintln!(
+        "success {before:.2} -> {after:.2} after {} steps; training-episode success {:.2}, mean return {:.1}",
+        m.steps, m.success_rate, m.mean_return
+    );
+    assert!(after >= before + 0.5, "success {before} -> {after}");
+    assert!(after >= 0.7, "{after}");
+}
