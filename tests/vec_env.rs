@@ -105,3 +105,39 @@ fn wrong_action_length_is_an_error() {
     assert!(v.step(&[0.0; 5]).is_err());
     let _ = v.env(0).observation_dim();
 }
+
+#[test]
+fn a_restored_snapshot_continues_identically() {
+    let mut cfg = train_config();
+    cfg.episode.max_steps = 60;
+    cfg.realism.enabled = true; // slip noise draws from each copy's RNG too
+    let make = || {
+        let envs = (0..4)
+            .map(|_| OmniWheel::new(cfg.clone()).unwrap())
+            .collect();
+        VecEnv::new(envs, 21).unwrap()
+    };
+    let drive = |v: &mut VecEnv<OmniWheel>, steps: usize| {
+        let ctl = GoToGoal::new(v.env(0).layout());
+        let d = v.observation_dim();
+        let mut seen = Vec::new();
+        for _ in 0..steps {
+            let a: Vec<f32> = v
+                .observations()
+                .chunks(d)
+                .flat_map(|o| ctl.act(o))
+                .collect();
+            v.step(&a).unwrap();
+            seen.push((v.observations().to_vec(), v.rewards()));
+        }
+        seen
+    };
+    let mut a = make();
+    drive(&mut a, 75);
+    let snap = a.snapshot();
+    let json = serde_json::to_string(&snap).unwrap();
+    let want = drive(&mut a, 100);
+    let mut b = make();
+    b.restore(serde_json::from_str(&json).unwrap()).unwrap();
+    assert_eq!(drive(&mut b, 100), want);
+}

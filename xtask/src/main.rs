@@ -2,9 +2,11 @@
 //!
 //! It owns the outer layer of the project: reading configs, running episodes or
 //! experiments, writing results and printing where they went. For now it has the
-//! `demo` command; the experiments of the paper arrive as further commands.
+//! `demo` and `train` commands; the experiments of the paper arrive as further
+//! commands.
 
 mod demo;
+mod train;
 
 use clap::{Parser, Subcommand};
 
@@ -20,10 +22,13 @@ enum Command {
     /// Build a scenario, drive it with the scripted go-to-goal controller, print the
     /// episode summary and write the trajectory.
     Demo(demo::DemoArgs),
+    /// Train PPO or PPO-GRU on an OmniWheel scenario (metrics, checkpoints, resume).
+    Train(train::TrainArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Demo(args) => demo::run(&args),
+        Command::Train(args) => train::run(&args),
     }
 }

@@ -212,7 +212,7 @@ impl TrainConfig {
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         let cfg: TrainConfig = omninav_env::config::load_ron(path)?;
         cfg.ppo.validate(path)?;
-        if cfg.policy.gru_hidden == 0 || cfg.policy.mlp_hidden.iter().any(|h| *h == 0) {
+        if cfg.policy.gru_hidden == 0 || cfg.policy.mlp_hidden.contains(&0) {
             return Err(ConfigError::invalid(
                 path,
                 "policy",

@@ -330,24 +330,9 @@ where
     pub fn train_update(&mut self) -> Result<UpdateMetrics, TrainError> {
         let start = std::time::Instant::now();
         let batch = self.collect()?;
-        let cfg = self.config.ppo.clone();
-        let lr_scale = if cfg.anneal_lr {
-            1.0 - self.updates as f64 / self.total_updates().max(1) as f64
-        } else {
-            1.0
-        };
-        let model = self.model.clone();
-        let (model, stats) = ppo::update(
-            model,
-            &mut self.opts,
-            &batch,
-            &cfg,
-            lr_scale,
-            &mut self.rng,
-            &self.device,
-        );
-        self.model = model;
-        self.updates += 1;
+        let lr_scale = self.lr_scale(self.updates);
+        let stats = self.update_with(&batch);
+        let cfg = &self.config.ppo;
         let secs = start.elapsed().as_secs_f32().max(1e-9);
         let k = self.recent.len().max(1) as f32;
         Ok(UpdateMetrics {
@@ -362,6 +347,33 @@ where
                 / self.envs.action_dim() as f32,
             ppo: stats,
         })
+    }
+
+    fn lr_scale(&self, update: usize) -> f64 {
+        if self.config.ppo.anneal_lr {
+            1.0 - update as f64 / self.total_updates().max(1) as f64
+        } else {
+            1.0
+        }
+    }
+
+    /// One PPO update (all epochs) on a collected batch.
+    pub fn update_with(&mut self, batch: &Batch) -> UpdateStats {
+        let cfg = self.config.ppo.clone();
+        let lr_scale = self.lr_scale(self.updates);
+        let model = self.model.clone();
+        let (model, stats) = ppo::update(
+            model,
+            &mut self.opts,
+            batch,
+            &cfg,
+            lr_scale,
+            &mut self.rng,
+            &self.device,
+        );
+        self.model = model;
+        self.updates += 1;
+        stats
     }
 
     /// Writes model, optimisers and the rest of the run's state into `dir`. Each file

@@ -102,3 +102,16 @@ fn a_corrupt_checkpoint_is_an_error_not_a_panic() {
     assert!(PolicyController::<MlpActorCritic>::load(dir.path(), 2, 1, dev()).is_err());
     assert!(Trainer::<MlpActorCritic, CueMemory>::resume(dir.path(), envs(), dev()).is_err());
 }
+
+#[cfg(feature = "ndarray")]
+#[test]
+fn the_ndarray_backend_trains_too() {
+    let mut t = Trainer::<GruActorCritic, CueMemory>::new(
+        config(PolicyKind::Gru),
+        envs(),
+        Backend::Ndarray.device(),
+    )
+    .unwrap();
+    let m = t.train_update().unwrap();
+    assert!(m.ppo.value_loss.is_finite());
+}

@@ -1,0 +1,177 @@
+//! `cargo xtask train`: PPO or PPO-GRU on an OmniWheel scenario, with a progress bar,
+//! per-update metrics, checkpoints and resume.
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use omninav_agent::{
+    Backend, BuildPolicy, GruActorCritic, MlpActorCritic, PolicyKind, TrainConfig, Trainer,
+    UpdateMetrics,
+};
+use omninav_env::{OmniWheel, OmniWheelConfig};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+pub struct TrainArgs {
+    /// Training config (RON), e.g. configs/train/ppo-gru.ron.
+    #[arg(long)]
+    config: PathBuf,
+    /// Output folder (default: results/train/<config name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// CPU backend: flex (default) or ndarray (needs `--features ndarray`).
+    #[arg(long, default_value = "flex")]
+    backend: Backend,
+    /// Continue from <out>/checkpoint if it exists.
+    #[arg(long)]
+    resume: bool,
+    /// Override the config's total steps.
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Override the config's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+}
+
+const CSV_HEADER: &str = "update,steps,episodes,mean_return,success_rate,steps_per_second,actor_lr,log_std_mean,policy_loss,value_loss,entropy,approx_kl,clip_fraction,grad_norm,explained_variance,epochs_run";
+
+fn csv_row(m: &UpdateMetrics) -> String {
+    let p = &m.ppo;
+    format!(
+        "{},{},{},{:.3},{:.4},{:.1},{:.3e},{:.4},{:.5},{:.5},{:.4},{:.6},{:.4},{:.4},{:.4},{}",
+        m.update,
+        m.steps,
+        m.episodes,
+        m.mean_return,
+        m.success_rate,
+        m.steps_per_second,
+        m.actor_lr,
+        m.log_std_mean,
+        p.policy_loss,
+        p.value_loss,
+        p.entropy,
+        p.approx_kl,
+        p.clip_fraction,
+        p.grad_norm,
+        p.explained_variance,
+        p.epochs_run
+    )
+}
+
+pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
+    let mut config = TrainConfig::load(&args.config)?;
+    if let Some(s) = args.steps {
+        config.total_steps = s;
+    }
+    if let Some(s) = args.seed {
+        config.seed = s;
+    }
+    if !args.backend.available() {
+        anyhow::bail!(
+            "backend {:?} is not compiled in: run with `cargo xtask --features {} ...` or `cargo run --release -p xtask --features {} -- train ...`",
+            args.backend,
+            args.backend.feature(),
+            args.backend.feature()
+        );
+    }
+    let env_path = config.env_path(&args.config);
+    let env_config = OmniWheelConfig::load(&env_path)?;
+    let name = args
+        .config
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "run".into());
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results/train").join(name));
+    match config.policy.kind {
+        PolicyKind::Mlp => run_with::<MlpActorCritic>(config, env_config, &out, args),
+        PolicyKind::Gru => run_with::<GruActorCritic>(config, env_config, &out, args),
+    }
+}
+
+fn run_with<P: BuildPolicy>(
+    config: TrainConfig,
+    env_config: OmniWheelConfig,
+    out: &Path,
+    args: &TrainArgs,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let checkpoint = out.join("checkpoint");
+    let envs = || -> anyhow::Result<Vec<OmniWheel>> {
+        (0..config.ppo.num_envs)
+            .map(|_| OmniWheel::new(env_config.clone()).map_err(Into::into))
+            .collect()
+    };
+    let device = args.backend.device();
+    let resuming = args.resume && checkpoint.join("state.json").exists();
+    let mut trainer = if resuming {
+        let mut t = Trainer::<P, OmniWheel>::resume(&checkpoint, envs()?, device)?;
+        t.config.total_steps = config.total_steps;
+        t
+    } else {
+        Trainer::<P, OmniWheel>::new(config.clone(), envs()?, device)?
+    };
+    let pretty = ron::ser::PrettyConfig::default();
+    std::fs::write(
+        out.join("config.ron"),
+        ron::ser::to_string_pretty(&trainer.config, pretty)?,
+    )?;
+    std::fs::write(
+        out.join("env.ron"),
+        ron::ser::to_string_pretty(&env_config, ron::ser::PrettyConfig::default())?,
+    )?;
+
+    let metrics_path = out.join("metrics.csv");
+    let mut metrics = std::fs::OpenOptions::new()
+        .create(true)
+        .append(resuming)
+        .write(true)
+        .truncate(!resuming)
+        .open(&metrics_path)?;
+    if !resuming {
+        writeln!(metrics, "{CSV_HEADER}")?;
+    }
+
+    let total = trainer.total_updates() as u64;
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} updates  {msg}",
+        )
+        .expect("valid template"),
+    );
+    bar.set_position(trainer.updates() as u64);
+    println!(
+        "training {:?} policy for {} steps ({} updates of {} transitions) on {}",
+        trainer.config.policy.kind,
+        trainer.config.total_steps,
+        total,
+        trainer.config.ppo.rollout_len() * trainer.config.ppo.num_envs,
+        out.display()
+    );
+    let start = std::time::Instant::now();
+    let first_step = trainer.steps();
+    while !trainer.is_done() {
+        let m = trainer.train_update()?;
+        writeln!(metrics, "{}", csv_row(&m))?;
+        let overall = (m.steps - first_step) as f64 / start.elapsed().as_secs_f64();
+        bar.set_message(format!(
+            "{:.0} steps/s  return {:.0}  success {:.0}%  kl {:.4}",
+            overall,
+            m.mean_return,
+            100.0 * m.success_rate,
+            m.ppo.approx_kl
+        ));
+        bar.inc(1);
+        if trainer.updates() % trainer.config.checkpoint_every.max(1) == 0 {
+            trainer.save(&checkpoint)?;
+        }
+    }
+    trainer.save(&checkpoint)?;
+    bar.finish();
+    println!("metrics:    {}", metrics_path.display());
+    println!("checkpoint: {}", checkpoint.display());
+    Ok(())
+}
