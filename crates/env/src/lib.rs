@@ -12,12 +12,15 @@
 //!   episode kept for bootstrapping, optional parallel stepping with results that do
 //!   not depend on the thread count;
 //! - the RON configuration loader every layer above uses ([`config`]);
+//! - the one harness every planner is scored by ([`harness`]): a `Controller` trait and
+//!   `evaluate` over seeded episodes;
 //! - a scripted go-to-goal controller ([`GoToGoal`]) as a reference.
 //!
 //! Architecture invariant: env knows nothing of neural networks, optimisers or
 //! planners' internals. It turns actions into observations and rewards.
 
 pub mod config;
+pub mod harness;
 mod omniwheel;
 pub mod realism;
 pub mod reward;

@@ -105,6 +105,12 @@ impl ConvexPart {
         &self.vertices
     }
 
+    /// Distance from `p` to the polygon (0 inside).
+    pub fn distance_to_point(&self, p: Vec2) -> f32 {
+        use parry2d::query::PointQuery;
+        self.polygon.distance_to_local_point(p, true)
+    }
+
     /// Whether `p` lies inside or on the boundary.
     pub fn contains(&self, p: Vec2) -> bool {
         self.vertices

@@ -1,0 +1,42 @@
+//! Classical baselines for omninav, driven by the same harness as the learned policies
+//! (`omninav_env::harness::Controller`) and under the same physical limits.
+//!
+//! This crate owns:
+//! - [`Apf`]: an artificial potential field (attraction to the target, repulsion from
+//!   LiDAR hit points), the paper's k_att 1.0 and k_rep 60.0;
+//! - [`AStar`]: A* on a 1 m occupancy grid of the static map inflated by 1.5 m
+//!   (8-connected, octile heuristic, binary heap, no corner cutting), planned once per
+//!   target, tracked by omnidirectional pure pursuit with a 2 m waypoint switch;
+//! - [`Dwa`]: an omnidirectional dynamic window: 7 samples per axis of (v_x, v_y, v_ω)
+//!   within the acceleration limits, 2 s rollouts at 0.1 s scored on goal distance,
+//!   clearance to the current scan points and speed.
+//!
+//! Architecture invariant: baselines never read the true state of moving obstacles.
+//! They see what `EpisodeBrief` and `Percept` give: the static map in advance, the scan,
+//! their own pose and velocity, the targets.
+
+mod apf;
+mod astar;
+mod dwa;
+
+pub use apf::{Apf, ApfConfig};
+pub use astar::{AStar, AStarConfig, Grid, PlanError, plan};
+pub use dwa::{Dwa, DwaConfig};
+
+use glam::Vec2;
+use omninav_kinematics::BodyTwist;
+use omninav_kinematics::Pose;
+
+/// A world-frame velocity `v` and a desired heading turned into a body twist: the
+/// translation goes where `v` points, the yaw turns toward `face` with gain `k`.
+pub(crate) fn omni_command(pose: &Pose, v: Vec2, face: Vec2, k: f32, omega_max: f32) -> BodyTwist {
+    let local = omninav_kinematics::world_to_body(pose.theta, v);
+    let want = face.y.atan2(face.x);
+    let err = omninav_kinematics::wrap_angle(want - pose.theta);
+    let omega = if face.length_squared() > 1e-9 {
+        (k * err).clamp(-omega_max, omega_max)
+    } else {
+        0.0
+    };
+    BodyTwist::new(local.x, local.y, omega)
+}

@@ -1,0 +1,251 @@
+//! The baselines under the harness, and the harness itself.
+
+use glam::Vec2;
+use omninav_baselines::{
+    AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig, Grid, PlanError, plan,
+};
+use omninav_env::harness::{Controller, EpisodeBrief, GoToGoalController, Percept, evaluate};
+use omninav_env::{EpisodeMode, OmniWheelConfig, ScenarioSource};
+use omninav_kinematics::{BodyTwist, Pose};
+use omninav_world::{Bounds, MoverSpec, Scenario, ShapeSpec};
+use proptest::prelude::*;
+use std::path::Path;
+
+fn fixed(s: Scenario) -> OmniWheelConfig {
+    let mut cfg = OmniWheelConfig::with_scenario(ScenarioSource::Fixed(s));
+    cfg.episode.mode = EpisodeMode::Evaluation;
+    cfg
+}
+
+fn open_map(targets: &[(f32, f32)]) -> Scenario {
+    Scenario {
+        name: "open".into(),
+        bounds: Bounds::centred(50.0, 50.0),
+        start: Pose::new(0.0, 0.0, 0.5),
+        targets: targets.iter().map(|(x, y)| Vec2::new(*x, *y)).collect(),
+        static_obstacles: vec![],
+        moving_obstacles: vec![],
+    }
+}
+
+fn planners() -> Vec<Box<dyn Controller>> {
+    vec![
+        Box::new(Apf::new(ApfConfig::default())),
+        Box::new(AStar::new(AStarConfig::default())),
+        Box::new(Dwa::new(DwaConfig::default())),
+    ]
+}
+
+#[test]
+fn every_planner_reaches_the_targets_on_an_empty_map() {
+    let cfg = fixed(open_map(&[(12.0, 8.0), (-10.0, 15.0)]));
+    for mut p in planners() {
+        let e = evaluate(p.as_mut(), &cfg, &[1], false).unwrap();
+        let r = &e.records[0];
+        assert!(r.success, "{}: {r:?}", p.name());
+        assert_eq!(r.collisions, 0);
+    }
+}
+
+fn u_trap() -> OmniWheelConfig {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/env/u-trap.ron");
+    let mut cfg = OmniWheelConfig::load(&path).unwrap();
+    cfg.episode.max_steps = 400;
+    cfg
+}
+
+#[test]
+fn apf_is_caught_in_the_u_trap_and_a_star_goes_round() {
+    let cfg = u_trap();
+    let mut apf = Apf::new(ApfConfig::default());
+    let e = evaluate(&mut apf, &cfg, &[0], true).unwrap();
+    let r = &e.records[0];
+    assert!(!r.success && r.targets_reached == 0, "{r:?}");
+    let end = e.trajectories[0].last().unwrap().pose;
+    // Stuck inside the U (arms from x = 4 to 9, y from 7 to 13).
+    assert!(
+        end.x > 4.0 && end.x < 9.0 && (end.y - 10.0).abs() < 3.0,
+        "{end:?}"
+    );
+    let mut astar = AStar::new(AStarConfig::default());
+    let e = evaluate(&mut astar, &cfg, &[0], false).unwrap();
+    assert!(e.records[0].success, "{:?}", e.records[0]);
+}
+
+#[test]
+fn dwa_avoids_a_disc_in_its_way_and_a_slow_crossing_mover() {
+    let mut s = open_map(&[(16.0, 0.0)]);
+    s.start = Pose::new(0.0, 0.0, 0.0);
+    s.static_obstacles.push(ShapeSpec::Disc {
+        center: Vec2::new(7.0, 0.2),
+        radius: 1.5,
+    });
+    let mut dwa = Dwa::new(DwaConfig::default());
+    let r = &evaluate(&mut dwa, &fixed(s.clone()), &[0], false)
+        .unwrap()
+        .records[0];
+    assert!(r.success, "static disc: {r:?}");
+    // Go-to-goal, for contrast, hits it.
+    let g = &evaluate(
+        &mut GoToGoalController { speed: 3.26 },
+        &fixed(s),
+        &[0],
+        false,
+    )
+    .unwrap()
+    .records[0];
+    assert!(g.collisions > 0);
+
+    let mut s = open_map(&[(16.0, 0.0)]);
+    s.start = Pose::new(0.0, 0.0, 0.0);
+    s.moving_obstacles.push(MoverSpec {
+        start: Vec2::new(8.0, -6.0),
+        end: Vec2::new(8.0, 6.0),
+        radius: 1.0,
+        speed: 0.5,
+        phase: 4.5,
+    });
+    let r = &evaluate(&mut dwa, &fixed(s), &[0], false).unwrap().records[0];
+    assert!(r.success, "slow mover: {r:?}");
+}
+
+/// Always drives straight ahead at full speed.
+struct Rammer;
+
+impl Controller for Rammer {
+    fn name(&self) -> String {
+        "rammer".into()
+    }
+    fn reset(&mut self, _: &EpisodeBrief) -> Result<(), String> {
+        Ok(())
+    }
+    fn act(&mut self, _: &Percept) -> BodyTwist {
+        BodyTwist::new(3.26, 0.0, 0.0)
+    }
+}
+
+#[test]
+fn a_controller_that_drives_into_the_wall_fails_with_a_collision() {
+    let mut s = open_map(&[(-10.0, 0.0)]);
+    s.start = Pose::new(0.0, 0.0, 0.0);
+    let mut cfg = fixed(s);
+    cfg.episode.max_steps = 200;
+    let e = evaluate(&mut Rammer, &cfg, &[0], false).unwrap();
+    let r = &e.records[0];
+    assert!(!r.success && r.collisions >= 1, "{r:?}");
+    assert_eq!(e.summary.success_rate.mean, 0.0);
+}
+
+#[test]
+fn the_same_seeds_give_the_same_records() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/env/table6.ron");
+    let mut cfg = OmniWheelConfig::load(&path).unwrap();
+    cfg.episode.max_steps = 300;
+    let strip = |mut e: omninav_env::harness::Evaluation| {
+        for r in &mut e.records {
+            r.mean_plan_us = 0.0;
+            r.max_plan_us = 0.0;
+        }
+        e.records
+    };
+    let mut a = Dwa::new(DwaConfig::default());
+    let mut b = Dwa::new(DwaConfig::default());
+    let ra = strip(evaluate(&mut a, &cfg, &[3, 4, 5], false).unwrap());
+    let rb = strip(evaluate(&mut b, &cfg, &[3, 4, 5], false).unwrap());
+    assert_eq!(ra, rb);
+}
+
+/// Dijkstra written independently of `plan`: same moves, same costs, no heuristic.
+fn dijkstra(g: &Grid, s: (usize, usize), t: (usize, usize)) -> Option<f64> {
+    let n = g.width * g.height;
+    let mut dist = vec![f64::INFINITY; n];
+    let mut done = vec![false; n];
+    dist[s.1 * g.width + s.0] = 0.0;
+    loop {
+        let mut best = None;
+        for k in 0..n {
+            if !done[k] && dist[k].is_finite() && best.is_none_or(|b: usize| dist[k] < dist[b]) {
+                best = Some(k);
+            }
+        }
+        let k = best?;
+        done[k] = true;
+        let (i, j) = (k % g.width, k / g.width);
+        if (i, j) == t {
+            return Some(dist[k]);
+        }
+        for di in -1i64..=1 {
+            for dj in -1i64..=1 {
+                if di == 0 && dj == 0 {
+                    continue;
+                }
+                let (ni, nj) = (i as i64 + di, j as i64 + dj);
+                if ni < 0 || nj < 0 || ni >= g.width as i64 || nj >= g.height as i64 {
+                    continue;
+                }
+                let (ni, nj) = (ni as usize, nj as usize);
+                if g.is_blocked(ni, nj)
+                    || (di != 0 && dj != 0 && (g.is_blocked(ni, j) || g.is_blocked(i, nj)))
+                {
+                    continue;
+                }
+                let c = if di != 0 && dj != 0 {
+                    std::f64::consts::SQRT_2
+                } else {
+                    1.0
+                };
+                let m = nj * g.width + ni;
+                dist[m] = dist[m].min(dist[k] + c);
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn a_star_cost_equals_dijkstra_and_avoids_blocked_cells(
+        w in 3usize..14, h in 3usize..14, density in 0.0f64..0.45, seed in any::<u64>(),
+    ) {
+        let mut g = Grid::new(w, h, Vec2::ZERO, 1.0);
+        let mut x = seed | 1;
+        for b in g.blocked.iter_mut() {
+            x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+            *b = (x % 1000) as f64 / 1000.0 < density;
+        }
+        let s = (0, 0);
+        let t = (w - 1, h - 1);
+        g.blocked[0] = false;
+        g.blocked[(h - 1) * w + (w - 1)] = false;
+        match (plan(&g, s, t), dijkstra(&g, s, t)) {
+            (Ok((path, cost)), Some(d)) => {
+                prop_assert!((cost - d).abs() < 1e-9, "A* {cost} vs Dijkstra {d}");
+                prop_assert!(path.iter().all(|c| !g.is_blocked(c.0, c.1)));
+                prop_assert_eq!(path[0], s);
+                prop_assert_eq!(*path.last().unwrap(), t);
+            }
+            (Err(PlanError::NoPath { .. }), None) => {}
+            (a, b) => prop_assert!(false, "A* {a:?} vs Dijkstra {b:?}"),
+        }
+    }
+}
+
+#[test]
+fn an_unreachable_target_is_a_clear_error() {
+    // A wall across the map, inflated: the far side cannot be reached.
+    let mut s = open_map(&[(15.0, 0.0)]);
+    s.static_obstacles.push(ShapeSpec::Box {
+        center: Vec2::new(8.0, 0.0),
+        half_extents: Vec2::new(0.5, 25.0),
+        angle: 0.0,
+    });
+    let mut a = AStar::new(AStarConfig::default());
+    let e = evaluate(&mut a, &fixed(s), &[0], false).unwrap();
+    let r = &e.records[0];
+    assert!(!r.success);
+    assert!(
+        r.error.as_deref().unwrap_or("").contains("no path"),
+        "{r:?}"
+    );
+}
