@@ -2,10 +2,11 @@
 //! obstacles, reproducing An, Yang and Kong (Machines 2026, 14(4), 382).
 //!
 //! This facade re-exports the layers so that a user can depend on one crate:
-//! [`kinematics`] ← [`world`] ← [`env`] ← [`agent`]. It owns no code of its own apart from the
+//! [`kinematics`] ← [`world`] ← [`env`] ← [`agent`], [`baselines`]. It owns no code of its own apart from the
 //! workspace-level integration tests in `tests/`.
 
 pub use omninav_agent as agent;
+pub use omninav_baselines as baselines;
 pub use omninav_env as env;
 pub use omninav_kinematics as kinematics;
 pub use omninav_world as world;

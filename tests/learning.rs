@@ -3,7 +3,8 @@
 use omninav::agent::{
     Backend, MlpActorCritic, PolicyConfig, PolicyController, PolicyKind, TrainConfig, Trainer,
 };
-use omninav::env::{Env, OmniWheel, OmniWheelConfig};
+use omninav::env::harness::evaluate;
+use omninav::env::{OmniWheel, OmniWheelConfig};
 
 fn env_config() -> OmniWheelConfig {
     let mut cfg = OmniWheelConfig::load(&omninav::configs_dir().join("env/easy.ron")).unwrap();
@@ -11,22 +12,11 @@ fn env_config() -> OmniWheelConfig {
     cfg
 }
 
+/// Scored by the same harness as the classical planners.
 fn success_rate(ctl: &mut PolicyController<MlpActorCritic>, episodes: u64) -> f32 {
-    let mut env = OmniWheel::new(env_config()).unwrap();
-    let mut wins = 0;
-    for ep in 0..episodes {
-        let (mut obs, _) = env.reset(Some(50_000 + ep)).unwrap();
-        ctl.reset();
-        loop {
-            let s = env.step(&ctl.act(&obs)).unwrap();
-            if s.terminated || s.truncated {
-                wins += u32::from(s.info.events.all_targets_reached);
-                break;
-            }
-            obs = s.observation;
-        }
-    }
-    wins as f32 / episodes as f32
+    let seeds: Vec<u64> = (0..episodes).map(|k| 50_000 + k).collect();
+    let e = evaluate(ctl, &env_config(), &seeds, false).unwrap();
+    e.summary.success_rate.mean as f32
 }
 
 #[test]

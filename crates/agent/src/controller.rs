@@ -13,6 +13,10 @@ pub struct PolicyController<P: ActorCritic> {
     obs_norm: ObsNormalizer,
     device: Device,
     hidden: Option<Tensor<2>>,
+    /// Linear and angular limits, to turn normalised actions into a body twist when
+    /// driven by the harness.
+    limits: (f32, f32),
+    name: String,
 }
 
 impl<P: ActorCritic> PolicyController<P> {
@@ -23,7 +27,15 @@ impl<P: ActorCritic> PolicyController<P> {
             obs_norm,
             device,
             hidden: None,
+            limits: (3.26, 2.0),
+            name: "PPO policy".into(),
         }
+    }
+
+    /// Names the controller in evaluation summaries.
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
     }
 
     /// Call at the start of every episode.
@@ -76,5 +88,27 @@ impl<P: BuildPolicy> PolicyController<P> {
                 message: e.to_string(),
             })?;
         Ok(Self::new(model, head.obs_norm, device))
+    }
+}
+
+/// The harness drives a policy like any planner: it sees the observation vector of the
+/// percept and answers with its mean action scaled to the limits.
+impl<P: ActorCritic> omninav_env::harness::Controller for PolicyController<P> {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    fn reset(&mut self, brief: &omninav_env::harness::EpisodeBrief) -> Result<(), String> {
+        self.limits = (brief.limits.linear, brief.limits.angular);
+        PolicyController::reset(self);
+        Ok(())
+    }
+
+    fn act(&mut self, percept: &omninav_env::harness::Percept) -> omninav_kinematics::BodyTwist {
+        let a = PolicyController::act(self, percept.observation);
+        let (lin, ang) = self.limits;
+        // The environment clips actions to [−1, 1]; clip here so the twist means the same.
+        let c = |x: f32| x.clamp(-1.0, 1.0);
+        omninav_kinematics::BodyTwist::new(c(a[0]) * lin, c(a[1]) * lin, c(a[2]) * ang)
     }
 }

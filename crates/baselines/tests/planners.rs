@@ -249,3 +249,14 @@ fn an_unreachable_target_is_a_clear_error() {
         "{r:?}"
     );
 }
+
+#[test]
+fn shipped_parameter_files_are_the_defaults() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/baselines");
+    let apf: ApfConfig = omninav_env::config::load_ron(&dir.join("apf.ron")).unwrap();
+    assert_eq!(apf, ApfConfig::default());
+    let astar: AStarConfig = omninav_env::config::load_ron(&dir.join("astar.ron")).unwrap();
+    assert_eq!(astar, AStarConfig::default());
+    let dwa: DwaConfig = omninav_env::config::load_ron(&dir.join("dwa.ron")).unwrap();
+    assert_eq!(dwa, DwaConfig::default());
+}
