@@ -105,7 +105,10 @@ fn run_with<P: BuildPolicy>(
             .collect()
     };
     let device = args.backend.device();
-    let resuming = args.resume && checkpoint.join("state.json").exists();
+    let resuming = args.resume
+        && omninav_agent::train::checkpoint_to_read(&checkpoint)
+            .join("state.json")
+            .exists();
     let mut trainer = if resuming {
         let mut t = Trainer::<P, OmniWheel>::resume(&checkpoint, envs()?, device)?;
         t.config.total_steps = config.total_steps;

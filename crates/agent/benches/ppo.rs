@@ -51,7 +51,7 @@ fn update<P: BuildPolicy>(c: &mut Criterion, name: &str, kind: PolicyKind) {
     let mut t = Trainer::<P, OmniWheel>::new(cfg, envs, Backend::default().device()).unwrap();
     let batch = t.collect().unwrap();
     c.bench_function(name, |bench| {
-        bench.iter(|| t.update_with(black_box(&batch)))
+        bench.iter(|| t.update_with(black_box(&batch)).unwrap())
     });
     c.bench_function(&format!("{name}_rollout"), |bench| {
         bench.iter(|| t.collect().unwrap())

@@ -388,9 +388,10 @@ pub fn update<P: ActorCritic>(
     lr_scale: f64,
     rng: &mut impl Rng,
     device: &Device,
-) -> (P, UpdateStats) {
+) -> Result<(P, UpdateStats), NumericalFault> {
     let recurrent = model.hidden_size().is_some();
     let critic_ids: Vec<ParamId> = model.critic_param_ids();
+    let mut minibatch = 0usize;
     let mut stats = UpdateStats {
         explained_variance: explained_variance(&batch.values, &batch.returns),
         ..Default::default()
@@ -409,13 +410,29 @@ pub fn update<P: ActorCritic>(
                 entropy,
                 cfg,
             );
+            let scalar = |x: Tensor<1>| x.into_scalar::<f32>();
+            minibatch += 1;
+            let total = scalar(loss.total.clone());
+            if !total.is_finite() {
+                return Err(NumericalFault {
+                    quantity: "loss",
+                    value: total,
+                    minibatch,
+                });
+            }
             let mut grads = loss.total.backward();
             let mut critic = GradientsParams::from_params(&mut grads, &model, &critic_ids);
             let mut actor = GradientsParams::from_module(&mut grads, &model);
             let norm = clip_global_norm(&model, &mut [&mut actor, &mut critic], cfg.max_grad_norm);
+            if !norm.is_finite() {
+                return Err(NumericalFault {
+                    quantity: "gradient norm",
+                    value: norm,
+                    minibatch,
+                });
+            }
             model = opts.actor.step(cfg.actor_lr * lr_scale, model, actor);
             model = opts.critic.step(cfg.critic_lr * lr_scale, model, critic);
-            let scalar = |x: Tensor<1>| x.into_scalar::<f32>();
             let kl = scalar(loss.approx_kl);
             stats.policy_loss += scalar(loss.policy);
             stats.value_loss += scalar(loss.value);
@@ -436,7 +453,42 @@ pub fn update<P: ActorCritic>(
     stats.approx_kl /= m;
     stats.clip_fraction /= m;
     stats.grad_norm /= m;
-    (model, stats)
+    let params = parameter_norm(&model);
+    if !params.is_finite() {
+        return Err(NumericalFault {
+            quantity: "parameters",
+            value: params,
+            minibatch,
+        });
+    }
+    Ok((model, stats))
+}
+
+/// A NaN or infinity met during an update, and where.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NumericalFault {
+    /// Which quantity went bad: "loss", "gradient norm" or "parameters".
+    pub quantity: &'static str,
+    pub value: f32,
+    /// The minibatch step (counted from 1 within the update) where it was seen.
+    pub minibatch: usize,
+}
+
+/// L2 norm over every parameter of `model`.
+pub fn parameter_norm<M: Module>(model: &M) -> f32 {
+    struct Sum(Option<Tensor<1>>);
+    impl ModuleVisitor for Sum {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let s = param.val().powi_scalar(2).sum();
+            self.0 = Some(match self.0.take() {
+                Some(t) => t + s,
+                None => s,
+            });
+        }
+    }
+    let mut v = Sum(None);
+    model.visit(&mut v);
+    v.0.map(|t| t.into_scalar::<f32>().sqrt()).unwrap_or(0.0)
 }
 
 #[cfg(test)]

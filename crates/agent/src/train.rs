@@ -83,12 +83,41 @@ pub enum TrainError {
     Checkpoint { path: PathBuf, message: String },
     #[error("{0}")]
     Io(#[from] std::io::Error),
+    /// The update was abandoned; the trainer kept its parameters and optimiser state
+    /// from before it (and the last checkpoint is untouched).
+    #[error(
+        "update {update}: {quantity} became {value} at minibatch {minibatch}; kept the parameters from before the update"
+    )]
+    Numerical {
+        update: usize,
+        quantity: &'static str,
+        value: f32,
+        minibatch: usize,
+    },
 }
 
 fn ck_err(path: &Path, e: impl std::fmt::Display) -> TrainError {
     TrainError::Checkpoint {
         path: path.to_path_buf(),
         message: e.to_string(),
+    }
+}
+
+/// The folder holding the newest complete checkpoint saved as `dir`: `dir` itself, or
+/// the previous checkpoint if a save was interrupted between its two renames.
+pub fn checkpoint_to_read(dir: &Path) -> PathBuf {
+    if dir.join("state.json").exists() {
+        return dir.to_path_buf();
+    }
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let previous = dir.with_file_name(format!(".{name}.previous"));
+    if previous.join("state.json").exists() {
+        previous
+    } else {
+        dir.to_path_buf()
     }
 }
 
@@ -331,7 +360,7 @@ where
         let start = std::time::Instant::now();
         let batch = self.collect()?;
         let lr_scale = self.lr_scale(self.updates);
-        let stats = self.update_with(&batch);
+        let stats = self.update_with(&batch)?;
         let cfg = &self.config.ppo;
         let secs = start.elapsed().as_secs_f32().max(1e-9);
         let k = self.recent.len().max(1) as f32;
@@ -357,13 +386,14 @@ where
         }
     }
 
-    /// One PPO update (all epochs) on a collected batch.
-    pub fn update_with(&mut self, batch: &Batch) -> UpdateStats {
+    /// One PPO update (all epochs) on a collected batch. On a numerical fault the
+    /// model and optimisers are left as they were before the update.
+    pub fn update_with(&mut self, batch: &Batch) -> Result<UpdateStats, TrainError> {
         let cfg = self.config.ppo.clone();
         let lr_scale = self.lr_scale(self.updates);
-        let model = self.model.clone();
-        let (model, stats) = ppo::update(
-            model,
+        let saved_opts = (self.opts.actor.clone(), self.opts.critic.clone());
+        let result = ppo::update(
+            self.model.clone(),
             &mut self.opts,
             batch,
             &cfg,
@@ -371,32 +401,55 @@ where
             &mut self.rng,
             &self.device,
         );
-        self.model = model;
-        self.updates += 1;
-        stats
+        match result {
+            Ok((model, stats)) => {
+                self.model = model;
+                self.updates += 1;
+                Ok(stats)
+            }
+            Err(f) => {
+                (self.opts.actor, self.opts.critic) = saved_opts;
+                Err(TrainError::Numerical {
+                    update: self.updates + 1,
+                    quantity: f.quantity,
+                    value: f.value,
+                    minibatch: f.minibatch,
+                })
+            }
+        }
     }
 
-    /// Writes model, optimisers and the rest of the run's state into `dir`. Each file
-    /// is written under a temporary name and renamed, so an interrupted save leaves
-    /// the previous checkpoint intact file by file.
+    /// Writes model, optimisers and the rest of the run's state as the folder `dir`.
+    ///
+    /// The files are written into a staging folder that then replaces `dir` by two
+    /// renames (the old one moved aside first), so a kill at any moment leaves either
+    /// the new checkpoint or the previous one whole; [`checkpoint_to_read`] finds it.
     pub fn save(&self, dir: &Path) -> Result<(), TrainError> {
-        std::fs::create_dir_all(dir)?;
-        let tmp = |name: &str| dir.join(format!(".{name}.tmp"));
-        let model_tmp = tmp("model.bpk");
+        let name = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "checkpoint".into());
+        let staging = dir.with_file_name(format!(".{name}.writing"));
+        let previous = dir.with_file_name(format!(".{name}.previous"));
+        if staging.exists() {
+            std::fs::remove_dir_all(&staging)?;
+        }
+        std::fs::create_dir_all(&staging)?;
+        let model_path = staging.join("model.bpk");
         self.model
             .valid()
-            .save_file(&model_tmp)
-            .map_err(|e| ck_err(&model_tmp, e))?;
-        let actor_tmp = tmp("optim_actor.bin");
+            .save_file(&model_path)
+            .map_err(|e| ck_err(&model_path, e))?;
+        let actor_path = staging.join("optim_actor.bin");
         self.opts
             .actor
-            .save(&actor_tmp)
-            .map_err(|e| ck_err(&actor_tmp, e))?;
-        let critic_tmp = tmp("optim_critic.bin");
+            .save(&actor_path)
+            .map_err(|e| ck_err(&actor_path, e))?;
+        let critic_path = staging.join("optim_critic.bin");
         self.opts
             .critic
-            .save(&critic_tmp)
-            .map_err(|e| ck_err(&critic_tmp, e))?;
+            .save(&critic_path)
+            .map_err(|e| ck_err(&critic_path, e))?;
         let state = TrainerState {
             config: self.config.clone(),
             steps: self.steps,
@@ -411,18 +464,20 @@ where
             recent: self.recent.clone(),
             envs: self.envs.snapshot(),
         };
-        let state_tmp = tmp("state.json");
+        let state_path = staging.join("state.json");
         std::fs::write(
-            &state_tmp,
-            serde_json::to_vec(&state).map_err(|e| ck_err(&state_tmp, e))?,
+            &state_path,
+            serde_json::to_vec(&state).map_err(|e| ck_err(&state_path, e))?,
         )?;
-        for (t, name) in [
-            (model_tmp, "model.bpk"),
-            (actor_tmp, "optim_actor.bin"),
-            (critic_tmp, "optim_critic.bin"),
-            (state_tmp, "state.json"),
-        ] {
-            std::fs::rename(t, dir.join(name))?;
+        if dir.exists() {
+            if previous.exists() {
+                std::fs::remove_dir_all(&previous)?;
+            }
+            std::fs::rename(dir, &previous)?;
+        }
+        std::fs::rename(&staging, dir)?;
+        if previous.exists() {
+            std::fs::remove_dir_all(&previous)?;
         }
         Ok(())
     }
@@ -430,6 +485,7 @@ where
     /// Continues a run saved by [`Trainer::save`]. `envs` must be built from the same
     /// environment config; their state is overwritten by the checkpoint's.
     pub fn resume(dir: &Path, envs: Vec<E>, device: Device) -> Result<Self, TrainError> {
+        let dir = &checkpoint_to_read(dir);
         let state_path = dir.join("state.json");
         let text = std::fs::read(&state_path).map_err(|e| ck_err(&state_path, e))?;
         let state: TrainerState<E::State> =

@@ -115,3 +115,66 @@ fn the_ndarray_backend_trains_too() {
     let m = t.train_update().unwrap();
     assert!(m.ppo.value_loss.is_finite());
 }
+
+#[test]
+fn a_nan_in_an_update_keeps_the_last_good_parameters_and_says_where() {
+    let mut t =
+        Trainer::<MlpActorCritic, CueMemory>::new(config(PolicyKind::Mlp), envs(), dev()).unwrap();
+    t.train_update().unwrap();
+    let before = omninav_agent::ppo::parameter_norm(t.model());
+    let mut batch = t.collect().unwrap();
+    batch.advantages[3] = f32::NAN; // the injected fault
+    let err = t.update_with(&batch).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        msg.contains("update 2") && msg.contains("loss") && msg.contains("NaN"),
+        "{msg}"
+    );
+    assert_eq!(omninav_agent::ppo::parameter_norm(t.model()), before);
+    assert_eq!(t.updates(), 1);
+    // Training goes on from the kept parameters.
+    t.train_update().unwrap();
+}
+
+#[test]
+fn an_interrupted_save_leaves_the_previous_checkpoint_usable() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("checkpoint");
+    let mut t =
+        Trainer::<MlpActorCritic, CueMemory>::new(config(PolicyKind::Mlp), envs(), dev()).unwrap();
+    t.train_update().unwrap();
+    t.save(&dir).unwrap();
+    // A kill between the two renames of the next save: the old folder is moved aside
+    // and the new one is not in place yet.
+    std::fs::rename(&dir, root.path().join(".checkpoint.previous")).unwrap();
+    let r = Trainer::<MlpActorCritic, CueMemory>::resume(&dir, envs(), dev()).unwrap();
+    assert_eq!(r.updates(), 1);
+    // The next save cleans up.
+    r.save(&dir).unwrap();
+    assert!(dir.join("state.json").exists());
+    assert!(!root.path().join(".checkpoint.previous").exists());
+}
+
+#[test]
+fn a_checkpoint_of_another_architecture_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let t =
+        Trainer::<GruActorCritic, CueMemory>::new(config(PolicyKind::Gru), envs(), dev()).unwrap();
+    t.save(dir.path()).unwrap();
+    // The state says hidden 16; a model file from hidden 32 must not load silently.
+    let mut big = config(PolicyKind::Gru);
+    big.policy.gru_hidden = 32;
+    let other = Trainer::<GruActorCritic, CueMemory>::new(big, envs(), dev()).unwrap();
+    let other_dir = tempfile::tempdir().unwrap();
+    other.save(other_dir.path()).unwrap();
+    std::fs::copy(
+        other_dir.path().join("model.bpk"),
+        dir.path().join("model.bpk"),
+    )
+    .unwrap();
+    let err = PolicyController::<GruActorCritic>::load(dir.path(), 2, 1, dev())
+        .err()
+        .expect("must fail");
+    eprintln!("{err}");
+    assert!(err.to_string().contains("model.bpk"));
+}
