@@ -228,6 +228,11 @@ pub fn load_scenario(path: &Path) -> Result<ScenarioSource, ConfigError> {
     source
         .validate()
         .map_err(|e| ConfigError::from_scenario(path, "", e))?;
+    // A generator whose counts and clearances cannot be met is reported here, naming
+    // the file, rather than at the first reset.
+    source
+        .scenario(0)
+        .map_err(|e| ConfigError::from_scenario(path, "", e))?;
     Ok(source)
 }
 

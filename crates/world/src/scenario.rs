@@ -108,9 +108,29 @@ impl Scenario {
                 return Err(invalid(format!("targets[{i}]"), "lies outside the map"));
             }
         }
+        let mut parts = Vec::new();
         for (i, s) in self.static_obstacles.iter().enumerate() {
-            s.parts()
+            let p = s
+                .parts()
                 .map_err(|e| invalid(format!("static_obstacles[{i}]"), e.to_string()))?;
+            parts.extend(p.into_iter().map(|p| (i, p)));
+        }
+        let inside = |q: Vec2| {
+            parts.iter().find_map(|(i, p)| {
+                let hit = match p {
+                    crate::shapes::Part::Disc { center, radius } => (q - *center).length() <= *radius,
+                    crate::shapes::Part::Convex(c) => c.contains(q),
+                };
+                hit.then_some(*i)
+            })
+        };
+        if let Some(i) = inside(self.start.position()) {
+            return Err(invalid("start", format!("lies inside static_obstacles[{i}]")));
+        }
+        for (k, t) in self.targets.iter().enumerate() {
+            if let Some(i) = inside(*t) {
+                return Err(invalid(format!("targets[{k}]"), format!("lies inside static_obstacles[{i}]")));
+            }
         }
         for (i, m) in self.moving_obstacles.iter().enumerate() {
             let f = |n: &str| format!("moving_obstacles[{i}].{n}");
