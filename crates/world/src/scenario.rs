@@ -373,8 +373,17 @@ impl ScenarioGenerator {
         if !(self.clearance.is_finite() && self.clearance >= 0.0) {
             return Err(invalid("clearance", "must be finite and not negative"));
         }
-        if self.max_tries == 0 {
-            return Err(invalid("max_tries", "must be at least 1"));
+        if self.max_tries == 0 || self.max_tries > 1_000_000 {
+            return Err(invalid("max_tries", format!("must lie in 1..=1000000, got {}", self.max_tries)));
+        }
+        for (field, n) in [
+            ("targets.count", self.targets.count),
+            ("movers.count", self.movers.count),
+            ("statics.count", self.statics.count),
+        ] {
+            if n > 10_000 {
+                return Err(invalid(field, format!("must be at most 10000, got {n}")));
+            }
         }
         for (i, s) in self.fixed_obstacles.iter().enumerate() {
             s.parts()
