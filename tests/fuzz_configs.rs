@@ -72,7 +72,9 @@ fn exercise(kind: Kind, path: &Path) -> Result<(), ConfigError> {
 }
 
 fn mutate(text: &str, ops: &[(u8, usize, usize, u8)]) -> String {
-    const TOKENS: [&str; 14] = ["(", ")", ",", ":", "\"", "-1.0", "0", "nan", "inf", "1e30", "[", "]", "Fixed", "x"];
+    const TOKENS: [&str; 14] = [
+        "(", ")", ",", ":", "\"", "-1.0", "0", "nan", "inf", "1e30", "[", "]", "Fixed", "x",
+    ];
     let mut s: Vec<u8> = text.as_bytes().to_vec();
     for &(op, a, b, t) in ops {
         if s.is_empty() {
@@ -108,7 +110,10 @@ fn mutate(text: &str, ops: &[(u8, usize, usize, u8)]) -> String {
 
 #[test]
 fn mutated_configs_load_or_fail_cleanly() {
-    let cases: u32 = std::env::var("FUZZ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(3000);
+    let cases: u32 = std::env::var("FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3000);
     let files = corpus();
     let dir = tempfile::tempdir().unwrap();
     // A copy of the whole configs tree, so that the files a mutant names still resolve.
@@ -127,7 +132,10 @@ fn mutated_configs_load_or_fail_cleanly() {
     });
     let strategy = (
         0..files.len(),
-        prop::collection::vec((any::<u8>(), any::<usize>(), any::<usize>(), any::<u8>()), 1..5),
+        prop::collection::vec(
+            (any::<u8>(), any::<usize>(), any::<usize>(), any::<u8>()),
+            1..5,
+        ),
     );
     runner
         .run(&strategy, |(f, ops)| {
@@ -135,7 +143,10 @@ fn mutated_configs_load_or_fail_cleanly() {
             let text = std::fs::read_to_string(path).unwrap();
             // The mutant sits beside the copied configs, under its own name.
             let rel = path.strip_prefix(omninav::configs_dir()).unwrap();
-            let target = dir.path().join(rel).with_file_name(format!("mutant-{}", rel.file_name().unwrap().to_string_lossy()));
+            let target = dir.path().join(rel).with_file_name(format!(
+                "mutant-{}",
+                rel.file_name().unwrap().to_string_lossy()
+            ));
             std::fs::write(&target, mutate(&text, &ops)).unwrap();
             match exercise(*kind, &target) {
                 Ok(()) => loaded.fetch_add(1, Ordering::Relaxed),
@@ -143,7 +154,12 @@ fn mutated_configs_load_or_fail_cleanly() {
                     // Every error starts with the file it is about (the mutant, or a file
                     // the mutant names): `<path>: ...` or `<path>:<line>:<col>: ...`.
                     let msg = e.to_string();
-                    prop_assert!(msg.split(':').next().is_some_and(|f| f.ends_with("ron") || f.contains('/')), "{msg}");
+                    prop_assert!(
+                        msg.split(':')
+                            .next()
+                            .is_some_and(|f| f.ends_with("ron") || f.contains('/')),
+                        "{msg}"
+                    );
                     rejected.fetch_add(1, Ordering::Relaxed)
                 }
             };

@@ -127,14 +127,28 @@ fn run_with<P: BuildPolicy>(
     )?;
 
     let metrics_path = out.join("metrics.csv");
-    let mut metrics = std::fs::OpenOptions::new()
-        .create(true)
-        .append(resuming)
-        .write(true)
-        .truncate(!resuming)
-        .open(&metrics_path)?;
-    if !resuming {
-        writeln!(metrics, "{CSV_HEADER}")?;
+    // Rows written after the checkpoint a resumed run starts from are dropped: the
+    // resumed run writes them again, identically.
+    let kept: Vec<String> = if resuming {
+        std::fs::read_to_string(&metrics_path)
+            .unwrap_or_default()
+            .lines()
+            .skip(1)
+            .filter(|l| {
+                l.split(',')
+                    .next()
+                    .and_then(|u| u.parse::<usize>().ok())
+                    .is_some_and(|u| u <= trainer.updates())
+            })
+            .map(str::to_string)
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut metrics = std::fs::File::create(&metrics_path)?;
+    writeln!(metrics, "{CSV_HEADER}")?;
+    for row in kept {
+        writeln!(metrics, "{row}")?;
     }
 
     let total = trainer.total_updates() as u64;

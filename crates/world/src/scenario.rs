@@ -118,18 +118,26 @@ impl Scenario {
         let inside = |q: Vec2| {
             parts.iter().find_map(|(i, p)| {
                 let hit = match p {
-                    crate::shapes::Part::Disc { center, radius } => (q - *center).length() <= *radius,
+                    crate::shapes::Part::Disc { center, radius } => {
+                        (q - *center).length() <= *radius
+                    }
                     crate::shapes::Part::Convex(c) => c.contains(q),
                 };
                 hit.then_some(*i)
             })
         };
         if let Some(i) = inside(self.start.position()) {
-            return Err(invalid("start", format!("lies inside static_obstacles[{i}]")));
+            return Err(invalid(
+                "start",
+                format!("lies inside static_obstacles[{i}]"),
+            ));
         }
         for (k, t) in self.targets.iter().enumerate() {
             if let Some(i) = inside(*t) {
-                return Err(invalid(format!("targets[{k}]"), format!("lies inside static_obstacles[{i}]")));
+                return Err(invalid(
+                    format!("targets[{k}]"),
+                    format!("lies inside static_obstacles[{i}]"),
+                ));
             }
         }
         for (i, m) in self.moving_obstacles.iter().enumerate() {
@@ -374,7 +382,10 @@ impl ScenarioGenerator {
             return Err(invalid("clearance", "must be finite and not negative"));
         }
         if self.max_tries == 0 || self.max_tries > 1_000_000 {
-            return Err(invalid("max_tries", format!("must lie in 1..=1000000, got {}", self.max_tries)));
+            return Err(invalid(
+                "max_tries",
+                format!("must lie in 1..=1000000, got {}", self.max_tries),
+            ));
         }
         for (field, n) in [
             ("targets.count", self.targets.count),
