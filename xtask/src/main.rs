@@ -2,10 +2,11 @@
 //!
 //! It owns the outer layer of the project: reading configs, running episodes or
 //! experiments, writing results and printing where they went. For now it has the
-//! `demo` and `train` commands; the experiments of the paper arrive as further
-//! commands.
+//! `demo`, `train` and `evaluate` commands; the experiments of the paper arrive as
+//! further commands.
 
 mod demo;
+mod evaluate;
 mod train;
 
 use clap::{Parser, Subcommand};
@@ -24,11 +25,14 @@ enum Command {
     Demo(demo::DemoArgs),
     /// Train PPO or PPO-GRU on an OmniWheel scenario (metrics, checkpoints, resume).
     Train(train::TrainArgs),
+    /// Score a planner or a trained policy on seeded episodes through the one harness.
+    Evaluate(evaluate::EvaluateArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Demo(args) => demo::run(&args),
         Command::Train(args) => train::run(&args),
+        Command::Evaluate(args) => evaluate::run(&args),
     }
 }

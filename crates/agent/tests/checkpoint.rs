@@ -182,21 +182,28 @@ fn a_checkpoint_of_another_architecture_is_an_error() {
 #[test]
 fn a_truncated_checkpoint_or_another_observation_size_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
-    let t = Trainer::<MlpActorCritic, CueMemory>::new(config(PolicyKind::Mlp), envs(), dev()).unwrap();
+    let t =
+        Trainer::<MlpActorCritic, CueMemory>::new(config(PolicyKind::Mlp), envs(), dev()).unwrap();
     t.save(dir.path()).unwrap();
     // The right files, the wrong observation size.
-    let err = PolicyController::<MlpActorCritic>::load(dir.path(), 5, 1, dev()).err().expect("must fail");
+    let err = PolicyController::<MlpActorCritic>::load(dir.path(), 5, 1, dev())
+        .err()
+        .expect("must fail");
     assert!(err.to_string().contains("shape mismatch"), "{err}");
     // A model file cut in half.
     let model = dir.path().join("model.bpk");
     let bytes = std::fs::read(&model).unwrap();
     std::fs::write(&model, &bytes[..bytes.len() / 2]).unwrap();
-    let err = PolicyController::<MlpActorCritic>::load(dir.path(), 2, 1, dev()).err().expect("must fail");
+    let err = PolicyController::<MlpActorCritic>::load(dir.path(), 2, 1, dev())
+        .err()
+        .expect("must fail");
     assert!(err.to_string().contains("model.bpk"), "{err}");
     // A state file cut short.
     let state = dir.path().join("state.json");
     let text = std::fs::read(&state).unwrap();
     std::fs::write(&state, &text[..text.len() / 3]).unwrap();
-    let err = Trainer::<MlpActorCritic, CueMemory>::resume(dir.path(), envs(), dev()).err().expect("must fail");
+    let err = Trainer::<MlpActorCritic, CueMemory>::resume(dir.path(), envs(), dev())
+        .err()
+        .expect("must fail");
     assert!(err.to_string().contains("state.json"), "{err}");
 }
