@@ -5,8 +5,8 @@ use crate::config::{PolicyConfig, TrainConfig};
 use crate::gae::{self, GaeInput};
 use crate::normalize::{ObsNormalizer, RewardScaler};
 use crate::policy::{ActorCritic, GruActorCritic, MlpActorCritic};
-use crate::ppo::{self, Batch, Optimisers, UpdateStats, gaussian_log_prob};
-use burn::tensor::{Device, Tensor, TensorData};
+use crate::ppo::{self, Batch, Optimisers, UpdateStats, gaussian_log_prob, tensor2};
+use burn::tensor::{Device, Tensor};
 use omninav_env::{Env, EnvError, Snapshot, VecEnv, VecEnvState};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -172,10 +172,6 @@ pub struct Trainer<P: BuildPolicy, E: Env + Snapshot + Send> {
     updates: usize,
     episodes: u64,
     device: Device,
-}
-
-fn tensor2(data: Vec<f32>, shape: [usize; 2], device: &Device) -> Tensor<2> {
-    Tensor::from_data(TensorData::new(data, shape), device)
 }
 
 fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
