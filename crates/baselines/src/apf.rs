@@ -41,7 +41,6 @@ pub struct Apf {
     pub config: ApfConfig,
     radius: f32,
     omega_max: f32,
-    range: f32,
 }
 
 impl Apf {
@@ -50,7 +49,6 @@ impl Apf {
             config,
             radius: 0.5,
             omega_max: 2.0,
-            range: 20.0,
         }
     }
 
@@ -79,27 +77,21 @@ impl Controller for Apf {
     fn reset(&mut self, brief: &EpisodeBrief) -> Result<(), String> {
         self.radius = brief.footprint.circumradius();
         self.omega_max = brief.limits.angular;
-        self.range = brief.lidar_range;
         Ok(())
     }
 
     fn act(&mut self, p: &Percept) -> BodyTwist {
         let pos = p.pose.position();
-        // Nearest hit per sector.
-        let n = p.scan.ranges.len();
-        let s = p.scan.sectors.len();
+        // The nearest hit point in each LiDAR sector, binned by its bearing.
+        let s = p.scan.sectors.len().max(1);
         let mut nearest: Vec<Option<(f32, Vec2)>> = vec![None; s];
-        let mut k = 0;
-        for (i, r) in p.scan.ranges.iter().enumerate() {
-            if *r >= self.range {
-                continue;
-            }
-            let sector = i * s / n;
-            // scan_points holds the hits in beam order.
-            let Some(q) = p.scan_points.get(k) else { break };
-            k += 1;
-            if nearest[sector].is_none_or(|(d, _)| *r < d) {
-                nearest[sector] = Some((*r, *q));
+        for q in p.scan_points {
+            let local = p.pose.to_body(*q);
+            let bearing = local.y.atan2(local.x) + std::f32::consts::PI;
+            let sector = ((bearing / std::f32::consts::TAU * s as f32) as usize).min(s - 1);
+            let d = local.length();
+            if nearest[sector].is_none_or(|(best, _)| d < best) {
+                nearest[sector] = Some((d, *q));
             }
         }
         let points: Vec<Vec2> = nearest.into_iter().flatten().map(|(_, q)| q).collect();
