@@ -36,16 +36,7 @@ fn bench(c: &mut Criterion) {
     let env = env();
     let cfg = env.config().clone();
     let s = env.scenario().clone();
-    let brief = EpisodeBrief {
-        bounds: s.bounds,
-        static_obstacles: &s.static_obstacles,
-        start: s.start,
-        targets: &s.targets,
-        footprint: cfg.robot.footprint,
-        limits: cfg.robot.limits,
-        dt: cfg.episode.dt,
-        lidar_range: cfg.lidar.range,
-    };
+    let brief = EpisodeBrief::new(&s, &cfg);
     let pose = env.pose();
     let points = env
         .scan()

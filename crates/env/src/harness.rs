@@ -26,6 +26,22 @@ pub struct EpisodeBrief<'a> {
     pub lidar_range: f32,
 }
 
+impl<'a> EpisodeBrief<'a> {
+    /// The brief for an episode of `scenario` run under `config`.
+    pub fn new(scenario: &'a omninav_world::Scenario, config: &OmniWheelConfig) -> Self {
+        Self {
+            bounds: scenario.bounds,
+            static_obstacles: &scenario.static_obstacles,
+            start: scenario.start,
+            targets: &scenario.targets,
+            footprint: config.robot.footprint,
+            limits: config.robot.limits,
+            dt: config.episode.dt,
+            lidar_range: config.lidar.range,
+        }
+    }
+}
+
 /// What a planner sees at each step: its own pose and velocity, the current LiDAR scan
 /// (ranges, and the hit points in world coordinates), which target is current, and the
 /// environment's observation vector (for learned policies).
@@ -199,16 +215,7 @@ pub fn evaluate(
     for &seed in seeds {
         let (mut obs, info) = env.reset(Some(seed))?;
         let scenario = env.scenario().clone();
-        let brief = EpisodeBrief {
-            bounds: scenario.bounds,
-            static_obstacles: &scenario.static_obstacles,
-            start: scenario.start,
-            targets: &scenario.targets,
-            footprint: config.robot.footprint,
-            limits,
-            dt: config.episode.dt,
-            lidar_range: config.lidar.range,
-        };
+        let brief = EpisodeBrief::new(&scenario, config);
         let mut record = EpisodeRecord {
             seed,
             success: false,
