@@ -1,20 +1,16 @@
 //! `cargo xtask evaluate`: score one controller — a classical planner, the scripted
 //! reference, or a trained checkpoint — on seeded episodes through the harness.
 
+use crate::runner::{self, Planner, PolicyRef};
 use anyhow::Context;
-use indicatif::{ProgressBar, ProgressStyle};
-use omninav_agent::{
-    Backend, GruActorCritic, MlpActorCritic, PolicyController, PolicyKind, TrainConfig,
-};
-use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig};
+use omninav_agent::Backend;
+use omninav_env::OmniWheelConfig;
 use omninav_env::config::load_ron;
-use omninav_env::harness::{Controller, EpisodeRecord, GoToGoalController, Summary, evaluate};
-use omninav_env::{OmniWheelConfig, RewardTerms};
-use std::fmt::Write as _;
+use omninav_env::harness::Summary;
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum Planner {
+pub enum PlannerArg {
     GoToGoal,
     Apf,
     Astar,
@@ -27,7 +23,7 @@ pub enum Planner {
 pub struct EvaluateArgs {
     /// Which controller.
     #[arg(long, value_enum)]
-    planner: Planner,
+    planner: PlannerArg,
     /// Environment config (RON).
     #[arg(long, default_value = "configs/env/table6.ron")]
     env: PathBuf,
@@ -44,117 +40,51 @@ pub struct EvaluateArgs {
     checkpoint: Option<PathBuf>,
     #[arg(long, default_value = "flex")]
     backend: Backend,
+    /// Worker threads (default: all cores). Records do not depend on it.
+    #[arg(long)]
+    jobs: Option<usize>,
     /// Output folder (default: results/evaluate/<planner>).
     #[arg(long)]
     out: Option<PathBuf>,
 }
 
-fn controller(args: &EvaluateArgs, obs_dim: usize) -> anyhow::Result<Box<dyn Controller>> {
+fn planner(args: &EvaluateArgs) -> anyhow::Result<Planner> {
     let params = |default: &str| {
         args.params
             .clone()
             .unwrap_or_else(|| PathBuf::from(default))
     };
     Ok(match args.planner {
-        Planner::GoToGoal => Box::new(GoToGoalController { speed: 3.26 }),
-        Planner::Apf => Box::new(Apf::new(load_ron::<ApfConfig>(&params(
-            "configs/baselines/apf.ron",
-        ))?)),
-        Planner::Astar => Box::new(AStar::new(load_ron::<AStarConfig>(&params(
-            "configs/baselines/astar.ron",
-        ))?)),
-        Planner::Dwa => Box::new(Dwa::new(load_ron::<DwaConfig>(&params(
-            "configs/baselines/dwa.ron",
-        ))?)),
-        Planner::Policy => {
+        PlannerArg::GoToGoal => Planner::GoToGoal { speed: 3.26 },
+        PlannerArg::Apf => Planner::Apf(load_ron(&params("configs/baselines/apf.ron"))?),
+        PlannerArg::Astar => Planner::AStar(load_ron(&params("configs/baselines/astar.ron"))?),
+        PlannerArg::Dwa => Planner::Dwa(load_ron(&params("configs/baselines/dwa.ron"))?),
+        PlannerArg::Policy => {
             let dir = args
                 .checkpoint
-                .clone()
+                .as_deref()
                 .context("--planner policy needs --checkpoint DIR")?;
-            let dir = omninav_agent::train::checkpoint_to_read(&dir);
-            let state = std::fs::read(dir.join("state.json"))
-                .with_context(|| format!("reading {}", dir.display()))?;
-            let head: serde_json::Value = serde_json::from_slice(&state)?;
-            let cfg: TrainConfig = serde_json::from_value(head["config"].clone())?;
-            let dev = args.backend.device();
-            match cfg.policy.kind {
-                PolicyKind::Mlp => Box::new(
-                    PolicyController::<MlpActorCritic>::load(&dir, obs_dim, 3, dev)?
-                        .with_name("PPO"),
-                ),
-                PolicyKind::Gru => Box::new(
-                    PolicyController::<GruActorCritic>::load(&dir, obs_dim, 3, dev)?
-                        .with_name("PPO-GRU"),
-                ),
-            }
+            Planner::Policy(PolicyRef::open(dir, None)?)
         }
     })
 }
 
-fn csv(records: &[EpisodeRecord]) -> anyhow::Result<String> {
-    let mut s = String::from(
-        "seed,success,collisions,targets_reached,targets,steps,reward,path_length,mean_linear_speed,mean_heading_error,mean_plan_us,max_plan_us",
-    );
-    for n in RewardTerms::NAMES {
-        write!(s, ",{n}")?;
-    }
-    s.push_str(",error\n");
-    for r in records {
-        write!(
-            s,
-            "{},{},{},{},{},{},{:.3},{:.3},{:.4},{:.4},{:.2},{:.2}",
-            r.seed,
-            r.success,
-            r.collisions,
-            r.targets_reached,
-            r.targets,
-            r.steps,
-            r.reward,
-            r.path_length,
-            r.mean_linear_speed,
-            r.mean_heading_error,
-            r.mean_plan_us,
-            r.max_plan_us
-        )?;
-        for t in r.terms.values() {
-            write!(s, ",{t:.3}")?;
-        }
-        writeln!(s, ",{}", r.error.as_deref().unwrap_or("").replace(',', ";"))?;
-    }
-    Ok(s)
-}
-
 pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {
     let env = OmniWheelConfig::load(&args.env)?;
-    let obs_dim = 2 + env.lidar.sectors + 3;
-    let mut ctl = controller(args, obs_dim)?;
+    let planner = planner(args)?;
     let name = format!("{:?}", args.planner).to_lowercase();
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("results/evaluate").join(&name));
     std::fs::create_dir_all(&out)?;
-    let bar = ProgressBar::new(args.episodes);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} episodes  {msg}",
-        )
-        .expect("valid template"),
-    );
-    let mut records = Vec::new();
-    for k in 0..args.episodes {
-        let e = evaluate(ctl.as_mut(), &env, &[args.seed + k], false)?;
-        records.extend(e.records);
-        let wins = records.iter().filter(|r| r.success).count();
-        bar.set_message(format!(
-            "success {:.1}%",
-            100.0 * wins as f64 / records.len() as f64
-        ));
-        bar.inc(1);
-    }
+    let seeds: Vec<u64> = (0..args.episodes).map(|k| args.seed + k).collect();
+    let bar = runner::episode_bar(args.episodes, &planner.name());
+    let jobs = args.jobs.unwrap_or_else(crate::experiments::default_jobs);
+    let records = runner::run_episodes(&planner, &env, &seeds, args.backend, jobs, &bar)?;
     bar.finish();
-    let summary = Summary::of(&ctl.name(), &records);
-    std::fs::write(out.join("episodes.csv"), csv(&records)?)?;
+    let summary = Summary::of(&planner.name(), &records);
+    std::fs::write(out.join("episodes.csv"), runner::records_csv(&records, &[]))?;
     std::fs::write(
         out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?,

@@ -1,15 +1,19 @@
 //! The omninav runner: `cargo xtask <command>`.
 //!
-//! It owns the outer layer of the project: reading configs, running episodes or
-//! experiments, writing results and printing where they went. For now it has the
-//! `demo`, `train` and `evaluate` commands; the experiments of the paper arrive as
-//! further commands.
+//! It owns the outer layer of the project: reading configs, training, running
+//! episodes and the paper's experiments, writing results (CSV, JSON, figures,
+//! reports) and printing where they went. It holds no simulation or learning of its
+//! own: every number comes from the crates below through the one harness.
 
 mod demo;
 mod evaluate;
+mod experiments;
+mod plot;
+mod runner;
 mod train;
 
 use clap::{Parser, Subcommand};
+use experiments::{Ctx, ExperimentArgs};
 
 #[derive(Parser)]
 #[command(name = "xtask", about = "omninav experiment runner", version)]
@@ -27,6 +31,19 @@ enum Command {
     Train(train::TrainArgs),
     /// Score a planner or a trained policy on seeded episodes through the one harness.
     Evaluate(evaluate::EvaluateArgs),
+    /// E1a-E1c: train PPO and PPO-GRU, training curves (Fig. 10), crossing-obstacle
+    /// trajectories (Fig. 11) and Table 6.
+    Ablation(ExperimentArgs),
+    /// E2a-E2d: PPO-GRU against APF, A* and DWA: U-trap (Fig. 12), non-convex maps,
+    /// the 50 x 50 m scene (Fig. 13), success against obstacle speed (Fig. 15).
+    CompareBaselines(ExperimentArgs),
+    /// E3: Table 7, velocity and heading-error curves and snapshots (Fig. 16-18).
+    DynamicTest(ExperimentArgs),
+    /// E4a-E4b: success over inertia lag x friction (Fig. 19) and a slippery-floor
+    /// episode with commanded vs actual velocity (Fig. 20-23).
+    SweepFrictionInertia(ExperimentArgs),
+    /// Every experiment above, in order, sharing the trained policies.
+    Reproduce(ExperimentArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -34,5 +51,24 @@ fn main() -> anyhow::Result<()> {
         Command::Demo(args) => demo::run(&args),
         Command::Train(args) => train::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
+        Command::Ablation(args) => experiments::ablation::run(&Ctx::new(&args)?),
+        Command::CompareBaselines(args) => experiments::compare::run(&Ctx::new(&args)?),
+        Command::DynamicTest(args) => experiments::dynamic::run(&Ctx::new(&args)?),
+        Command::SweepFrictionInertia(args) => experiments::sweep::run(&Ctx::new(&args)?),
+        Command::Reproduce(args) => {
+            let ctx = Ctx::new(&args)?;
+            let start = std::time::Instant::now();
+            experiments::ablation::run(&ctx)?;
+            experiments::compare::run(&ctx)?;
+            experiments::dynamic::run(&ctx)?;
+            experiments::sweep::run(&ctx)?;
+            println!(
+                "reproduce ({}): every experiment done in {:.0} s; outputs under {}",
+                ctx.profile_name,
+                start.elapsed().as_secs_f64(),
+                ctx.args.out.display()
+            );
+            Ok(())
+        }
     }
 }

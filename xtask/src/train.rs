@@ -85,9 +85,21 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("results/train").join(name));
+    train(config, env_config, &out, args.backend, args.resume)
+}
+
+/// Trains `config` on `env_config` into `out` (metrics.csv, config.ron, env.ron,
+/// checkpoint/), continuing from `out/checkpoint` when `resume` is set and one exists.
+pub fn train(
+    config: TrainConfig,
+    env_config: OmniWheelConfig,
+    out: &Path,
+    backend: Backend,
+    resume: bool,
+) -> anyhow::Result<()> {
     match config.policy.kind {
-        PolicyKind::Mlp => run_with::<MlpActorCritic>(config, env_config, &out, args),
-        PolicyKind::Gru => run_with::<GruActorCritic>(config, env_config, &out, args),
+        PolicyKind::Mlp => run_with::<MlpActorCritic>(config, env_config, out, backend, resume),
+        PolicyKind::Gru => run_with::<GruActorCritic>(config, env_config, out, backend, resume),
     }
 }
 
@@ -95,7 +107,8 @@ fn run_with<P: BuildPolicy>(
     config: TrainConfig,
     env_config: OmniWheelConfig,
     out: &Path,
-    args: &TrainArgs,
+    backend: Backend,
+    resume: bool,
 ) -> anyhow::Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let checkpoint = out.join("checkpoint");
@@ -104,8 +117,8 @@ fn run_with<P: BuildPolicy>(
             .map(|_| OmniWheel::new(env_config.clone()).map_err(Into::into))
             .collect()
     };
-    let device = args.backend.device();
-    let resuming = args.resume
+    let device = backend.device();
+    let resuming = resume
         && omninav_agent::train::checkpoint_to_read(&checkpoint)
             .join("state.json")
             .exists();

@@ -1,0 +1,417 @@
+//! `cargo xtask ablation`: PPO against PPO-GRU (§4.2). E1a training curves (Fig. 10),
+//! E1b the crossing-obstacle trajectories (Fig. 11), E1c Table 6.
+
+use super::{Agent, Ctx, Episode, Outputs, Row, Spread, Trained, map_of, md_figure, md_table};
+use crate::plot;
+use crate::runner::{self, Planner};
+use anyhow::Context;
+use serde_json::json;
+use std::path::Path;
+
+pub const NAME: &str = "ablation";
+
+/// Table 6 of the paper: (mean reward, success rate, mean collisions).
+const PAPER_TABLE6: [(&str, f64, f64, f64); 2] =
+    [("PPO", 1520.4, 0.68, 1.85), ("PPO-GRU", 2510.6, 0.96, 0.32)];
+/// Fig. 10's plateaus of the mean episode reward.
+const PAPER_PLATEAU: [(&str, f64); 2] = [("PPO", 1500.0), ("PPO-GRU", 2500.0)];
+
+/// One row of a training log.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct CurvePoint {
+    pub update: usize,
+    pub steps: u64,
+    pub episodes: u64,
+    pub mean_return: f64,
+    pub success_rate: f64,
+}
+
+/// Reads the `metrics.csv` a training run wrote.
+pub fn training_curve(dir: &Path) -> anyhow::Result<Vec<CurvePoint>> {
+    let path = dir.join("metrics.csv");
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .with_context(|| format!("{}: no column {name}", path.display()))
+    };
+    let (u, s, e, r, k) = (
+        col("update")?,
+        col("steps")?,
+        col("episodes")?,
+        col("mean_return")?,
+        col("success_rate")?,
+    );
+    lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let get = |i: usize| f.get(i).copied().unwrap_or_default();
+            Ok(CurvePoint {
+                update: get(u).parse()?,
+                steps: get(s).parse()?,
+                episodes: get(e).parse()?,
+                mean_return: get(r).parse()?,
+                success_rate: get(k).parse()?,
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()
+        .with_context(|| format!("parsing {}", path.display()))
+}
+
+/// The mean logged return over the last tenth of training: the plateau of Fig. 10.
+pub fn plateau(curve: &[CurvePoint]) -> f64 {
+    let n = (curve.len() / 10).max(1).min(curve.len());
+    let tail = &curve[curve.len() - n..];
+    let finite: Vec<f64> = tail
+        .iter()
+        .map(|c| c.mean_return)
+        .filter(|x| x.is_finite())
+        .collect();
+    finite.iter().sum::<f64>() / finite.len().max(1) as f64
+}
+
+pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
+    let sec = &ctx.profile.ablation;
+    let ppo = ctx.policies(Agent::Ppo)?;
+    let gru = ctx.policies(Agent::PpoGru)?;
+    let dir = ctx.out_dir(NAME);
+    let all: Vec<&Trained> = ppo.iter().chain(&gru).collect();
+    let inputs = ctx.inputs(sec, &all);
+    if ctx.up_to_date(&dir, &inputs) {
+        println!(
+            "{NAME}: up to date in {} (--force redoes it)",
+            dir.display()
+        );
+        return Ok(());
+    }
+    let mut out = Outputs::new(dir.clone())?;
+    let groups: [(Agent, &[Trained]); 2] = [(Agent::Ppo, &ppo), (Agent::PpoGru, &gru)];
+
+    // E1a: the training curves.
+    let mut csv =
+        String::from("policy,train_seed,update,steps,episodes,mean_return,success_rate\n");
+    let mut reward_series = Vec::new();
+    let mut success_series = Vec::new();
+    let mut plateaus = serde_json::Map::new();
+    let mut final_success = serde_json::Map::new();
+    for (agent, trained) in groups {
+        let mut tails = Vec::new();
+        let mut finals = Vec::new();
+        for t in trained {
+            let curve = training_curve(&t.dir)?;
+            for c in &curve {
+                csv.push_str(&format!(
+                    "{},{},{},{},{},{:.3},{:.4}\n",
+                    agent.label(),
+                    t.train_seed,
+                    c.update,
+                    c.steps,
+                    c.episodes,
+                    c.mean_return,
+                    c.success_rate
+                ));
+            }
+            tails.push(plateau(&curve));
+            finals.push(curve.last().map_or(f64::NAN, |c| c.success_rate));
+            let name = format!("{} seed {}", agent.label(), t.train_seed);
+            reward_series.push(plot::Series {
+                name: name.clone(),
+                points: curve
+                    .iter()
+                    .map(|c| (c.episodes as f64, c.mean_return))
+                    .collect(),
+                band: vec![],
+            });
+            success_series.push(plot::Series {
+                name,
+                points: curve
+                    .iter()
+                    .map(|c| (c.steps as f64, 100.0 * c.success_rate))
+                    .collect(),
+                band: vec![],
+            });
+        }
+        plateaus.insert(agent.label().into(), json!(Spread::of(&tails)));
+        final_success.insert(agent.label().into(), json!(Spread::of(&finals)));
+    }
+    out.text("e1a_training_curves.csv", &csv)?;
+    out.figure("fig10_reward_curves", |stem| {
+        plot::line_chart(
+            stem,
+            &plot::LineChart {
+                title: "E1a (Fig. 10): mean episode reward during training".into(),
+                x_label: "training episodes".into(),
+                y_label: "mean reward of the last 50 episodes".into(),
+                series: reward_series,
+                y_range: None,
+                hlines: PAPER_PLATEAU
+                    .iter()
+                    .map(|(n, v)| (format!("paper {n} plateau"), *v))
+                    .collect(),
+            },
+        )
+    })?;
+    out.figure("e1a_success_curves", |stem| {
+        plot::line_chart(
+            stem,
+            &plot::LineChart {
+                title: "E1a: training success rate".into(),
+                x_label: "environment steps".into(),
+                y_label: "success of the last 50 episodes (%)".into(),
+                series: success_series,
+                y_range: Some((0.0, 100.0)),
+                hlines: vec![],
+            },
+        )
+    })?;
+
+    // E1b: one crossing obstacle.
+    let crossing_env = ctx.env(&sec.crossing_env)?;
+    let seed = ctx.profile.first_seed;
+    let episodes: Vec<Episode> = [&ppo[0], &gru[0]]
+        .iter()
+        .map(|t| ctx.trajectory(&t.planner(), &crossing_env, seed))
+        .collect::<anyhow::Result<_>>()?;
+    let dt = crossing_env.episode.dt;
+    let snaps: Vec<(&Episode, usize)> = {
+        let e = &episodes[1];
+        let n = e.steps.len();
+        [n / 6, n / 3, n / 2]
+            .into_iter()
+            .filter(|&i| i < n)
+            .map(|i| (e, i))
+            .collect()
+    };
+    let map = map_of(
+        "E1b (Fig. 11): one obstacle crossing the start-target line at 2 m/s",
+        &episodes[0].scenario,
+        episodes
+            .iter()
+            .map(|e| plot::PathDraw {
+                name: e.planner.clone(),
+                points: e.path(),
+                marks: e.marks(dt, 2.0),
+            })
+            .collect(),
+        &snaps,
+        dt,
+    );
+    out.figure("fig11_crossing_trajectories", |stem| {
+        plot::map_chart(stem, &map)
+    })?;
+    let e1b: Vec<_> = episodes.iter().map(Episode::json).collect();
+
+    // E1c: Table 6.
+    let env = ctx.env(&sec.table_env)?;
+    let seeds = ctx.seeds(sec.table_episodes);
+    let mut rows = Vec::new();
+    let mut episodes_csv = String::new();
+    for (agent, trained) in groups {
+        let mut runs = Vec::new();
+        for t in trained {
+            let key = format!("e1c-{}-seed{}", t.agent.slug(), t.train_seed);
+            let recs = ctx.episodes(&dir, &key, &t.planner(), &env, &seeds)?;
+            let extra = [
+                ("planner", agent.label().to_string()),
+                ("train_seed", t.train_seed.to_string()),
+            ];
+            push_csv(&mut episodes_csv, &runner::records_csv(&recs, &extra));
+            runs.push(recs);
+        }
+        rows.push(Row::of(agent.label(), &runs));
+    }
+    let reference = Planner::GoToGoal {
+        speed: env.robot.limits.linear,
+    };
+    let recs = ctx.episodes(&dir, "e1c-go-to-goal", &reference, &env, &seeds)?;
+    let extra = [
+        ("planner", "go-to-goal".to_string()),
+        ("train_seed", String::new()),
+    ];
+    push_csv(&mut episodes_csv, &runner::records_csv(&recs, &extra));
+    rows.push(Row::of("go-to-goal (reference)", &[recs]));
+    out.text("e1c_episodes.csv", &episodes_csv)?;
+    let bars: Vec<plot::Bar> = rows
+        .iter()
+        .map(|r| plot::Bar {
+            label: r.planner.clone(),
+            value: 100.0 * r.success_rate.mean,
+            ci: Some((
+                100.0 * r.pooled.success_rate.ci95.0,
+                100.0 * r.pooled.success_rate.ci95.1,
+            )),
+            reference: PAPER_TABLE6
+                .iter()
+                .find(|p| p.0 == r.planner)
+                .map(|p| 100.0 * p.2),
+        })
+        .collect();
+    out.figure("table6_success", |stem| {
+        plot::bar_chart(
+            stem,
+            &plot::BarChart {
+                title: "E1c (Table 6): success rate, ours (bars, pooled 95% CI) and the paper's (markers)".into(),
+                y_label: "success rate (%)".into(),
+                bars,
+                y_range: Some((0.0, 100.0)),
+            },
+        )
+    })?;
+
+    let elapsed = out.elapsed_s();
+    let report = report(
+        ctx,
+        &rows,
+        &plateaus,
+        &final_success,
+        &episodes,
+        dt,
+        elapsed,
+    );
+    let results = json!({
+        "e1a": { "plateau_mean_reward": plateaus, "final_training_success": final_success,
+                 "paper_plateau": PAPER_PLATEAU.iter().map(|(n, v)| json!({"policy": n, "reward": v})).collect::<Vec<_>>() },
+        "e1b": e1b,
+        "e1c": { "episodes": sec.table_episodes, "rows": rows,
+                 "paper": PAPER_TABLE6.iter().map(|(n, r, s, c)| json!({"policy": n, "reward": r, "success_rate": s, "collisions": c})).collect::<Vec<_>>() },
+    });
+    out.finish(ctx, NAME, inputs, results, &report)
+}
+
+/// Appends a CSV to another, keeping one header.
+pub fn push_csv(acc: &mut String, csv: &str) {
+    if acc.is_empty() {
+        acc.push_str(csv);
+    } else {
+        acc.extend(csv.lines().skip(1).map(|l| format!("{l}\n")));
+    }
+}
+
+fn report(
+    ctx: &Ctx,
+    rows: &[Row],
+    plateaus: &serde_json::Map<String, serde_json::Value>,
+    final_success: &serde_json::Map<String, serde_json::Value>,
+    e1b: &[Episode],
+    dt: f32,
+    elapsed: f64,
+) -> String {
+    let mut s = super::report_header(ctx, NAME, "Ablation: PPO vs PPO-GRU (E1a–E1c)", elapsed);
+    s.push_str("## E1c — Table 6\n\n");
+    let table: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            let paper = PAPER_TABLE6.iter().find(|p| p.0 == r.planner);
+            vec![
+                r.planner.clone(),
+                Row::pm(&r.reward, &r.pooled.reward, 1),
+                paper.map_or("—".into(), |p| format!("{:.1}", p.1)),
+                r.success_text(),
+                paper.map_or("—".into(), |p| format!("{:.0}%", 100.0 * p.2)),
+                Row::pm(&r.collisions, &r.pooled.collisions, 2),
+                paper.map_or("—".into(), |p| format!("{:.2}", p.3)),
+            ]
+        })
+        .collect();
+    s.push_str(&md_table(
+        &[
+            "policy",
+            "mean reward (ours)",
+            "paper",
+            "success (ours)",
+            "paper",
+            "collisions / episode (ours)",
+            "paper",
+        ],
+        &table,
+    ));
+    s.push_str(&format!(
+        "{} episodes per policy and training seed, the same episode seeds for every row, scored with \
+         the paper's reward (Table 5) in evaluation mode. Success: mean over training seeds ± their std, \
+         then the Wilson 95% interval of all episodes pooled.\n\n",
+        rows.first().map_or(0, |r| r.episodes_per_seed)
+    ));
+    s.push_str(&md_figure(
+        "table6_success",
+        "Success rate, ours and the paper's",
+    ));
+    s.push_str("## E1a — training curves (Fig. 10)\n\n");
+    let fmt = |m: &serde_json::Map<String, serde_json::Value>, k: &str, scale: f64| {
+        m.get(k)
+            .and_then(|v| serde_json::from_value::<Spread>(v.clone()).ok())
+            .map_or("—".into(), |sp| {
+                format!("{:.1} ± {:.1}", scale * sp.mean, scale * sp.std)
+            })
+    };
+    let rows_a: Vec<Vec<String>> = PAPER_PLATEAU
+        .iter()
+        .map(|(n, p)| {
+            vec![
+                n.to_string(),
+                fmt(plateaus, n, 1.0),
+                format!("≈{p:.0}"),
+                fmt(final_success, n, 100.0),
+            ]
+        })
+        .collect();
+    s.push_str(&md_table(
+        &[
+            "policy",
+            "reward plateau (ours, last 10% of updates)",
+            "paper",
+            "training success at the end (%)",
+        ],
+        &rows_a,
+    ));
+    s.push_str(
+        "The plateau is in the units of the training reward: with the `fast` preset (quick and smoke \
+         profiles) it is not comparable with the paper's numbers, which use Table 5.\n\n",
+    );
+    s.push_str(&md_figure(
+        "fig10_reward_curves",
+        "Mean training reward against episodes",
+    ));
+    s.push_str(&md_figure(
+        "e1a_success_curves",
+        "Training success rate against steps",
+    ));
+    s.push_str("## E1b — a crossing obstacle (Fig. 11)\n\n");
+    let rows_b: Vec<Vec<String>> = e1b
+        .iter()
+        .map(|e| {
+            vec![
+                e.planner.clone(),
+                if e.record.success { "yes" } else { "no" }.into(),
+                e.record.collisions.to_string(),
+                format!("{:.1}", e.record.path_length),
+                format!("{:.1}", e.steps.len() as f32 * dt),
+                format!("{:.2}", e.total_turning()),
+            ]
+        })
+        .collect();
+    s.push_str(&md_table(
+        &[
+            "policy (training seed 0)",
+            "success",
+            "collisions",
+            "path (m)",
+            "time (s)",
+            "total turning (rad)",
+        ],
+        &rows_b,
+    ));
+    s.push_str(
+        "Paper: PPO zig-zags and detours, PPO-GRU arcs smoothly. Total turning (the summed change of \
+         the direction of travel) measures the zig-zag.\n\n",
+    );
+    s.push_str(&md_figure(
+        "fig11_crossing_trajectories",
+        "Trajectories with the crossing disc at three times (PPO-GRU's run)",
+    ));
+    s
+}

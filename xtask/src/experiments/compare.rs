@@ -1,0 +1,455 @@
+//! `cargo xtask compare-baselines`: PPO-GRU against the classical planners (§4.3).
+//! E2a the U-trap (Fig. 12), E2b maps of non-convex obstacles, E2c the 50 × 50 m
+//! three-target scene (Fig. 13), E2d success against obstacle speed (Fig. 15).
+
+use super::ablation::push_csv;
+use super::{Agent, Ctx, Episode, Outputs, Row, Trained, map_of, md_figure, md_table};
+use crate::plot;
+use crate::runner;
+use omninav_env::{OmniWheelConfig, ScenarioSource};
+use omninav_world::Span;
+use serde_json::json;
+
+pub const NAME: &str = "compare-baselines";
+
+/// E2b (Conclusion 4): success on maps with non-convex obstacles.
+const PAPER_E2B: [(&str, f64); 2] = [("APF", 0.42), ("PPO-GRU", 0.96)];
+
+/// `env` with every moving obstacle at `speed` (m/s).
+pub fn with_mover_speed(env: &OmniWheelConfig, speed: f32) -> OmniWheelConfig {
+    let mut c = env.clone();
+    match &mut c.scenario {
+        ScenarioSource::Generated(g) => g.movers.speed = Span(speed, speed),
+        ScenarioSource::Fixed(s) => s.moving_obstacles.iter_mut().for_each(|m| m.speed = speed),
+    }
+    c
+}
+
+fn episode_rows(episodes: &[Episode], dt: f32) -> Vec<Vec<String>> {
+    episodes
+        .iter()
+        .map(|e| {
+            let end = e
+                .steps
+                .last()
+                .map(|s| s.pose.position())
+                .unwrap_or_default();
+            vec![
+                e.planner.clone(),
+                if e.record.success { "yes" } else { "no" }.into(),
+                e.record.collisions.to_string(),
+                format!("{}/{}", e.record.targets_reached, e.record.targets),
+                format!("{:.1}", e.record.path_length),
+                format!("{:.1}", e.steps.len() as f32 * dt),
+                format!("({:.1}, {:.1})", end.x, end.y),
+                format!("{:.2}", e.total_turning()),
+                e.record.error.clone().unwrap_or_default(),
+            ]
+        })
+        .collect()
+}
+
+const EPISODE_HEADER: [&str; 9] = [
+    "planner",
+    "success",
+    "collisions",
+    "targets",
+    "path (m)",
+    "time (s)",
+    "final position",
+    "total turning (rad)",
+    "error",
+];
+
+fn paths(episodes: &[Episode], dt: f32) -> Vec<plot::PathDraw> {
+    episodes
+        .iter()
+        .map(|e| plot::PathDraw {
+            name: e.planner.clone(),
+            points: e.path(),
+            marks: e.marks(dt, 5.0),
+        })
+        .collect()
+}
+
+pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
+    let sec = &ctx.profile.compare_baselines;
+    let gru = ctx.policies(Agent::PpoGru)?;
+    let dir = ctx.out_dir(NAME);
+    let used: Vec<&Trained> = gru.iter().collect();
+    let inputs = ctx.inputs(sec, &used);
+    if ctx.up_to_date(&dir, &inputs) {
+        println!(
+            "{NAME}: up to date in {} (--force redoes it)",
+            dir.display()
+        );
+        return Ok(());
+    }
+    let mut out = Outputs::new(dir.clone())?;
+    let (apf, astar, dwa) = (ctx.apf()?, ctx.astar()?, ctx.dwa()?);
+    let policy = gru[0].planner();
+
+    // E2a: the U-trap.
+    let env = ctx.env(&sec.u_trap_env)?;
+    let dt = env.episode.dt;
+    let seed = ctx.profile.first_seed;
+    let e2a: Vec<Episode> = [&apf, &policy, &astar, &dwa]
+        .iter()
+        .map(|p| ctx.trajectory(p, &env, seed))
+        .collect::<anyhow::Result<_>>()?;
+    let map = map_of(
+        "E2a (Fig. 12): U-trap, start (2, 10), target (18, 10)",
+        &e2a[0].scenario,
+        paths(&e2a, dt),
+        &[],
+        dt,
+    );
+    out.figure("fig12_u_trap", |stem| plot::map_chart(stem, &map))?;
+
+    // E2b: non-convex obstacles.
+    let env = ctx.env(&sec.nonconvex_env)?;
+    let seeds = ctx.seeds(sec.nonconvex_episodes);
+    let mut e2b_rows = Vec::new();
+    let mut csv = String::new();
+    for (p, key) in [(&apf, "apf"), (&astar, "astar"), (&dwa, "dwa")] {
+        let recs = ctx.episodes(&dir, &format!("e2b-{key}"), p, &env, &seeds)?;
+        push_csv(
+            &mut csv,
+            &runner::records_csv(
+                &recs,
+                &[("planner", p.name()), ("train_seed", String::new())],
+            ),
+        );
+        e2b_rows.push(Row::of(&p.name(), &[recs]));
+    }
+    let mut runs = Vec::new();
+    for t in &gru {
+        let recs = ctx.episodes(
+            &dir,
+            &format!("e2b-ppo-gru-seed{}", t.train_seed),
+            &t.planner(),
+            &env,
+            &seeds,
+        )?;
+        push_csv(
+            &mut csv,
+            &runner::records_csv(
+                &recs,
+                &[
+                    ("planner", "PPO-GRU".into()),
+                    ("train_seed", t.train_seed.to_string()),
+                ],
+            ),
+        );
+        runs.push(recs);
+    }
+    e2b_rows.push(Row::of("PPO-GRU", &runs));
+    out.text("e2b_episodes.csv", &csv)?;
+    let bars: Vec<plot::Bar> = e2b_rows
+        .iter()
+        .map(|r| plot::Bar {
+            label: r.planner.clone(),
+            value: 100.0 * r.success_rate.mean,
+            ci: Some((
+                100.0 * r.pooled.success_rate.ci95.0,
+                100.0 * r.pooled.success_rate.ci95.1,
+            )),
+            reference: PAPER_E2B
+                .iter()
+                .find(|p| p.0 == r.planner)
+                .map(|p| 100.0 * p.1),
+        })
+        .collect();
+    out.figure("e2b_nonconvex_success", |stem| {
+        plot::bar_chart(
+            stem,
+            &plot::BarChart {
+                title: "E2b: success on maps of non-convex obstacles (markers: paper)".into(),
+                y_label: "success rate (%)".into(),
+                bars,
+                y_range: Some((0.0, 100.0)),
+            },
+        )
+    })?;
+    let e2b_map = ctx.trajectory(&policy, &env, seeds[0])?;
+    let map = map_of(
+        "E2b: one of the non-convex maps (PPO-GRU)",
+        &e2b_map.scenario,
+        paths(std::slice::from_ref(&e2b_map), dt),
+        &[],
+        dt,
+    );
+    out.figure("e2b_example_map", |stem| plot::map_chart(stem, &map))?;
+
+    // E2c: the 50 x 50 m scene of Fig. 13.
+    let env = ctx.env(&sec.map_env)?;
+    let e2c: Vec<Episode> = [&astar, &dwa, &policy]
+        .iter()
+        .map(|p| ctx.trajectory(p, &env, sec.map_seed))
+        .collect::<anyhow::Result<_>>()?;
+    let snaps: Vec<(&Episode, usize)> = {
+        let e = &e2c[2];
+        let n = e.steps.len();
+        [n / 4, n / 2, 3 * n / 4]
+            .into_iter()
+            .filter(|&i| i < n)
+            .map(|i| (e, i))
+            .collect()
+    };
+    let map = map_of(
+        &format!(
+            "E2c (Fig. 13): 50 x 50 m, 3 targets, 5 movers at 1.4 m/s, seed {}",
+            sec.map_seed
+        ),
+        &e2c[0].scenario,
+        paths(&e2c, dt),
+        &snaps,
+        dt,
+    );
+    out.figure("fig13_map50", |stem| plot::map_chart(stem, &map))?;
+
+    // E2d: success against obstacle speed.
+    let env = ctx.env(&sec.speed_env)?;
+    let seeds = ctx.seeds(sec.speed_episodes);
+    let speeds = sec.speeds.values();
+    let mut csv = String::new();
+    let mut per_speed = Vec::new();
+    let (mut dwa_pts, mut dwa_band, mut gru_pts, mut gru_band) = (vec![], vec![], vec![], vec![]);
+    for &v in &speeds {
+        let env_v = with_mover_speed(&env, v);
+        let recs = ctx.episodes(&dir, &format!("e2d-dwa-{v:.2}"), &dwa, &env_v, &seeds)?;
+        push_csv(
+            &mut csv,
+            &runner::records_csv(
+                &recs,
+                &[
+                    ("speed", format!("{v}")),
+                    ("planner", "DWA".into()),
+                    ("train_seed", String::new()),
+                ],
+            ),
+        );
+        let dwa_row = Row::of("DWA", &[recs]);
+        let mut runs = Vec::new();
+        for t in &gru {
+            let recs = ctx.episodes(
+                &dir,
+                &format!("e2d-ppo-gru-seed{}-{v:.2}", t.train_seed),
+                &t.planner(),
+                &env_v,
+                &seeds,
+            )?;
+            push_csv(
+                &mut csv,
+                &runner::records_csv(
+                    &recs,
+                    &[
+                        ("speed", format!("{v}")),
+                        ("planner", "PPO-GRU".into()),
+                        ("train_seed", t.train_seed.to_string()),
+                    ],
+                ),
+            );
+            runs.push(recs);
+        }
+        let gru_row = Row::of("PPO-GRU", &runs);
+        let x = v as f64;
+        for (row, pts, band) in [
+            (&dwa_row, &mut dwa_pts, &mut dwa_band),
+            (&gru_row, &mut gru_pts, &mut gru_band),
+        ] {
+            pts.push((x, 100.0 * row.success_rate.mean));
+            let ci = row.pooled.success_rate.ci95;
+            band.push((x, 100.0 * ci.0, 100.0 * ci.1));
+        }
+        per_speed.push(json!({ "speed": v, "rows": [dwa_row, gru_row] }));
+    }
+    out.text("e2d_episodes.csv", &csv)?;
+    out.figure("fig15_success_vs_speed", |stem| {
+        plot::line_chart(
+            stem,
+            &plot::LineChart {
+                title: "E2d (Fig. 15): success against obstacle speed (bands: pooled 95% CI)"
+                    .into(),
+                x_label: "obstacle speed (m/s)".into(),
+                y_label: "success rate (%)".into(),
+                series: vec![
+                    plot::Series {
+                        name: "DWA".into(),
+                        points: dwa_pts,
+                        band: dwa_band,
+                    },
+                    plot::Series {
+                        name: "PPO-GRU".into(),
+                        points: gru_pts,
+                        band: gru_band,
+                    },
+                ],
+                y_range: Some((0.0, 100.0)),
+                hlines: vec![],
+            },
+        )
+    })?;
+
+    let elapsed = out.elapsed_s();
+    let mut s = super::report_header(
+        ctx,
+        NAME,
+        "PPO-GRU against APF, A* and DWA (E2a–E2d)",
+        elapsed,
+    );
+    s.push_str("## E2a — U-trap (Fig. 12)\n\n");
+    s.push_str(&md_table(&EPISODE_HEADER, &episode_rows(&e2a, dt)));
+    s.push_str(
+        "Paper: APF is caught in the trap near x ≈ 6 (its attraction and the back wall's repulsion \
+         cancel); PPO-GRU goes round. A* and DWA are shown for completeness.\n\n",
+    );
+    s.push_str(&md_figure("fig12_u_trap", "U-trap trajectories"));
+    s.push_str("## E2b — non-convex obstacles\n\n");
+    let rows: Vec<Vec<String>> = e2b_rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.planner.clone(),
+                r.success_text(),
+                PAPER_E2B
+                    .iter()
+                    .find(|p| p.0 == r.planner)
+                    .map_or("—".into(), |p| format!("{:.0}%", 100.0 * p.1)),
+                Row::pm(&r.collisions, &r.pooled.collisions, 2),
+                Row::pm(&r.path_length, &r.pooled.path_length, 1),
+            ]
+        })
+        .collect();
+    s.push_str(&md_table(
+        &[
+            "planner",
+            "success (ours)",
+            "paper",
+            "collisions / episode",
+            "path (m)",
+        ],
+        &rows,
+    ));
+    s.push_str(&format!(
+        "{} maps from `{}`, the same for every planner.\n\n",
+        sec.nonconvex_episodes, sec.nonconvex_env
+    ));
+    s.push_str(&md_figure(
+        "e2b_nonconvex_success",
+        "Success on non-convex maps",
+    ));
+    s.push_str(&md_figure(
+        "e2b_example_map",
+        "The first map, PPO-GRU's path",
+    ));
+    s.push_str("## E2c — the 50 × 50 m scene (Fig. 13)\n\n");
+    s.push_str(&md_table(&EPISODE_HEADER, &episode_rows(&e2c, dt)));
+    s.push_str(&format!(
+        "Paper: A* collides (it plans once on the static map and cannot see the movers); DWA succeeds \
+         with a Z-shaped swerve; PPO-GRU succeeds smoothly. Our seed {} is our generator's scene, not \
+         the paper's.\n\n",
+        sec.map_seed
+    ));
+    s.push_str(&md_figure(
+        "fig13_map50",
+        "Trajectories; movers drawn at three times of PPO-GRU's run",
+    ));
+    s.push_str("## E2d — success against obstacle speed (Fig. 15)\n\n");
+    let rows: Vec<Vec<String>> = per_speed
+        .iter()
+        .map(|p| {
+            let rows: Vec<Row> = serde_json::from_value(p["rows"].clone()).unwrap_or_default();
+            let mut r = vec![format!("{:.1}", p["speed"].as_f64().unwrap_or(f64::NAN))];
+            r.extend(rows.iter().map(Row::success_text));
+            r
+        })
+        .collect();
+    s.push_str(&md_table(&["speed (m/s)", "DWA", "PPO-GRU"], &rows));
+    s.push_str(&format!(
+        "{} episodes per speed from `{}`. Paper: both 100% up to 0.5 m/s; DWA drops after 0.8 m/s to \
+         about 65%; PPO-GRU keeps 80–90% at 4.0 m/s.\n\n",
+        sec.speed_episodes, sec.speed_env
+    ));
+    s.push_str(&md_figure(
+        "fig15_success_vs_speed",
+        "Success against obstacle speed",
+    ));
+
+    let results = json!({
+        "e2a": e2a.iter().map(Episode::json).collect::<Vec<_>>(),
+        "e2b": { "episodes": sec.nonconvex_episodes, "rows": e2b_rows,
+                 "paper": PAPER_E2B.iter().map(|(n, v)| json!({"planner": n, "success_rate": v})).collect::<Vec<_>>() },
+        "e2c": { "seed": sec.map_seed, "episodes": e2c.iter().map(Episode::json).collect::<Vec<_>>() },
+        "e2d": { "episodes_per_speed": sec.speed_episodes, "speeds": per_speed },
+    });
+    out.finish(ctx, NAME, inputs, results, &s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use omninav_env::{Env, OmniWheel};
+
+    fn env(name: &str) -> OmniWheelConfig {
+        OmniWheelConfig::load(&super::super::configs_dir().join(format!("env/{name}.ron"))).unwrap()
+    }
+
+    #[test]
+    fn the_speed_override_reaches_every_mover() {
+        for v in [0.0, 2.5] {
+            let mut e = OmniWheel::new(with_mover_speed(&env("speed-sweep"), v)).unwrap();
+            for seed in 0..5 {
+                e.reset(Some(seed)).unwrap();
+                let movers = &e.scenario().moving_obstacles;
+                assert_eq!(movers.len(), 6);
+                assert!(movers.iter().all(|m| m.speed == v));
+            }
+        }
+    }
+
+    #[test]
+    fn the_speed_sweep_puts_movers_near_the_route() {
+        let mut e = OmniWheel::new(env("speed-sweep")).unwrap();
+        e.reset(Some(3)).unwrap();
+        let s = e.scenario();
+        let (a, b) = (s.start.position(), s.targets[0]);
+        for m in &s.moving_obstacles {
+            let c = (m.start + m.end) / 2.0;
+            let t = ((c - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+            let off = (a + (b - a) * t - c).length();
+            assert!(off <= 3.0 + 1e-3, "segment centre {off} m from the route");
+        }
+    }
+
+    #[test]
+    fn nonconvex_maps_hold_traps_and_no_movers() {
+        let mut e = OmniWheel::new(env("nonconvex")).unwrap();
+        for seed in 0..5 {
+            e.reset(Some(seed)).unwrap();
+            let s = e.scenario();
+            assert_eq!(s.static_obstacles.len(), 8);
+            assert!(s.moving_obstacles.is_empty());
+            assert!(
+                s.static_obstacles
+                    .iter()
+                    .all(|o| o.parts().unwrap().len() >= 2)
+            );
+        }
+    }
+
+    #[test]
+    fn the_crossing_disc_meets_the_straight_line_route() {
+        let e = OmniWheel::new(env("crossing")).unwrap();
+        let ScenarioSource::Fixed(s) = &e.config().scenario else {
+            panic!("crossing is a fixed scene")
+        };
+        let m = &s.moving_obstacles[0];
+        // A robot driving straight at 3.26 m/s is at x = 10 after about 3.1 s.
+        let (p, _) = m.state_at(10.0 / 3.26);
+        assert!(
+            p.y.abs() < m.radius + 1.0,
+            "disc at {p} when the robot arrives"
+        );
+    }
+}

@@ -1,0 +1,194 @@
+//! `cargo xtask dynamic-test`: PPO-GRU among moving obstacles (§4.4). E3: Table 7,
+//! the velocity and heading-error curves of one episode (Fig. 17–18) and its
+//! snapshots (Fig. 16).
+
+use super::ablation::push_csv;
+use super::{Agent, Ctx, Episode, Outputs, Row, Trained, map_of, md_figure, md_table};
+use crate::plot;
+use crate::runner;
+use serde_json::json;
+
+pub const NAME: &str = "dynamic-test";
+
+/// Table 7: success rate, mean linear speed (m/s) and its share of v_max.
+const PAPER_TABLE7: (f64, f64, f64) = (0.96, 2.75, 0.845);
+
+/// Share of an episode's steps whose heading error lies in `[lo, hi]` rad.
+pub fn share_in(e: &Episode, lo: f32, hi: f32) -> f64 {
+    let n = e.steps.len().max(1) as f64;
+    e.steps
+        .iter()
+        .filter(|s| (lo..=hi).contains(&s.heading_error.abs()))
+        .count() as f64
+        / n
+}
+
+pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
+    let sec = &ctx.profile.dynamic_test;
+    let gru = ctx.policies(Agent::PpoGru)?;
+    let dir = ctx.out_dir(NAME);
+    let used: Vec<&Trained> = gru.iter().collect();
+    let inputs = ctx.inputs(sec, &used);
+    if ctx.up_to_date(&dir, &inputs) {
+        println!(
+            "{NAME}: up to date in {} (--force redoes it)",
+            dir.display()
+        );
+        return Ok(());
+    }
+    let mut out = Outputs::new(dir.clone())?;
+    let env = ctx.env(&sec.env)?;
+    let v_max = env.robot.limits.linear as f64;
+    let dt = env.episode.dt;
+    let seeds = ctx.seeds(sec.episodes);
+    let mut runs = Vec::new();
+    let mut csv = String::new();
+    for t in &gru {
+        let recs = ctx.episodes(
+            &dir,
+            &format!("e3-ppo-gru-seed{}", t.train_seed),
+            &t.planner(),
+            &env,
+            &seeds,
+        )?;
+        push_csv(
+            &mut csv,
+            &runner::records_csv(&recs, &[("train_seed", t.train_seed.to_string())]),
+        );
+        runs.push(recs);
+    }
+    out.text("e3_episodes.csv", &csv)?;
+    let row = Row::of("PPO-GRU", &runs);
+
+    // The episode of the figures: the first success of training seed 0, as the paper
+    // shows a successful run; the first episode if there is none.
+    let shown = runs[0]
+        .iter()
+        .find(|r| r.success)
+        .unwrap_or(&runs[0][0])
+        .seed;
+    let e = ctx.trajectory(&gru[0].planner(), &env, shown)?;
+    let time: Vec<f64> = e
+        .steps
+        .iter()
+        .map(|s| (s.step as f32 * dt) as f64)
+        .collect();
+    let series =
+        |name: &str, f: &dyn Fn(&omninav_env::harness::TrajectoryStep) -> f32| plot::Series {
+            name: name.into(),
+            points: time
+                .iter()
+                .zip(&e.steps)
+                .map(|(t, s)| (*t, f(s) as f64))
+                .collect(),
+            band: vec![],
+        };
+    let vel = plot::LineChart {
+        title: format!("E3 (Fig. 17): body velocity, episode seed {shown}"),
+        x_label: "time (s)".into(),
+        y_label: "m/s, rad/s".into(),
+        series: vec![
+            series("v_x", &|s| s.velocity.vx),
+            series("v_y", &|s| s.velocity.vy),
+            series("omega", &|s| s.velocity.omega),
+            series("|v|", &|s| s.velocity.linear().length()),
+        ],
+        y_range: None,
+        hlines: vec![("v_max".into(), v_max)],
+    };
+    out.figure("fig17_velocity", |stem| plot::line_chart(stem, &vel))?;
+    let heading = plot::LineChart {
+        title: format!("E3 (Fig. 18): heading error, episode seed {shown}"),
+        x_label: "time (s)".into(),
+        y_label: "|bearing of the current target| (rad)".into(),
+        series: vec![series("heading error", &|s| s.heading_error.abs())],
+        y_range: None,
+        hlines: vec![("0.3 rad".into(), 0.3), ("0.8 rad".into(), 0.8)],
+    };
+    out.figure("fig18_heading_error", |stem| {
+        plot::line_chart(stem, &heading)
+    })?;
+    let n = e.steps.len();
+    let snaps: Vec<(&Episode, usize)> = (1..=4)
+        .map(|k| k * n / 5)
+        .filter(|&i| i < n)
+        .map(|i| (&e, i))
+        .collect();
+    let map = map_of(
+        &format!("E3 (Fig. 16): PPO-GRU among moving obstacles, episode seed {shown}"),
+        &e.scenario,
+        vec![plot::PathDraw {
+            name: "PPO-GRU".into(),
+            points: e.path(),
+            marks: e.marks(dt, 5.0),
+        }],
+        &snaps,
+        dt,
+    );
+    out.figure("fig16_snapshots", |stem| plot::map_chart(stem, &map))?;
+
+    let share = row.mean_linear_speed.mean / v_max;
+    let in_band = share_in(&e, 0.3, 0.8);
+    let elapsed = out.elapsed_s();
+    let mut s = super::report_header(ctx, NAME, "PPO-GRU among moving obstacles (E3)", elapsed);
+    s.push_str("## Table 7\n\n");
+    s.push_str(&md_table(
+        &["", "ours", "paper"],
+        &[
+            vec![
+                "success rate".into(),
+                row.success_text(),
+                format!("{:.1}%", 100.0 * PAPER_TABLE7.0),
+            ],
+            vec![
+                "mean linear speed (m/s)".into(),
+                Row::pm(&row.mean_linear_speed, &row.pooled.mean_linear_speed, 2),
+                format!("{:.2}", PAPER_TABLE7.1),
+            ],
+            vec![
+                "share of v_max".into(),
+                format!("{:.1}%", 100.0 * share),
+                format!("{:.1}%", 100.0 * PAPER_TABLE7.2),
+            ],
+            vec![
+                "collisions / episode".into(),
+                Row::pm(&row.collisions, &row.pooled.collisions, 2),
+                "—".into(),
+            ],
+            vec![
+                format!("heading error in 0.3–0.8 rad (episode {shown}, share of steps)"),
+                format!("{:.1}%", 100.0 * in_band),
+                "\"mostly\"".into(),
+            ],
+        ],
+    ));
+    s.push_str(&format!(
+        "{} episodes of `{}` per training seed. Mean linear speed is the per-step mean of ‖(v_x, v_y)‖, \
+         averaged over episodes.\n\n",
+        sec.episodes, sec.env
+    ));
+    s.push_str(&md_figure(
+        "fig16_snapshots",
+        "The episode, movers at four times",
+    ));
+    s.push_str(&md_figure(
+        "fig17_velocity",
+        "Body velocity during the episode",
+    ));
+    s.push_str(&md_figure(
+        "fig18_heading_error",
+        "Heading error during the episode",
+    ));
+    let results = json!({
+        "e3": {
+            "episodes": sec.episodes,
+            "row": row,
+            "share_of_v_max": share,
+            "v_max": v_max,
+            "shown_episode": e.json(),
+            "heading_error_share_0_3_to_0_8": in_band,
+            "paper": { "success_rate": PAPER_TABLE7.0, "mean_linear_speed": PAPER_TABLE7.1, "share_of_v_max": PAPER_TABLE7.2 },
+        }
+    });
+    out.finish(ctx, NAME, inputs, results, &s)
+}

@@ -1,0 +1,263 @@
+//! Experiment profiles: every budget, episode count and grid of the paper's experiments,
+//! read from `configs/experiments/<profile>.ron`.
+
+use omninav_env::config::{ConfigError, load_ron};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Evenly spaced values `from, from + step, …, to` (both ends included).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Grid {
+    pub from: f32,
+    pub to: f32,
+    pub step: f32,
+}
+
+impl Grid {
+    /// The grid's values, computed from the index so that 0.1-steps do not drift
+    /// (0.30000001 would print and compare badly), rounded to 1e-6.
+    pub fn values(&self) -> Vec<f32> {
+        if self.step <= 0.0 || self.to < self.from {
+            return vec![self.from];
+        }
+        let n = ((self.to - self.from) / self.step + 1e-3).floor() as usize;
+        (0..=n)
+            .map(|i| {
+                let v = self.from as f64 + i as f64 * self.step as f64;
+                ((v * 1e6).round() / 1e6) as f32
+            })
+            .collect()
+    }
+
+    fn validate(&self, file: &Path, field: &str) -> Result<(), ConfigError> {
+        let finite = self.from.is_finite() && self.to.is_finite() && self.step.is_finite();
+        if !finite || self.step <= 0.0 || self.to < self.from {
+            return Err(ConfigError::invalid(
+                file,
+                field,
+                format!(
+                    "needs finite from <= to and step > 0, got from {} to {} step {}",
+                    self.from, self.to, self.step
+                ),
+            ));
+        }
+        if self.values().len() > 10_000 {
+            return Err(ConfigError::invalid(
+                file,
+                field,
+                "more than 10000 grid points",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Training configs of the two learned policies, relative to the profile file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolicyFiles {
+    pub ppo: String,
+    pub ppo_gru: String,
+}
+
+/// Parameter files of the classical planners.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselineFiles {
+    pub apf: String,
+    pub astar: String,
+    pub dwa: String,
+}
+
+/// E1a–E1c.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ablation {
+    /// E1c's evaluation environment (Table 6).
+    pub table_env: String,
+    pub table_episodes: u64,
+    /// E1b's crossing-obstacle scene.
+    pub crossing_env: String,
+}
+
+/// E2a–E2d.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CompareBaselines {
+    pub u_trap_env: String,
+    pub nonconvex_env: String,
+    pub nonconvex_episodes: u64,
+    pub map_env: String,
+    /// The E2c scene's seed (the paper's figure: 1008).
+    pub map_seed: u64,
+    pub speed_env: String,
+    pub speeds: Grid,
+    pub speed_episodes: u64,
+}
+
+/// E3.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicTest {
+    pub env: String,
+    pub episodes: u64,
+}
+
+/// E4a–E4b.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFrictionInertia {
+    pub env: String,
+    /// τ for both the linear and the angular lag (s).
+    pub taus: Grid,
+    pub mus: Grid,
+    pub episodes: u64,
+    /// E4b's scene (μ 0.25, τ 0.4 in its realism file) and the seed of its episode.
+    pub trajectory_env: String,
+    pub trajectory_seed: u64,
+}
+
+/// One profile: every experiment's budget.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    /// Training seeds per learned policy; tables report mean and spread over them.
+    pub seeds: usize,
+    /// Episode k of an evaluation uses seed `first_seed + k`, for every planner.
+    #[serde(default)]
+    pub first_seed: u64,
+    /// Caps every evaluation episode (the smoke profile's shortcut); `None` keeps each
+    /// environment file's own limit.
+    #[serde(default)]
+    pub max_steps: Option<u32>,
+    pub policies: PolicyFiles,
+    pub baselines: BaselineFiles,
+    pub ablation: Ablation,
+    pub compare_baselines: CompareBaselines,
+    pub dynamic_test: DynamicTest,
+    pub sweep_friction_inertia: SweepFrictionInertia,
+}
+
+impl Profile {
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let p: Profile = load_ron(path)?;
+        p.validate(path)?;
+        Ok(p)
+    }
+
+    fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        let at_least_one = |field: &str, v: u64| {
+            if v == 0 {
+                Err(ConfigError::invalid(file, field, "must be at least 1"))
+            } else {
+                Ok(())
+            }
+        };
+        at_least_one("seeds", self.seeds as u64)?;
+        at_least_one("ablation.table_episodes", self.ablation.table_episodes)?;
+        at_least_one(
+            "compare_baselines.nonconvex_episodes",
+            self.compare_baselines.nonconvex_episodes,
+        )?;
+        at_least_one(
+            "compare_baselines.speed_episodes",
+            self.compare_baselines.speed_episodes,
+        )?;
+        at_least_one("dynamic_test.episodes", self.dynamic_test.episodes)?;
+        at_least_one(
+            "sweep_friction_inertia.episodes",
+            self.sweep_friction_inertia.episodes,
+        )?;
+        if self.max_steps == Some(0) {
+            return Err(ConfigError::invalid(
+                file,
+                "max_steps",
+                "must be at least 1",
+            ));
+        }
+        self.compare_baselines
+            .speeds
+            .validate(file, "compare_baselines.speeds")?;
+        if self.compare_baselines.speeds.from < 0.0 {
+            return Err(ConfigError::invalid(
+                file,
+                "compare_baselines.speeds",
+                "speeds must not be negative",
+            ));
+        }
+        let s = &self.sweep_friction_inertia;
+        s.taus.validate(file, "sweep_friction_inertia.taus")?;
+        s.mus.validate(file, "sweep_friction_inertia.mus")?;
+        if s.taus.from <= 0.0 || s.mus.from <= 0.0 {
+            return Err(ConfigError::invalid(
+                file,
+                "sweep_friction_inertia",
+                "tau and mu must be positive",
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grids_hit_both_ends_without_drift() {
+        let taus = Grid {
+            from: 0.05,
+            to: 0.45,
+            step: 0.05,
+        }
+        .values();
+        assert_eq!(taus.len(), 9);
+        assert_eq!(taus[5], 0.3);
+        assert_eq!(*taus.last().unwrap(), 0.45);
+        let speeds = Grid {
+            from: 0.0,
+            to: 4.0,
+            step: 0.1,
+        }
+        .values();
+        assert_eq!(speeds.len(), 41, "the paper's 0.0..4.0 step 0.1");
+        assert_eq!(speeds[3], 0.3);
+        let mus = Grid {
+            from: 0.2,
+            to: 0.9,
+            step: 0.1,
+        }
+        .values();
+        assert_eq!(mus, vec![0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]);
+    }
+
+    #[test]
+    fn shipped_profiles_load_and_the_paper_profile_has_the_papers_grids() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/experiments");
+        for name in ["smoke", "quick", "paper"] {
+            Profile::load(&dir.join(format!("{name}.ron"))).unwrap();
+        }
+        let paper = Profile::load(&dir.join("paper.ron")).unwrap();
+        assert_eq!(paper.ablation.table_episodes, 100);
+        assert_eq!(paper.dynamic_test.episodes, 200);
+        assert_eq!(paper.compare_baselines.map_seed, 1008);
+        assert_eq!(paper.compare_baselines.speed_episodes, 200);
+        assert_eq!(paper.compare_baselines.speeds.values().len(), 41);
+        let s = &paper.sweep_friction_inertia;
+        assert_eq!((s.taus.values().len(), s.mus.values().len()), (9, 8));
+        assert_eq!(s.episodes, 100);
+    }
+
+    #[test]
+    fn a_bad_grid_is_an_error_naming_the_field() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/experiments");
+        let text = std::fs::read_to_string(dir.join("smoke.ron"))
+            .unwrap()
+            .replace("mus: (from: 0.2", "mus: (from: -0.2");
+        let file = dir.join("smoke.ron");
+        let p: Profile = omninav_env::config::parse_ron(&text, &file).unwrap();
+        let err = p.validate(&file).unwrap_err().to_string();
+        assert!(err.contains("sweep_friction_inertia"), "{err}");
+    }
+}

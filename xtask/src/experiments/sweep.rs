@@ -1,0 +1,291 @@
+//! `cargo xtask sweep-friction-inertia`: PPO-GRU, trained on ideal kinematics, driven
+//! through the realism filters (§4.5). E4a success over τ × μ (Fig. 19), E4b one
+//! episode on a slippery floor with commanded against actual velocity (Fig. 20–23).
+
+use super::ablation::push_csv;
+use super::{Agent, Ctx, Outputs, Row, Trained, map_of, md_figure, md_table};
+use crate::plot;
+use crate::runner;
+use omninav_env::OmniWheelConfig;
+use serde_json::json;
+
+pub const NAME: &str = "sweep-friction-inertia";
+
+/// `env` with the realism filters on at lag `tau` (linear and angular) and friction `mu`.
+pub fn with_realism(env: &OmniWheelConfig, tau: f32, mu: f32) -> OmniWheelConfig {
+    let mut c = env.clone();
+    c.realism.enabled = true;
+    c.realism.tau_linear = tau;
+    c.realism.tau_angular = tau;
+    c.realism.mu = mu;
+    c
+}
+
+fn rms(xs: impl Iterator<Item = f32>) -> f64 {
+    let (mut s, mut n) = (0.0f64, 0usize);
+    for x in xs {
+        s += (x as f64).powi(2);
+        n += 1;
+    }
+    (s / n.max(1) as f64).sqrt()
+}
+
+pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
+    let sec = &ctx.profile.sweep_friction_inertia;
+    let gru = ctx.policies(Agent::PpoGru)?;
+    let dir = ctx.out_dir(NAME);
+    let used: Vec<&Trained> = gru.iter().collect();
+    let inputs = ctx.inputs(sec, &used);
+    if ctx.up_to_date(&dir, &inputs) {
+        println!(
+            "{NAME}: up to date in {} (--force redoes it)",
+            dir.display()
+        );
+        return Ok(());
+    }
+    let mut out = Outputs::new(dir.clone())?;
+
+    // E4a: the grid.
+    let env = ctx.env(&sec.env)?;
+    let seeds = ctx.seeds(sec.episodes);
+    let (taus, mus) = (sec.taus.values(), sec.mus.values());
+    let mut values = vec![vec![f64::NAN; taus.len()]; mus.len()];
+    let mut cells = Vec::new();
+    let mut csv = String::new();
+    for (iy, &mu) in mus.iter().enumerate() {
+        for (ix, &tau) in taus.iter().enumerate() {
+            let cell_env = with_realism(&env, tau, mu);
+            let mut runs = Vec::new();
+            for t in &gru {
+                let key = format!("e4a-ppo-gru-seed{}-tau{tau:.3}-mu{mu:.3}", t.train_seed);
+                let recs = ctx.episodes(&dir, &key, &t.planner(), &cell_env, &seeds)?;
+                push_csv(
+                    &mut csv,
+                    &runner::records_csv(
+                        &recs,
+                        &[
+                            ("tau", format!("{tau}")),
+                            ("mu", format!("{mu}")),
+                            ("train_seed", t.train_seed.to_string()),
+                        ],
+                    ),
+                );
+                runs.push(recs);
+            }
+            let row = Row::of("PPO-GRU", &runs);
+            values[iy][ix] = row.success_rate.mean;
+            cells.push(json!({ "tau": tau, "mu": mu, "row": row }));
+        }
+    }
+    out.text("e4a_episodes.csv", &csv)?;
+    let heat = plot::Heatmap {
+        title: format!(
+            "E4a (Fig. 19): PPO-GRU success over lag tau x friction mu ({} episodes per cell and seed)",
+            sec.episodes
+        ),
+        x_label: "inertia lag tau (s)".into(),
+        y_label: "friction coefficient mu".into(),
+        x_values: taus.iter().map(|&v| v as f64).collect(),
+        y_values: mus.iter().map(|&v| v as f64).collect(),
+        values: values.clone(),
+        value_range: (0.0, 1.0),
+        cell_text: |v| format!("{:.0}%", 100.0 * v),
+        colorbar_label: "success rate".into(),
+    };
+    out.figure("fig19_success_heatmap", |stem| plot::heatmap(stem, &heat))?;
+
+    // The paper's three claims, read off our grid.
+    let pick = |f: &dyn Fn(f32, f32) -> bool| -> Vec<f64> {
+        mus.iter()
+            .enumerate()
+            .flat_map(|(iy, &mu)| {
+                let values = &values;
+                taus.iter()
+                    .enumerate()
+                    .filter(move |(_, tau)| f(**tau, mu))
+                    .map(move |(ix, _)| values[iy][ix])
+            })
+            .collect()
+    };
+    let range = |xs: &[f64]| {
+        let lo = xs.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    };
+    let good = pick(&|tau, mu| mu >= 0.4 - 1e-4 && tau <= 0.35 + 1e-4);
+    let (good_lo, good_hi) = range(&good);
+    let col_mean = |ix: usize| values.iter().map(|r| r[ix]).sum::<f64>() / mus.len() as f64;
+    let (first_tau, last_tau) = (col_mean(0), col_mean(taus.len() - 1));
+    let (worst_iy, worst_ix, worst) = values
+        .iter()
+        .enumerate()
+        .flat_map(|(iy, r)| r.iter().enumerate().map(move |(ix, v)| (iy, ix, *v)))
+        .fold((0, 0, f64::INFINITY), |a, b| if b.2 < a.2 { b } else { a });
+
+    // E4b: one episode on the slippery floor.
+    let tenv = ctx.env(&sec.trajectory_env)?;
+    let dt = tenv.episode.dt;
+    let e = ctx.trajectory(&gru[0].planner(), &tenv, sec.trajectory_seed)?;
+    let time: Vec<f64> = e
+        .steps
+        .iter()
+        .map(|s| (s.step as f32 * dt) as f64)
+        .collect();
+    let pair = |name: &str,
+                cmd: &dyn Fn(&omninav_env::harness::TrajectoryStep) -> f32,
+                act: &dyn Fn(&omninav_env::harness::TrajectoryStep) -> f32| {
+        let line =
+            |label: &str, f: &dyn Fn(&omninav_env::harness::TrajectoryStep) -> f32| plot::Series {
+                name: format!("{name} {label}"),
+                points: time
+                    .iter()
+                    .zip(&e.steps)
+                    .map(|(t, s)| (*t, f(s) as f64))
+                    .collect(),
+                band: vec![],
+            };
+        plot::LineChart {
+            title: name.to_string(),
+            x_label: "time (s)".into(),
+            y_label: if name == "omega" { "rad/s" } else { "m/s" }.into(),
+            series: vec![line("commanded", cmd), line("actual", act)],
+            y_range: None,
+            hlines: vec![],
+        }
+    };
+    let panels = [
+        pair("v_x", &|s| s.command.vx, &|s| s.velocity.vx),
+        pair("v_y", &|s| s.command.vy, &|s| s.velocity.vy),
+        pair("omega", &|s| s.command.omega, &|s| s.velocity.omega),
+    ];
+    out.figure("fig21_23_commanded_vs_actual", |stem| {
+        plot::stacked_line_charts(
+            stem,
+            &format!(
+                "E4b (Fig. 21-23): commanded vs actual velocity, mu {}, tau {} s",
+                tenv.realism.mu, tenv.realism.tau_linear
+            ),
+            &panels,
+        )
+    })?;
+    let map = map_of(
+        &format!(
+            "E4b (Fig. 20): PPO-GRU on a slippery floor (mu {}, tau {} s)",
+            tenv.realism.mu, tenv.realism.tau_linear
+        ),
+        &e.scenario,
+        vec![plot::PathDraw {
+            name: "PPO-GRU".into(),
+            points: e.path(),
+            marks: e.marks(dt, 5.0),
+        }],
+        &[],
+        dt,
+    );
+    out.figure("fig20_slippery_trajectory", |stem| {
+        plot::map_chart(stem, &map)
+    })?;
+    let lag = json!({
+        "rms_vx": rms(e.steps.iter().map(|s| s.command.vx - s.velocity.vx)),
+        "rms_vy": rms(e.steps.iter().map(|s| s.command.vy - s.velocity.vy)),
+        "rms_omega": rms(e.steps.iter().map(|s| s.command.omega - s.velocity.omega)),
+    });
+
+    let elapsed = out.elapsed_s();
+    let mut s = super::report_header(
+        ctx,
+        NAME,
+        "Friction and inertia: PPO-GRU under the realism filters (E4a–E4b)",
+        elapsed,
+    );
+    s.push_str("## E4a — success over τ × μ (Fig. 19)\n\n");
+    let pct = |v: f64| format!("{:.0}%", 100.0 * v);
+    s.push_str(&md_table(
+        &["claim", "ours", "paper"],
+        &[
+            vec![
+                "cells with μ ≥ 0.4, τ ≤ 0.35".into(),
+                if good.is_empty() {
+                    "no such cell in this grid".into()
+                } else {
+                    format!("{}–{}", pct(good_lo), pct(good_hi))
+                },
+                "77–84%".into(),
+            ],
+            vec![
+                format!(
+                    "mean over μ at τ = {} and at τ = {}",
+                    taus[0],
+                    taus[taus.len() - 1]
+                ),
+                format!("{} → {}", pct(first_tau), pct(last_tau)),
+                "84% → 75%".into(),
+            ],
+            vec![
+                "worst cell".into(),
+                format!(
+                    "{} at μ = {}, τ = {}",
+                    pct(worst),
+                    mus[worst_iy],
+                    taus[worst_ix]
+                ),
+                "63% at μ = 0.2, τ = 0.45".into(),
+            ],
+        ],
+    ));
+    let mut grid_rows = Vec::new();
+    for (iy, mu) in mus.iter().enumerate().rev() {
+        let mut r = vec![format!("μ = {mu}")];
+        r.extend(values[iy].iter().map(|v| pct(*v)));
+        grid_rows.push(r);
+    }
+    let header: Vec<String> = std::iter::once(String::new())
+        .chain(taus.iter().map(|t| format!("τ = {t}")))
+        .collect();
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    s.push_str(&md_table(&header, &grid_rows));
+    s.push_str(&format!(
+        "{} episodes of `{}` per cell and training seed (mean over seeds shown); the policy never saw \
+         the filters in training. Slip noise σ = {:?}.\n\n",
+        sec.episodes, sec.env, env.realism.slip_sigma
+    ));
+    s.push_str(&md_figure("fig19_success_heatmap", "Success over τ × μ"));
+    s.push_str("## E4b — a slippery floor (Fig. 20–23)\n\n");
+    s.push_str(&md_table(
+        &[
+            "success",
+            "collisions",
+            "targets",
+            "path (m)",
+            "RMS cmd − actual v_x, v_y (m/s), ω (rad/s)",
+        ],
+        &[vec![
+            if e.record.success { "yes" } else { "no" }.into(),
+            e.record.collisions.to_string(),
+            format!("{}/{}", e.record.targets_reached, e.record.targets),
+            format!("{:.1}", e.record.path_length),
+            format!(
+                "{:.2}, {:.2}, {:.2}",
+                lag["rms_vx"].as_f64().unwrap_or(f64::NAN),
+                lag["rms_vy"].as_f64().unwrap_or(f64::NAN),
+                lag["rms_omega"].as_f64().unwrap_or(f64::NAN)
+            ),
+        ]],
+    ));
+    s.push_str("Paper: a smooth path; the actual speed lags the command.\n\n");
+    s.push_str(&md_figure(
+        "fig20_slippery_trajectory",
+        "The slippery-floor episode",
+    ));
+    s.push_str(&md_figure(
+        "fig21_23_commanded_vs_actual",
+        "Commanded against actual v_x, v_y and ω",
+    ));
+    let results = json!({
+        "e4a": { "taus": taus, "mus": mus, "episodes_per_cell": sec.episodes,
+                 "success_rate": values, "cells": cells,
+                 "paper": { "good_region": [0.77, 0.84], "over_tau": [0.84, 0.75], "worst": { "success_rate": 0.63, "mu": 0.2, "tau": 0.45 } } },
+        "e4b": { "episode": e.json(), "tracking_error": lag, "mu": tenv.realism.mu, "tau": tenv.realism.tau_linear },
+    });
+    out.finish(ctx, NAME, inputs, results, &s)
+}

@@ -1,0 +1,283 @@
+//! What `evaluate` and the experiments share: naming a planner as data, building its
+//! controller, and running seeded episodes of it through the one harness on several
+//! threads.
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressStyle};
+use omninav_agent::{Backend, GruActorCritic, MlpActorCritic, PolicyController, PolicyKind};
+use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig};
+use omninav_env::harness::{Controller, EpisodeRecord, GoToGoalController, evaluate};
+use omninav_env::{OmniWheelConfig, RewardTerms};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// A trained policy on disk, identified by the hash of its weights so that cached
+/// evaluations of an older policy are never taken for this one.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PolicyRef {
+    pub name: String,
+    pub kind: PolicyKind,
+    pub checkpoint: PathBuf,
+    pub steps: u64,
+    pub weights_hash: String,
+}
+
+impl PolicyRef {
+    /// Opens the checkpoint folder `dir` (or its previous copy if a save was cut short).
+    pub fn open(dir: &Path, name: Option<&str>) -> anyhow::Result<Self> {
+        let dir = omninav_agent::train::checkpoint_to_read(dir);
+        let state_path = dir.join("state.json");
+        let state = std::fs::read(&state_path)
+            .with_context(|| format!("reading {}", state_path.display()))?;
+        let head: serde_json::Value = serde_json::from_slice(&state)
+            .with_context(|| format!("parsing {}", state_path.display()))?;
+        let kind: PolicyKind = serde_json::from_value(head["config"]["policy"]["kind"].clone())
+            .with_context(|| format!("{}: no policy kind", state_path.display()))?;
+        let steps = head["steps"].as_u64().unwrap_or(0);
+        let weights = dir.join("model.bpk");
+        let bytes =
+            std::fs::read(&weights).with_context(|| format!("reading {}", weights.display()))?;
+        let default_name = match kind {
+            PolicyKind::Mlp => "PPO",
+            PolicyKind::Gru => "PPO-GRU",
+        };
+        Ok(Self {
+            name: name.unwrap_or(default_name).to_string(),
+            kind,
+            checkpoint: dir,
+            steps,
+            weights_hash: format!("{:016x}", fnv1a(&bytes)),
+        })
+    }
+}
+
+/// 64-bit FNV-1a: enough to tell two sets of weights apart, with no dependency.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// A controller described as data: cheap to clone, shareable across threads, and
+/// serialisable into the key of a cached result.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Planner {
+    GoToGoal { speed: f32 },
+    Apf(ApfConfig),
+    AStar(AStarConfig),
+    Dwa(DwaConfig),
+    Policy(PolicyRef),
+}
+
+impl Planner {
+    pub fn name(&self) -> String {
+        match self {
+            Planner::GoToGoal { .. } => "go-to-goal".into(),
+            Planner::Apf(_) => "APF".into(),
+            Planner::AStar(_) => "A*".into(),
+            Planner::Dwa(_) => "DWA".into(),
+            Planner::Policy(p) => p.name.clone(),
+        }
+    }
+
+    /// A fresh controller. Each worker thread builds its own: burn models and planner
+    /// scratch space are not shared.
+    pub fn build(&self, backend: Backend, obs_dim: usize) -> anyhow::Result<Box<dyn Controller>> {
+        Ok(match self {
+            Planner::GoToGoal { speed } => Box::new(GoToGoalController { speed: *speed }),
+            Planner::Apf(c) => Box::new(Apf::new(*c)),
+            Planner::AStar(c) => Box::new(AStar::new(*c)),
+            Planner::Dwa(c) => Box::new(Dwa::new(*c)),
+            Planner::Policy(p) => {
+                let dev = backend.device();
+                match p.kind {
+                    PolicyKind::Mlp => Box::new(
+                        PolicyController::<MlpActorCritic>::load(&p.checkpoint, obs_dim, 3, dev)?
+                            .with_name(p.name.clone()),
+                    ),
+                    PolicyKind::Gru => Box::new(
+                        PolicyController::<GruActorCritic>::load(&p.checkpoint, obs_dim, 3, dev)?
+                            .with_name(p.name.clone()),
+                    ),
+                }
+            }
+        })
+    }
+}
+
+/// The observation length of an environment config (Eq. 3: goal distance and bearing,
+/// the LiDAR sectors, the body velocity).
+pub fn obs_dim(env: &OmniWheelConfig) -> usize {
+    2 + env.lidar.sectors + 3
+}
+
+/// The episode-count progress bar every command shows.
+pub fn episode_bar(len: u64, prefix: &str) -> ProgressBar {
+    let bar = ProgressBar::new(len);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} {prefix:28} [{elapsed_precise}] {bar:30} {pos}/{len} episodes  {msg}",
+        )
+        .expect("valid template"),
+    );
+    bar.set_prefix(prefix.to_string());
+    bar
+}
+
+/// One episode per seed of `planner` on `env`, spread over `jobs` threads. Episodes
+/// are independent (each resets the environment with its seed and the controller), so
+/// the records — timing fields aside — do not depend on `jobs`; they come back in
+/// seed order.
+pub fn run_episodes(
+    planner: &Planner,
+    env: &OmniWheelConfig,
+    seeds: &[u64],
+    backend: Backend,
+    jobs: usize,
+    bar: &ProgressBar,
+) -> anyhow::Result<Vec<EpisodeRecord>> {
+    let jobs = jobs.clamp(1, seeds.len().max(1));
+    let wins = Mutex::new(0usize);
+    let done = Mutex::new(0usize);
+    let mut slots: Vec<Option<EpisodeRecord>> = vec![None; seeds.len()];
+    let results: Vec<anyhow::Result<Vec<(usize, EpisodeRecord)>>> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..jobs)
+            .map(|w| {
+                let (wins, done) = (&wins, &done);
+                s.spawn(move || -> anyhow::Result<Vec<(usize, EpisodeRecord)>> {
+                    let mut ctl = planner.build(backend, obs_dim(env))?;
+                    let mut out = Vec::new();
+                    for (i, &seed) in seeds.iter().enumerate().skip(w).step_by(jobs) {
+                        let e = evaluate(ctl.as_mut(), env, &[seed], false)?;
+                        let r = e.records.into_iter().next().expect("one seed, one record");
+                        let (mut k, mut n) = (wins.lock().unwrap(), done.lock().unwrap());
+                        *k += r.success as usize;
+                        *n += 1;
+                        bar.set_message(format!("success {:.1}%", 100.0 * *k as f64 / *n as f64));
+                        bar.inc(1);
+                        out.push((i, r));
+                    }
+                    Ok(out)
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|h| h.join().expect("evaluation worker panicked"))
+            .collect()
+    });
+    for r in results {
+        for (i, rec) in r? {
+            slots[i] = Some(rec);
+        }
+    }
+    Ok(slots
+        .into_iter()
+        .map(|r| r.expect("every seed ran"))
+        .collect())
+}
+
+/// Per-episode records as CSV, one row per episode, every reward term a column.
+pub fn records_csv(records: &[EpisodeRecord], extra: &[(&str, String)]) -> String {
+    let mut s = String::new();
+    for (k, _) in extra {
+        write!(s, "{k},").unwrap();
+    }
+    s.push_str(
+        "seed,success,collisions,targets_reached,targets,steps,reward,path_length,mean_linear_speed,mean_heading_error,mean_plan_us,max_plan_us",
+    );
+    for n in RewardTerms::NAMES {
+        write!(s, ",{n}").unwrap();
+    }
+    s.push_str(",error\n");
+    for r in records {
+        for (_, v) in extra {
+            write!(s, "{v},").unwrap();
+        }
+        write!(
+            s,
+            "{},{},{},{},{},{},{:.3},{:.3},{:.4},{:.4},{:.2},{:.2}",
+            r.seed,
+            r.success,
+            r.collisions,
+            r.targets_reached,
+            r.targets,
+            r.steps,
+            r.reward,
+            r.path_length,
+            r.mean_linear_speed,
+            r.mean_heading_error,
+            r.mean_plan_us,
+            r.max_plan_us
+        )
+        .unwrap();
+        for t in r.terms.values() {
+            write!(s, ",{t:.3}").unwrap();
+        }
+        writeln!(s, ",{}", r.error.as_deref().unwrap_or("").replace(',', ";")).unwrap();
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_do_not_depend_on_the_number_of_workers() {
+        let env = OmniWheelConfig::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/env/table6.ron"),
+        )
+        .unwrap();
+        let seeds: Vec<u64> = (0..5).collect();
+        let planner = Planner::Apf(ApfConfig::default());
+        let bar = ProgressBar::hidden();
+        let strip = |mut rs: Vec<EpisodeRecord>| {
+            for r in &mut rs {
+                r.mean_plan_us = 0.0;
+                r.max_plan_us = 0.0;
+            }
+            rs
+        };
+        let one = strip(run_episodes(&planner, &env, &seeds, Backend::Flex, 1, &bar).unwrap());
+        let three = strip(run_episodes(&planner, &env, &seeds, Backend::Flex, 3, &bar).unwrap());
+        assert_eq!(one, three);
+        assert_eq!(
+            one.iter().map(|r| r.seed).collect::<Vec<_>>(),
+            seeds,
+            "seed order"
+        );
+    }
+
+    #[test]
+    fn csv_has_one_row_per_record_and_the_extra_columns() {
+        let r = EpisodeRecord {
+            seed: 7,
+            success: true,
+            collisions: 0,
+            targets_reached: 1,
+            targets: 1,
+            steps: 10,
+            reward: 1.0,
+            terms: RewardTerms::default(),
+            path_length: 2.0,
+            mean_linear_speed: 1.0,
+            mean_heading_error: 0.1,
+            mean_plan_us: 1.0,
+            max_plan_us: 2.0,
+            error: Some("a, b".into()),
+        };
+        let csv = records_csv(&[r.clone(), r], &[("speed", "1.5".into())]);
+        let lines: Vec<_> = csv.lines().collect();
+        assert_eq!(lines.len(), 3);
+        assert!(lines[0].starts_with("speed,seed,success"));
+        assert!(lines[1].starts_with("1.5,7,true"));
+        assert_eq!(
+            lines[0].split(',').count(),
+            lines[1].split(',').count(),
+            "the comma in the error is escaped"
+        );
+    }
+}

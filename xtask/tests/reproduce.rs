@@ -1,0 +1,162 @@
+//! `xtask reproduce --profile smoke` end to end: every experiment writes its files, each
+//! summary.json has the schema and sane values, a second run reuses everything, and a
+//! folder left incomplete is redone.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+const EXPERIMENTS: [&str; 4] = [
+    "ablation",
+    "compare-baselines",
+    "dynamic-test",
+    "sweep-friction-inertia",
+];
+
+fn reproduce(out: &Path) -> Output {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .current_dir(&root)
+        .args(["reproduce", "--profile", "smoke", "--jobs", "2", "--out"])
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "reproduce failed:\n{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn summary(out: &Path, exp: &str) -> Value {
+    let p = out.join(exp).join("smoke").join("summary.json");
+    serde_json::from_slice(&std::fs::read(&p).unwrap()).unwrap()
+}
+
+/// Every number under a key ending in `success_rate` (bare, or a stat's mean, values and
+/// interval) must be a rate.
+fn check_rates(v: &Value, under_rate: bool, path: &str, seen: &mut usize) {
+    match v {
+        Value::Object(m) => {
+            for (k, x) in m {
+                let rate = under_rate || k.ends_with("success_rate") || k == "success_rate_mean";
+                check_rates(x, rate, &format!("{path}.{k}"), seen);
+            }
+        }
+        Value::Array(xs) => {
+            for (i, x) in xs.iter().enumerate() {
+                check_rates(x, under_rate, &format!("{path}[{i}]"), seen);
+            }
+        }
+        Value::Number(n) if under_rate => {
+            let x = n.as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&x), "{path} = {x} is not a rate");
+            *seen += 1;
+        }
+        _ => {}
+    }
+}
+
+/// A table row (see `experiments::Row`) of `per_seed` episodes for each of `seeds`.
+fn check_row(row: &Value, seeds: u64, per_seed: u64) {
+    assert_eq!(row["seeds"], seeds, "{row}");
+    assert_eq!(row["episodes_per_seed"], per_seed, "{row}");
+    assert_eq!(row["pooled"]["episodes"], seeds * per_seed, "{row}");
+    for k in ["mean", "std", "ci95"] {
+        assert!(!row["success_rate"][k].is_null(), "{row}");
+    }
+}
+
+#[test]
+fn smoke_reproduce_writes_every_output_and_reuses_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path();
+    let first = String::from_utf8_lossy(&reproduce(out).stdout).into_owned();
+    assert!(first.contains("training"), "{first}");
+
+    for exp in EXPERIMENTS {
+        let s = summary(out, exp);
+        for k in [
+            "experiment",
+            "profile",
+            "command",
+            "elapsed_s",
+            "inputs",
+            "files",
+            "results",
+        ] {
+            assert!(!s[k].is_null(), "{exp}: summary.json lacks {k}");
+        }
+        assert_eq!(s["experiment"], exp);
+        assert_eq!(s["profile"], "smoke");
+        let files = s["files"].as_array().unwrap();
+        assert!(files.iter().any(|f| f == "report.md"));
+        assert!(files.iter().any(|f| f.as_str().unwrap().ends_with(".svg")));
+        for f in files {
+            let p = out.join(exp).join("smoke").join(f.as_str().unwrap());
+            let bytes = std::fs::read(&p).unwrap_or_else(|_| panic!("{} missing", p.display()));
+            assert!(!bytes.is_empty(), "{} is empty", p.display());
+            if p.extension().is_some_and(|e| e == "png") {
+                assert_eq!(&bytes[1..4], b"PNG", "{}", p.display());
+            }
+        }
+        let report = std::fs::read_to_string(out.join(exp).join("smoke/report.md")).unwrap();
+        assert!(
+            report.contains("paper"),
+            "{exp}: the report compares with the paper"
+        );
+        let mut seen = 0;
+        check_rates(&s["results"], false, exp, &mut seen);
+        assert!(seen > 0, "{exp}: no success rate found");
+    }
+
+    // Episode counts as the smoke profile asks (configs/experiments/smoke.ron).
+    let a = summary(out, "ablation");
+    let rows = a["results"]["e1c"]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3, "PPO, PPO-GRU and the reference");
+    for r in rows {
+        check_row(r, 1, 3);
+    }
+    assert_eq!(a["results"]["e1b"].as_array().unwrap().len(), 2);
+    let c = summary(out, "compare-baselines");
+    for r in c["results"]["e2b"]["rows"].as_array().unwrap() {
+        check_row(r, 1, 2);
+    }
+    let speeds = c["results"]["e2d"]["speeds"].as_array().unwrap();
+    assert_eq!(speeds.len(), 2, "speeds 0 and 4 m/s");
+    for s in speeds {
+        for r in s["rows"].as_array().unwrap() {
+            check_row(r, 1, 2);
+        }
+    }
+    assert_eq!(c["results"]["e2c"]["seed"], 1008);
+    let d = summary(out, "dynamic-test");
+    check_row(&d["results"]["e3"]["row"], 1, 3);
+    let w = summary(out, "sweep-friction-inertia");
+    let cells = w["results"]["e4a"]["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 4, "2 taus x 2 mus");
+    for cell in cells {
+        check_row(&cell["row"], 1, 2);
+    }
+    let episodes_csv =
+        std::fs::read_to_string(out.join("sweep-friction-inertia/smoke/e4a_episodes.csv")).unwrap();
+    assert_eq!(episodes_csv.lines().count(), 1 + 4 * 2);
+
+    // A second run finds everything complete.
+    let second = String::from_utf8_lossy(&reproduce(out).stdout).into_owned();
+    assert_eq!(second.matches("up to date").count(), 4, "{second}");
+    assert!(second.contains("reusing the complete policy"), "{second}");
+    assert!(!second.contains("training "), "{second}");
+
+    // A folder with a missing file is redone; the cached episodes make that cheap and
+    // give the same table.
+    let before = summary(out, "dynamic-test")["results"]["e3"]["row"]["success_rate"].clone();
+    std::fs::remove_file(out.join("dynamic-test/smoke/fig17_velocity.png")).unwrap();
+    let third = String::from_utf8_lossy(&reproduce(out).stdout).into_owned();
+    assert_eq!(third.matches("up to date").count(), 3, "{third}");
+    assert!(out.join("dynamic-test/smoke/fig17_velocity.png").exists());
+    let after = summary(out, "dynamic-test")["results"]["e3"]["row"]["success_rate"].clone();
+    assert_eq!(before, after);
+}
