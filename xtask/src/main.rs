@@ -42,8 +42,19 @@ enum Command {
     /// E4a-E4b: success over inertia lag x friction (Fig. 19) and a slippery-floor
     /// episode with commanded vs actual velocity (Fig. 20-23).
     SweepFrictionInertia(ExperimentArgs),
-    /// Every experiment above, in order, sharing the trained policies.
-    Reproduce(ExperimentArgs),
+    /// Every experiment above, in order, sharing the trained policies; writes an
+    /// overview of which of the paper's claims hold.
+    Reproduce(ReproduceArgs),
+}
+
+#[derive(clap::Args)]
+struct ReproduceArgs {
+    #[command(flatten)]
+    common: ExperimentArgs,
+    /// Also copy every report, summary and figure, with the overview as README.md, to
+    /// this folder (how docs/results/quick/ is made).
+    #[arg(long)]
+    publish: Option<std::path::PathBuf>,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -56,12 +67,31 @@ fn main() -> anyhow::Result<()> {
         Command::DynamicTest(args) => experiments::dynamic::run(&Ctx::new(&args)?),
         Command::SweepFrictionInertia(args) => experiments::sweep::run(&Ctx::new(&args)?),
         Command::Reproduce(args) => {
-            let ctx = Ctx::new(&args)?;
+            let ctx = Ctx::new(&args.common)?;
             let start = std::time::Instant::now();
             experiments::ablation::run(&ctx)?;
             experiments::compare::run(&ctx)?;
             experiments::dynamic::run(&ctx)?;
             experiments::sweep::run(&ctx)?;
+            let all = [
+                experiments::ablation::NAME,
+                experiments::compare::NAME,
+                experiments::dynamic::NAME,
+                experiments::sweep::NAME,
+            ];
+            let overview = ctx
+                .args
+                .out
+                .join(format!("overview-{}.md", ctx.profile_name));
+            let profile = ctx.profile_name.clone();
+            experiments::write_overview(&ctx, &all, &overview, |e| {
+                format!("{e}/{profile}/report.md")
+            })?;
+            println!("overview: {}", overview.display());
+            if let Some(dest) = &args.publish {
+                experiments::publish(&ctx, &all, dest)?;
+                println!("published: {}", dest.display());
+            }
             println!(
                 "reproduce ({}): every experiment done in {:.0} s; outputs under {}",
                 ctx.profile_name,

@@ -185,7 +185,8 @@ pub fn line_chart(stem: &Path, chart: &LineChart) -> Result<()> {
     render(stem, chart)
 }
 
-/// several LineCharts stacked vertically in one image sharing one overall title (e.g. commanded vs actual vx, vy, omega)
+/// Writes several line charts stacked in one image under one title (e.g. commanded
+/// against actual v_x, v_y and ω).
 ///
 /// The panels share one x range (the union of their data) so that time lines
 /// up vertically; each keeps its own title, y axis and legend.
@@ -193,7 +194,9 @@ pub fn stacked_line_charts(stem: &Path, title: &str, panels: &[LineChart]) -> Re
     render(stem, &Stacked { title, panels })
 }
 
-/// equal aspect ratio (1 m in x = 1 m in y on screen): size the image from the bounds' aspect ratio. Static shapes filled grey; mover segments dashed or thin lines, snapshot discs semi-transparent; each path a distinct colour with legend; start a marker, targets numbered markers (1, 2, 3...).
+/// Writes a map at equal aspect (1 m is as long in x as in y): static obstacles grey,
+/// mover segments dashed with semi-transparent snapshot discs, one colour per path,
+/// the start and the numbered targets marked.
 ///
 /// Bounds more elongated than 4:1 are widened in the short direction, so the
 /// image never becomes a sliver; the plotted range is then widened to the
@@ -202,7 +205,8 @@ pub fn map_chart(stem: &Path, chart: &MapChart) -> Result<()> {
     render(stem, chart)
 }
 
-/// cells centred on the given axis values (they are evenly spaced grids like tau 0.05..0.45 step 0.05 × mu 0.2..0.9 step 0.1), a colour scale (e.g. a viridis-like or red→green ramp you compute yourself) with a colour bar, each cell's value written in it in a contrasting colour.
+/// Writes a heatmap of an evenly spaced grid, cells centred on the axis values, each
+/// cell's value written in it, with a colour bar.
 ///
 /// The scale is viridis (perceptually uniform and readable in greyscale);
 /// cells without data are neutral grey and marked "n/a".

@@ -13,12 +13,13 @@ const EXPERIMENTS: [&str; 4] = [
     "sweep-friction-inertia",
 ];
 
-fn reproduce(out: &Path) -> Output {
+fn reproduce(out: &Path, extra: &[&std::ffi::OsStr]) -> Output {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
         .current_dir(&root)
         .args(["reproduce", "--profile", "smoke", "--jobs", "2", "--out"])
         .arg(out)
+        .args(extra)
         .output()
         .unwrap();
     assert!(
@@ -73,7 +74,7 @@ fn check_row(row: &Value, seeds: u64, per_seed: u64) {
 fn smoke_reproduce_writes_every_output_and_reuses_work() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path();
-    let first = String::from_utf8_lossy(&reproduce(out).stdout).into_owned();
+    let first = String::from_utf8_lossy(&reproduce(out, &[]).stdout).into_owned();
     assert!(first.contains("training"), "{first}");
 
     for exp in EXPERIMENTS {
@@ -107,6 +108,11 @@ fn smoke_reproduce_writes_every_output_and_reuses_work() {
             report.contains("paper"),
             "{exp}: the report compares with the paper"
         );
+        let verdicts = s["results"]["verdicts"].as_array().unwrap();
+        assert!(verdicts.len() >= 3, "{exp}: the paper's claims are checked");
+        for v in verdicts {
+            assert!(v["holds"].is_boolean() && v["claim"].is_string(), "{v}");
+        }
         let mut seen = 0;
         check_rates(&s["results"], false, exp, &mut seen);
         assert!(seen > 0, "{exp}: no success rate found");
@@ -145,16 +151,36 @@ fn smoke_reproduce_writes_every_output_and_reuses_work() {
     assert_eq!(episodes_csv.lines().count(), 1 + 4 * 2);
 
     // A second run finds everything complete.
-    let second = String::from_utf8_lossy(&reproduce(out).stdout).into_owned();
+    let published = out.join("published");
+    let second = String::from_utf8_lossy(
+        &reproduce(out, &["--publish".as_ref(), published.as_os_str()]).stdout,
+    )
+    .into_owned();
     assert_eq!(second.matches("up to date").count(), 4, "{second}");
     assert!(second.contains("reusing the complete policy"), "{second}");
     assert!(!second.contains("training "), "{second}");
+
+    // The overview lists every claim; the published copy holds every listed file.
+    let overview = std::fs::read_to_string(out.join("overview-smoke.md")).unwrap();
+    for exp in EXPERIMENTS {
+        assert!(
+            overview.contains(&format!("{exp}/smoke/report.md")),
+            "{overview}"
+        );
+        let s = summary(out, exp);
+        for f in s["files"].as_array().unwrap() {
+            assert!(published.join(exp).join(f.as_str().unwrap()).exists());
+        }
+        assert!(published.join(exp).join("summary.json").exists());
+    }
+    let readme = std::fs::read_to_string(published.join("README.md")).unwrap();
+    assert!(readme.contains("ablation/report.md") && readme.contains("holds here"));
 
     // A folder with a missing file is redone; the cached episodes make that cheap and
     // give the same table.
     let before = summary(out, "dynamic-test")["results"]["e3"]["row"]["success_rate"].clone();
     std::fs::remove_file(out.join("dynamic-test/smoke/fig17_velocity.png")).unwrap();
-    let third = String::from_utf8_lossy(&reproduce(out).stdout).into_owned();
+    let third = String::from_utf8_lossy(&reproduce(out, &[]).stdout).into_owned();
     assert_eq!(third.matches("up to date").count(), 3, "{third}");
     assert!(out.join("dynamic-test/smoke/fig17_velocity.png").exists());
     let after = summary(out, "dynamic-test")["results"]["e3"]["row"]["success_rate"].clone();

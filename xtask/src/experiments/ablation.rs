@@ -1,7 +1,10 @@
 //! `cargo xtask ablation`: PPO against PPO-GRU (§4.2). E1a training curves (Fig. 10),
 //! E1b the crossing-obstacle trajectories (Fig. 11), E1c Table 6.
 
-use super::{Agent, Ctx, Episode, Outputs, Row, Spread, Trained, map_of, md_figure, md_table};
+use super::{
+    Agent, Ctx, Episode, Outputs, Row, Spread, Trained, Verdict, map_of, md_figure, md_table,
+    md_verdicts,
+};
 use crate::plot;
 use crate::runner::{self, Planner};
 use anyhow::Context;
@@ -263,8 +266,9 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         )
     })?;
 
+    let verdicts = verdicts(&rows, &plateaus, &episodes);
     let elapsed = out.elapsed_s();
-    let report = report(
+    let mut report = report(
         ctx,
         &rows,
         &plateaus,
@@ -273,7 +277,9 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         dt,
         elapsed,
     );
+    report.insert_str(report.find("## E1c").unwrap_or(0), &md_verdicts(&verdicts));
     let results = json!({
+        "verdicts": verdicts,
         "e1a": { "plateau_mean_reward": plateaus, "final_training_success": final_success,
                  "paper_plateau": PAPER_PLATEAU.iter().map(|(n, v)| json!({"policy": n, "reward": v})).collect::<Vec<_>>() },
         "e1b": e1b,
@@ -281,6 +287,93 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                  "paper": PAPER_TABLE6.iter().map(|(n, r, s, c)| json!({"policy": n, "reward": r, "success_rate": s, "collisions": c})).collect::<Vec<_>>() },
     });
     out.finish(ctx, NAME, inputs, results, &report)
+}
+
+/// The paper's claims of E1a–E1c against `rows` (PPO, PPO-GRU, the reference).
+fn verdicts(
+    rows: &[Row],
+    plateaus: &serde_json::Map<String, serde_json::Value>,
+    e1b: &[Episode],
+) -> Vec<Verdict> {
+    let plateau = |k: &str| {
+        plateaus
+            .get(k)
+            .and_then(|v| v["mean"].as_f64())
+            .unwrap_or(f64::NAN)
+    };
+    let (ppo, gru, reference) = (&rows[0], &rows[1], &rows[2]);
+    let pct = |r: &Row| format!("{:.1}%", 100.0 * r.success_rate.mean);
+    let gru_ci = gru.pooled.success_rate.ci95;
+    let (pb, gb) = (&e1b[0], &e1b[1]);
+    vec![
+        Verdict::new(
+            "E1a",
+            "PPO-GRU's training reward plateaus above PPO's",
+            "≈2500 vs ≈1500",
+            format!("{:.0} vs {:.0}", plateau("PPO-GRU"), plateau("PPO")),
+            plateau("PPO-GRU") > plateau("PPO"),
+        ),
+        Verdict::new(
+            "E1b",
+            "PPO-GRU passes the crossing obstacle and turns less than PPO",
+            "PPO zig-zags, PPO-GRU arcs smoothly",
+            format!(
+                "PPO-GRU {} with {:.1} rad of turning, PPO {} with {:.1} rad",
+                if gb.record.success {
+                    "succeeds"
+                } else {
+                    "fails"
+                },
+                gb.total_turning(),
+                if pb.record.success {
+                    "succeeds"
+                } else {
+                    "fails"
+                },
+                pb.total_turning()
+            ),
+            gb.record.success && gb.total_turning() < pb.total_turning(),
+        ),
+        Verdict::new(
+            "E1c",
+            "PPO-GRU succeeds more often than PPO",
+            "96% vs 68%",
+            format!("{} vs {}", pct(gru), pct(ppo)),
+            gru.success_rate.mean > ppo.success_rate.mean,
+        ),
+        Verdict::new(
+            "E1c",
+            "PPO-GRU collides less often than PPO",
+            "0.32 vs 1.85 per episode",
+            format!("{:.2} vs {:.2}", gru.collisions.mean, ppo.collisions.mean),
+            gru.collisions.mean < ppo.collisions.mean,
+        ),
+        Verdict::new(
+            "E1c",
+            "PPO-GRU's success rate is the paper's (96% inside our 95% interval)",
+            "96%",
+            format!(
+                "{} [{:.1}–{:.1}]",
+                pct(gru),
+                100.0 * gru_ci.0,
+                100.0 * gru_ci.1
+            ),
+            (gru_ci.0..=gru_ci.1).contains(&0.96),
+        ),
+        Verdict::new(
+            "E1c",
+            "both policies beat driving straight at the target (SPEC §9's reference)",
+            "—",
+            format!(
+                "PPO {}, PPO-GRU {}, go-to-goal {}",
+                pct(ppo),
+                pct(gru),
+                pct(reference)
+            ),
+            ppo.success_rate.mean > reference.success_rate.mean
+                && gru.success_rate.mean > reference.success_rate.mean,
+        ),
+    ]
 }
 
 /// Appends a CSV to another, keeping one header.

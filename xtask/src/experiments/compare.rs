@@ -3,7 +3,9 @@
 //! three-target scene (Fig. 13), E2d success against obstacle speed (Fig. 15).
 
 use super::ablation::push_csv;
-use super::{Agent, Ctx, Episode, Outputs, Row, Trained, map_of, md_figure, md_table};
+use super::{
+    Agent, Ctx, Episode, Outputs, Row, Trained, Verdict, map_of, md_figure, md_table, md_verdicts,
+};
 use crate::plot;
 use crate::runner;
 use omninav_env::{OmniWheelConfig, ScenarioSource};
@@ -291,6 +293,16 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         )
     })?;
 
+    let speed_rows: Vec<(f32, Vec<Row>)> = per_speed
+        .iter()
+        .map(|p| {
+            (
+                p["speed"].as_f64().unwrap_or(f64::NAN) as f32,
+                serde_json::from_value(p["rows"].clone()).unwrap_or_default(),
+            )
+        })
+        .collect();
+    let verdicts = verdicts(&e2a, &e2b_rows, &e2c, &speed_rows);
     let elapsed = out.elapsed_s();
     let mut s = super::report_header(
         ctx,
@@ -298,6 +310,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         "PPO-GRU against APF, A* and DWA (E2a–E2d)",
         elapsed,
     );
+    s.push_str(&md_verdicts(&verdicts));
     s.push_str("## E2a — U-trap (Fig. 12)\n\n");
     s.push_str(&md_table(&EPISODE_HEADER, &episode_rows(&e2a, dt)));
     s.push_str(
@@ -377,6 +390,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     ));
 
     let results = json!({
+        "verdicts": verdicts,
         "e2a": e2a.iter().map(Episode::json).collect::<Vec<_>>(),
         "e2b": { "episodes": sec.nonconvex_episodes, "rows": e2b_rows,
                  "paper": PAPER_E2B.iter().map(|(n, v)| json!({"planner": n, "success_rate": v})).collect::<Vec<_>>() },
@@ -384,6 +398,120 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         "e2d": { "episodes_per_speed": sec.speed_episodes, "speeds": per_speed },
     });
     out.finish(ctx, NAME, inputs, results, &s)
+}
+
+/// The paper's claims of E2a–E2d. `e2a` is APF, PPO-GRU, A*, DWA; `e2c` A*, DWA,
+/// PPO-GRU; each speed's rows are DWA then PPO-GRU.
+fn verdicts(
+    e2a: &[Episode],
+    e2b: &[Row],
+    e2c: &[Episode],
+    speeds: &[(f32, Vec<Row>)],
+) -> Vec<Verdict> {
+    let outcome = |e: &Episode| {
+        format!(
+            "{} ({} collisions)",
+            if e.record.success {
+                "succeeds"
+            } else {
+                "fails"
+            },
+            e.record.collisions
+        )
+    };
+    let apf_end = e2a[0].steps.last().map_or(f32::NAN, |s| s.pose.x);
+    let find = |name: &str| e2b.iter().find(|r| r.planner == name);
+    let rate = |r: Option<&Row>| r.map_or(f64::NAN, |r| r.success_rate.mean);
+    let (apf_b, gru_b) = (rate(find("APF")), rate(find("PPO-GRU")));
+    let slow: Vec<&(f32, Vec<Row>)> = speeds.iter().filter(|(v, _)| *v <= 0.5 + 1e-4).collect();
+    let slow_min = slow
+        .iter()
+        .flat_map(|(_, rows)| rows.iter().map(|r| r.success_rate.mean))
+        .fold(f64::INFINITY, f64::min);
+    let fastest = speeds.last();
+    let at_top = |i: usize| fastest.map_or(f64::NAN, |(_, rows)| rows[i].success_rate.mean);
+    let dwa_slow = slow
+        .iter()
+        .map(|(_, rows)| rows[0].success_rate.mean)
+        .fold(f64::NAN, f64::max);
+    let top = fastest.map_or(f32::NAN, |(v, _)| *v);
+    vec![
+        Verdict::new(
+            "E2a",
+            "APF is caught in the U-trap",
+            "stuck near x ≈ 6",
+            format!("{}, ends at x = {apf_end:.1}", outcome(&e2a[0])),
+            !e2a[0].record.success,
+        ),
+        Verdict::new(
+            "E2a",
+            "PPO-GRU gets round the U-trap",
+            "succeeds",
+            outcome(&e2a[1]),
+            e2a[1].record.success,
+        ),
+        Verdict::new(
+            "E2b",
+            "PPO-GRU succeeds far more often than APF among non-convex obstacles",
+            "96% vs 42%",
+            format!("{:.1}% vs {:.1}%", 100.0 * gru_b, 100.0 * apf_b),
+            gru_b > apf_b,
+        ),
+        Verdict::new(
+            "E2c",
+            "A* collides with a mover",
+            "collides",
+            outcome(&e2c[0]),
+            e2c[0].record.collisions > 0,
+        ),
+        Verdict::new(
+            "E2c",
+            "DWA reaches every target",
+            "succeeds (Z-shaped swerve)",
+            outcome(&e2c[1]),
+            e2c[1].record.success,
+        ),
+        Verdict::new(
+            "E2c",
+            "PPO-GRU reaches every target",
+            "succeeds smoothly",
+            outcome(&e2c[2]),
+            e2c[2].record.success,
+        ),
+        Verdict::new(
+            "E2d",
+            "both succeed always at obstacle speeds up to 0.5 m/s",
+            "100%",
+            if slow.is_empty() {
+                "no speed ≤ 0.5 m/s in this grid".into()
+            } else {
+                format!("lowest {:.1}%", 100.0 * slow_min)
+            },
+            !slow.is_empty() && slow_min >= 0.95,
+        ),
+        Verdict::new(
+            "E2d",
+            "DWA's success falls as obstacles speed up",
+            "100% → ≈65% beyond 0.8 m/s",
+            format!(
+                "{:.1}% → {:.1}% at {top} m/s",
+                100.0 * dwa_slow,
+                100.0 * at_top(0)
+            ),
+            at_top(0) <= dwa_slow - 0.2,
+        ),
+        Verdict::new(
+            "E2d",
+            "PPO-GRU beats DWA at the highest speed",
+            "80–90% vs ≈65% at 4.0 m/s",
+            format!(
+                "{:.1}% vs {:.1}% at {top} m/s",
+                100.0 * at_top(1),
+                100.0 * at_top(0)
+            ),
+            at_top(1) > at_top(0),
+        ),
+    ]
 }
 
 #[cfg(test)]

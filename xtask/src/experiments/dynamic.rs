@@ -3,7 +3,9 @@
 //! snapshots (Fig. 16).
 
 use super::ablation::push_csv;
-use super::{Agent, Ctx, Episode, Outputs, Row, Trained, map_of, md_figure, md_table};
+use super::{
+    Agent, Ctx, Episode, Outputs, Row, Trained, Verdict, map_of, md_figure, md_table, md_verdicts,
+};
 use crate::plot;
 use crate::runner;
 use serde_json::json;
@@ -129,8 +131,42 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
 
     let share = row.mean_linear_speed.mean / v_max;
     let in_band = share_in(&e, 0.3, 0.8);
+    let ci = row.pooled.success_rate.ci95;
+    let verdicts = vec![
+        Verdict::new(
+            "E3",
+            "PPO-GRU's success rate is the paper's (96% inside our 95% interval)",
+            "96.0%",
+            format!(
+                "{:.1}% [{:.1}–{:.1}]",
+                100.0 * row.success_rate.mean,
+                100.0 * ci.0,
+                100.0 * ci.1
+            ),
+            (ci.0..=ci.1).contains(&PAPER_TABLE7.0),
+        ),
+        Verdict::new(
+            "E3",
+            "it drives near full speed (mean linear speed within 5 points of 84.5% of v_max)",
+            "2.75 m/s, 84.5%",
+            format!(
+                "{:.2} m/s, {:.1}%",
+                row.mean_linear_speed.mean,
+                100.0 * share
+            ),
+            (share - PAPER_TABLE7.2).abs() <= 0.05,
+        ),
+        Verdict::new(
+            "E3",
+            "the heading error lies mostly in 0.3–0.8 rad",
+            "mostly",
+            format!("{:.1}% of the shown episode's steps", 100.0 * in_band),
+            in_band > 0.5,
+        ),
+    ];
     let elapsed = out.elapsed_s();
     let mut s = super::report_header(ctx, NAME, "PPO-GRU among moving obstacles (E3)", elapsed);
+    s.push_str(&md_verdicts(&verdicts));
     s.push_str("## Table 7\n\n");
     s.push_str(&md_table(
         &["", "ours", "paper"],
@@ -180,6 +216,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         "Heading error during the episode",
     ));
     let results = json!({
+        "verdicts": verdicts,
         "e3": {
             "episodes": sec.episodes,
             "row": row,

@@ -3,7 +3,7 @@
 //! episode on a slippery floor with commanded against actual velocity (Fig. 20–23).
 
 use super::ablation::push_csv;
-use super::{Agent, Ctx, Outputs, Row, Trained, map_of, md_figure, md_table};
+use super::{Agent, Ctx, Outputs, Row, Trained, Verdict, map_of, md_figure, md_table, md_verdicts};
 use crate::plot;
 use crate::runner;
 use omninav_env::OmniWheelConfig;
@@ -80,7 +80,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     out.text("e4a_episodes.csv", &csv)?;
     let heat = plot::Heatmap {
         title: format!(
-            "E4a (Fig. 19): PPO-GRU success over lag tau x friction mu ({} episodes per cell and seed)",
+            "E4a (Fig. 19): PPO-GRU success, {} episodes per cell and seed",
             sec.episodes
         ),
         x_label: "inertia lag tau (s)".into(),
@@ -191,6 +191,59 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         "rms_omega": rms(e.steps.iter().map(|s| s.command.omega - s.velocity.omega)),
     });
 
+    let pct = |v: f64| format!("{:.0}%", 100.0 * v);
+    let median_tau = taus[taus.len() / 2];
+    let rms_total = ["rms_vx", "rms_vy", "rms_omega"]
+        .iter()
+        .map(|k| lag[*k].as_f64().unwrap_or(0.0))
+        .sum::<f64>();
+    let verdicts = vec![
+        Verdict::new(
+            "E4a",
+            "success stays in 77–84% wherever μ ≥ 0.4 and τ ≤ 0.35",
+            "77–84%",
+            if good.is_empty() {
+                "no such cell in this grid".into()
+            } else {
+                format!("{}–{}", pct(good_lo), pct(good_hi))
+            },
+            !good.is_empty() && good_lo >= 0.77 - 1e-9 && good_hi <= 0.84 + 1e-9,
+        ),
+        Verdict::new(
+            "E4a",
+            "success falls as the lag τ grows",
+            "84% → 75%",
+            format!("{} → {}", pct(first_tau), pct(last_tau)),
+            last_tau < first_tau,
+        ),
+        Verdict::new(
+            "E4a",
+            "the worst cell has the least friction and a long lag",
+            "63% at μ = 0.2, τ = 0.45",
+            format!(
+                "{} at μ = {}, τ = {}",
+                pct(worst),
+                mus[worst_iy],
+                taus[worst_ix]
+            ),
+            worst_iy == 0 && taus[worst_ix] >= median_tau,
+        ),
+        Verdict::new(
+            "E4b",
+            "on the slippery floor the actual velocity lags the command, and the run still succeeds",
+            "smooth path, actual lags command",
+            format!(
+                "{}; RMS command − actual {:.2}",
+                if e.record.success {
+                    "succeeds"
+                } else {
+                    "fails"
+                },
+                rms_total
+            ),
+            e.record.success && rms_total > 0.0,
+        ),
+    ];
     let elapsed = out.elapsed_s();
     let mut s = super::report_header(
         ctx,
@@ -198,8 +251,8 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         "Friction and inertia: PPO-GRU under the realism filters (E4a–E4b)",
         elapsed,
     );
+    s.push_str(&md_verdicts(&verdicts));
     s.push_str("## E4a — success over τ × μ (Fig. 19)\n\n");
-    let pct = |v: f64| format!("{:.0}%", 100.0 * v);
     s.push_str(&md_table(
         &["claim", "ours", "paper"],
         &[
@@ -282,6 +335,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         "Commanded against actual v_x, v_y and ω",
     ));
     let results = json!({
+        "verdicts": verdicts,
         "e4a": { "taus": taus, "mus": mus, "episodes_per_cell": sec.episodes,
                  "success_rate": values, "cells": cells,
                  "paper": { "good_region": [0.77, 0.84], "over_tau": [0.84, 0.75], "worst": { "success_rate": 0.63, "mu": 0.2, "tau": 0.45 } } },
