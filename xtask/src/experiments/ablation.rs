@@ -27,6 +27,7 @@ pub struct CurvePoint {
     pub episodes: u64,
     pub mean_return: f64,
     pub success_rate: f64,
+    pub steps_per_second: f64,
 }
 
 /// Reads the `metrics.csv` a training run wrote.
@@ -42,12 +43,13 @@ pub fn training_curve(dir: &Path) -> anyhow::Result<Vec<CurvePoint>> {
             .position(|h| *h == name)
             .with_context(|| format!("{}: no column {name}", path.display()))
     };
-    let (u, s, e, r, k) = (
+    let (u, s, e, r, k, v) = (
         col("update")?,
         col("steps")?,
         col("episodes")?,
         col("mean_return")?,
         col("success_rate")?,
+        col("steps_per_second")?,
     );
     lines
         .filter(|l| !l.trim().is_empty())
@@ -60,10 +62,28 @@ pub fn training_curve(dir: &Path) -> anyhow::Result<Vec<CurvePoint>> {
                 episodes: get(e).parse()?,
                 mean_return: get(r).parse()?,
                 success_rate: get(k).parse()?,
+                steps_per_second: get(v).parse()?,
             })
         })
         .collect::<anyhow::Result<Vec<_>>>()
         .with_context(|| format!("parsing {}", path.display()))
+}
+
+/// Wall-clock seconds the training took: each update's steps over its logged rate.
+pub fn training_seconds(curve: &[CurvePoint]) -> f64 {
+    let mut prev = 0u64;
+    curve
+        .iter()
+        .map(|c| {
+            let n = c.steps.saturating_sub(prev) as f64;
+            prev = c.steps;
+            if c.steps_per_second > 0.0 {
+                n / c.steps_per_second
+            } else {
+                0.0
+            }
+        })
+        .sum()
 }
 
 /// The mean logged return over the last tenth of training: the plateau of Fig. 10.
@@ -102,9 +122,11 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let mut success_series = Vec::new();
     let mut plateaus = serde_json::Map::new();
     let mut final_success = serde_json::Map::new();
+    let mut train_minutes = serde_json::Map::new();
     for (agent, trained) in groups {
         let mut tails = Vec::new();
         let mut finals = Vec::new();
+        let mut minutes = Vec::new();
         for t in trained {
             let curve = training_curve(&t.dir)?;
             for c in &curve {
@@ -120,6 +142,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                 ));
             }
             tails.push(plateau(&curve));
+            minutes.push(training_seconds(&curve) / 60.0);
             finals.push(curve.last().map_or(f64::NAN, |c| c.success_rate));
             let name = format!("{} seed {}", agent.label(), t.train_seed);
             reward_series.push(plot::Series {
@@ -141,6 +164,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         }
         plateaus.insert(agent.label().into(), json!(Spread::of(&tails)));
         final_success.insert(agent.label().into(), json!(Spread::of(&finals)));
+        train_minutes.insert(agent.label().into(), json!(Spread::of(&minutes)));
     }
     out.text("e1a_training_curves.csv", &csv)?;
     out.figure("fig10_reward_curves", |stem| {
@@ -271,8 +295,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let mut report = report(
         ctx,
         &rows,
-        &plateaus,
-        &final_success,
+        [&plateaus, &final_success, &train_minutes],
         &episodes,
         dt,
         elapsed,
@@ -281,6 +304,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let results = json!({
         "verdicts": verdicts,
         "e1a": { "plateau_mean_reward": plateaus, "final_training_success": final_success,
+                 "training_minutes": train_minutes,
                  "paper_plateau": PAPER_PLATEAU.iter().map(|(n, v)| json!({"policy": n, "reward": v})).collect::<Vec<_>>() },
         "e1b": e1b,
         "e1c": { "episodes": sec.table_episodes, "rows": rows,
@@ -388,8 +412,7 @@ pub fn push_csv(acc: &mut String, csv: &str) {
 fn report(
     ctx: &Ctx,
     rows: &[Row],
-    plateaus: &serde_json::Map<String, serde_json::Value>,
-    final_success: &serde_json::Map<String, serde_json::Value>,
+    [plateaus, final_success, minutes]: [&serde_json::Map<String, serde_json::Value>; 3],
     e1b: &[Episode],
     dt: f32,
     elapsed: f64,
@@ -449,6 +472,7 @@ fn report(
                 fmt(plateaus, n, 1.0),
                 format!("≈{p:.0}"),
                 fmt(final_success, n, 100.0),
+                fmt(minutes, n, 1.0),
             ]
         })
         .collect();
@@ -458,6 +482,7 @@ fn report(
             "reward plateau (ours, last 10% of updates)",
             "paper",
             "training success at the end (%)",
+            "training time (min)",
         ],
         &rows_a,
     ));
@@ -507,4 +532,68 @@ fn report(
         "Trajectories with the crossing disc at three times (PPO-GRU's run)",
     ));
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(update: usize, steps: u64, mean_return: f64, sps: f64) -> CurvePoint {
+        CurvePoint {
+            update,
+            steps,
+            episodes: update as u64,
+            mean_return,
+            success_rate: 0.0,
+            steps_per_second: sps,
+        }
+    }
+
+    #[test]
+    fn plateau_and_training_time_by_hand() {
+        let curve: Vec<CurvePoint> = (1..=20)
+            .map(|u| {
+                point(
+                    u,
+                    100 * u as u64,
+                    u as f64,
+                    if u <= 10 { 100.0 } else { 50.0 },
+                )
+            })
+            .collect();
+        // The last tenth is updates 19 and 20.
+        assert_eq!(plateau(&curve), 19.5);
+        // 10 updates of 100 steps at 100/s, 10 at 50/s.
+        assert!((training_seconds(&curve) - 30.0).abs() < 1e-9);
+        let nan = vec![point(1, 100, f64::NAN, 10.0)];
+        assert_eq!(
+            plateau(&nan),
+            0.0,
+            "no finished episode yet: no NaN in the report"
+        );
+    }
+
+    #[test]
+    fn a_training_log_round_trips() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("metrics.csv"),
+            "update,steps,episodes,mean_return,success_rate,steps_per_second,actor_lr\n1,4100,3,-12.5,0.25,2000.0,1e-4\n",
+        )
+        .unwrap();
+        assert_eq!(
+            training_curve(dir.path()).unwrap(),
+            vec![CurvePoint {
+                update: 1,
+                steps: 4100,
+                episodes: 3,
+                mean_return: -12.5,
+                success_rate: 0.25,
+                steps_per_second: 2000.0,
+            }]
+        );
+        std::fs::write(dir.path().join("metrics.csv"), "update,steps\n1,2\n").unwrap();
+        let err = training_curve(dir.path()).unwrap_err().to_string();
+        assert!(err.contains("no column episodes"), "{err}");
+    }
 }
