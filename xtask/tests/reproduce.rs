@@ -169,7 +169,12 @@ fn smoke_reproduce_writes_every_output_and_reuses_work() {
         );
         let s = summary(out, exp);
         for f in s["files"].as_array().unwrap() {
-            assert!(published.join(exp).join(f.as_str().unwrap()).exists());
+            let f = f.as_str().unwrap();
+            assert_eq!(
+                published.join(exp).join(f).exists(),
+                !f.ends_with(".csv"),
+                "{exp}/{f}: reports and figures are published, CSVs are not"
+            );
         }
         assert!(published.join(exp).join("summary.json").exists());
     }

@@ -112,7 +112,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let mut out = Outputs::new(dir.clone())?;
+    let mut out = Outputs::new(ctx, dir.clone())?;
     let groups: [(Agent, &[Trained]); 2] = [(Agent::Ppo, &ppo), (Agent::PpoGru, &gru)];
 
     // E1a: the training curves.
@@ -322,20 +322,32 @@ fn verdicts(
     let plateau = |k: &str| {
         plateaus
             .get(k)
-            .and_then(|v| v["mean"].as_f64())
-            .unwrap_or(f64::NAN)
+            .and_then(|v| serde_json::from_value::<Spread>(v.clone()).ok())
+            .map_or((f64::NAN, f64::NAN), |s| (s.mean, s.std))
     };
+    let ((g, gs), (p, ps)) = (plateau("PPO-GRU"), plateau("PPO"));
     let (ppo, gru, reference) = (&rows[0], &rows[1], &rows[2]);
     let pct = |r: &Row| format!("{:.1}%", 100.0 * r.success_rate.mean);
+    let ci = |r: &Row| {
+        let c = r.pooled.success_rate.ci95;
+        format!("{} [{:.1}–{:.1}]", pct(r), 100.0 * c.0, 100.0 * c.1)
+    };
     let gru_ci = gru.pooled.success_rate.ci95;
     let (pb, gb) = (&e1b[0], &e1b[1]);
+    let verb = |e: &Episode| {
+        if e.record.success {
+            "succeeds"
+        } else {
+            "fails"
+        }
+    };
     vec![
         Verdict::new(
             "E1a",
-            "PPO-GRU's training reward plateaus above PPO's",
+            "PPO-GRU's training reward plateaus above PPO's (by more than their spreads over seeds)",
             "≈2500 vs ≈1500",
-            format!("{:.0} vs {:.0}", plateau("PPO-GRU"), plateau("PPO")),
-            plateau("PPO-GRU") > plateau("PPO"),
+            format!("{g:.0} ± {gs:.0} vs {p:.0} ± {ps:.0}"),
+            g - gs > p + ps,
         ),
         Verdict::new(
             "E1b",
@@ -343,27 +355,19 @@ fn verdicts(
             "PPO zig-zags, PPO-GRU arcs smoothly",
             format!(
                 "PPO-GRU {} with {:.1} rad of turning, PPO {} with {:.1} rad",
-                if gb.record.success {
-                    "succeeds"
-                } else {
-                    "fails"
-                },
+                verb(gb),
                 gb.total_turning(),
-                if pb.record.success {
-                    "succeeds"
-                } else {
-                    "fails"
-                },
+                verb(pb),
                 pb.total_turning()
             ),
             gb.record.success && gb.total_turning() < pb.total_turning(),
         ),
         Verdict::new(
             "E1c",
-            "PPO-GRU succeeds more often than PPO",
+            "PPO-GRU succeeds more often than PPO (pooled 95% intervals apart)",
             "96% vs 68%",
-            format!("{} vs {}", pct(gru), pct(ppo)),
-            gru.success_rate.mean > ppo.success_rate.mean,
+            format!("{} vs {}", ci(gru), ci(ppo)),
+            gru.clearly_above(ppo),
         ),
         Verdict::new(
             "E1c",
@@ -376,12 +380,7 @@ fn verdicts(
             "E1c",
             "PPO-GRU's success rate is the paper's (96% inside our 95% interval)",
             "96%",
-            format!(
-                "{} [{:.1}–{:.1}]",
-                pct(gru),
-                100.0 * gru_ci.0,
-                100.0 * gru_ci.1
-            ),
+            ci(gru),
             (gru_ci.0..=gru_ci.1).contains(&0.96),
         ),
         Verdict::new(
@@ -390,12 +389,11 @@ fn verdicts(
             "—",
             format!(
                 "PPO {}, PPO-GRU {}, go-to-goal {}",
-                pct(ppo),
-                pct(gru),
-                pct(reference)
+                ci(ppo),
+                ci(gru),
+                ci(reference)
             ),
-            ppo.success_rate.mean > reference.success_rate.mean
-                && gru.success_rate.mean > reference.success_rate.mean,
+            ppo.clearly_above(reference) && gru.clearly_above(reference),
         ),
     ]
 }

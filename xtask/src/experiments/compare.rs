@@ -87,7 +87,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let mut out = Outputs::new(dir.clone())?;
+    let mut out = Outputs::new(ctx, dir.clone())?;
     let (apf, astar, dwa) = (ctx.apf()?, ctx.astar()?, ctx.dwa()?);
     let policy = gru[0].planner();
 
@@ -409,20 +409,22 @@ fn verdicts(
     speeds: &[(f32, Vec<Row>)],
 ) -> Vec<Verdict> {
     let outcome = |e: &Episode| {
-        format!(
-            "{} ({} collisions)",
-            if e.record.success {
-                "succeeds"
-            } else {
-                "fails"
-            },
-            e.record.collisions
-        )
+        let c = e.record.collisions;
+        let verb = if e.record.success {
+            "succeeds"
+        } else {
+            "fails"
+        };
+        format!("{verb}, {c} collision{}", if c == 1 { "" } else { "s" })
     };
     let apf_end = e2a[0].steps.last().map_or(f32::NAN, |s| s.pose.x);
     let find = |name: &str| e2b.iter().find(|r| r.planner == name);
     let rate = |r: Option<&Row>| r.map_or(f64::NAN, |r| r.success_rate.mean);
     let (apf_b, gru_b) = (rate(find("APF")), rate(find("PPO-GRU")));
+    let gru_beats_apf = matches!(
+        (find("PPO-GRU"), find("APF")),
+        (Some(g), Some(a)) if g.clearly_above(a)
+    );
     let slow: Vec<&(f32, Vec<Row>)> = speeds.iter().filter(|(v, _)| *v <= 0.5 + 1e-4).collect();
     let slow_min = slow
         .iter()
@@ -430,6 +432,7 @@ fn verdicts(
         .fold(f64::INFINITY, f64::min);
     let fastest = speeds.last();
     let at_top = |i: usize| fastest.map_or(f64::NAN, |(_, rows)| rows[i].success_rate.mean);
+    let gru_beats_dwa = fastest.is_some_and(|(_, rows)| rows[1].clearly_above(&rows[0]));
     let dwa_slow = slow
         .iter()
         .map(|(_, rows)| rows[0].success_rate.mean)
@@ -452,10 +455,10 @@ fn verdicts(
         ),
         Verdict::new(
             "E2b",
-            "PPO-GRU succeeds far more often than APF among non-convex obstacles",
+            "PPO-GRU succeeds more often than APF among non-convex obstacles (pooled 95% intervals apart)",
             "96% vs 42%",
             format!("{:.1}% vs {:.1}%", 100.0 * gru_b, 100.0 * apf_b),
-            gru_b > apf_b,
+            gru_beats_apf,
         ),
         Verdict::new(
             "E2c",
@@ -502,14 +505,14 @@ fn verdicts(
         ),
         Verdict::new(
             "E2d",
-            "PPO-GRU beats DWA at the highest speed",
+            "PPO-GRU beats DWA at the highest speed (pooled 95% intervals apart)",
             "80–90% vs ≈65% at 4.0 m/s",
             format!(
                 "{:.1}% vs {:.1}% at {top} m/s",
                 100.0 * at_top(1),
                 100.0 * at_top(0)
             ),
-            at_top(1) > at_top(0),
+            gru_beats_dwa,
         ),
     ]
 }

@@ -38,7 +38,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let mut out = Outputs::new(dir.clone())?;
+    let mut out = Outputs::new(ctx, dir.clone())?;
     let env = ctx.env(&sec.env)?;
     let v_max = env.robot.limits.linear as f64;
     let dt = env.episode.dt;

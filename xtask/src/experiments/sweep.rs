@@ -43,7 +43,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let mut out = Outputs::new(dir.clone())?;
+    let mut out = Outputs::new(ctx, dir.clone())?;
 
     // E4a: the grid.
     let env = ctx.env(&sec.env)?;
