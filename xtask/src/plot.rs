@@ -162,7 +162,7 @@ pub struct Bar {
     pub value: f64,
     /// optional 95% interval drawn as an error bar
     pub ci: Option<(f64, f64)>,
-    /// optional reference value (the paper's) drawn as a marker/short line beside the bar
+    /// The paper's value, drawn as a marker and short line across the bar (legend: "paper").
     pub reference: Option<f64>,
 }
 
@@ -1645,7 +1645,7 @@ impl BarChart {
         }
         if self.bars.iter().any(|b| b.reference.is_some()) {
             entries.push(LegendEntry {
-                label: "reference".into(),
+                label: "paper".into(),
                 swatch: Swatch::Marker(Marker::Diamond(REFERENCE_RED)),
             });
         }

@@ -2,11 +2,11 @@
 //! E1b the crossing-obstacle trajectories (Fig. 11), E1c Table 6.
 
 use super::{
-    Agent, Ctx, Episode, Outputs, Row, Spread, Trained, Verdict, map_of, md_figure, md_table,
-    md_verdicts,
+    Agent, Ctx, Episode, EpisodesCsv, Row, Run, Spread, Trained, Verdict, map_of, md_figure,
+    md_table, md_verdicts, success_bars,
 };
 use crate::plot;
-use crate::runner::{self, Planner};
+use crate::runner::Planner;
 use anyhow::Context;
 use serde_json::json;
 use std::path::Path;
@@ -102,17 +102,11 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let sec = &ctx.profile.ablation;
     let ppo = ctx.policies(Agent::Ppo)?;
     let gru = ctx.policies(Agent::PpoGru)?;
-    let dir = ctx.out_dir(NAME);
     let all: Vec<&Trained> = ppo.iter().chain(&gru).collect();
-    let inputs = ctx.inputs(sec, &all);
-    if ctx.up_to_date(&dir, &inputs) {
-        println!(
-            "{NAME}: up to date in {} (--force redoes it)",
-            dir.display()
-        );
+    let Some((mut out, inputs)) = ctx.begin(NAME, sec, &all)? else {
         return Ok(());
-    }
-    let mut out = Outputs::new(ctx, dir.clone())?;
+    };
+    let dir = out.dir.clone();
     let groups: [(Agent, &[Trained]); 2] = [(Agent::Ppo, &ppo), (Agent::PpoGru, &gru)];
 
     // E1a: the training curves.
@@ -237,47 +231,24 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let env = ctx.env(&sec.table_env)?;
     let seeds = ctx.seeds(sec.table_episodes);
     let mut rows = Vec::new();
-    let mut episodes_csv = String::new();
+    let mut csv = EpisodesCsv::default();
     for (agent, trained) in groups {
-        let mut runs = Vec::new();
-        for t in trained {
-            let key = format!("e1c-{}-seed{}", t.agent.slug(), t.train_seed);
-            let recs = ctx.episodes(&dir, &key, &t.planner(), &env, &seeds)?;
-            let extra = [
-                ("planner", agent.label().to_string()),
-                ("train_seed", t.train_seed.to_string()),
-            ];
-            push_csv(&mut episodes_csv, &runner::records_csv(&recs, &extra));
-            runs.push(recs);
-        }
-        rows.push(Row::of(agent.label(), &runs));
+        let runs = Run::policies(trained, |s| format!("e1c-{}-seed{s}", agent.slug()));
+        rows.push(
+            ctx.row(&dir, agent.label(), &runs, &env, &seeds, &mut csv)?
+                .0,
+        );
     }
     let reference = Planner::GoToGoal {
         speed: env.robot.limits.linear,
     };
-    let recs = ctx.episodes(&dir, "e1c-go-to-goal", &reference, &env, &seeds)?;
-    let extra = [
-        ("planner", "go-to-goal".to_string()),
-        ("train_seed", String::new()),
-    ];
-    push_csv(&mut episodes_csv, &runner::records_csv(&recs, &extra));
-    rows.push(Row::of("go-to-goal (reference)", &[recs]));
-    out.text("e1c_episodes.csv", &episodes_csv)?;
-    let bars: Vec<plot::Bar> = rows
-        .iter()
-        .map(|r| plot::Bar {
-            label: r.planner.clone(),
-            value: 100.0 * r.success_rate.mean,
-            ci: Some((
-                100.0 * r.pooled.success_rate.ci95.0,
-                100.0 * r.pooled.success_rate.ci95.1,
-            )),
-            reference: PAPER_TABLE6
-                .iter()
-                .find(|p| p.0 == r.planner)
-                .map(|p| 100.0 * p.2),
-        })
-        .collect();
+    let runs = Run::planner(&reference, "e1c-go-to-goal".into());
+    let label = "go-to-goal (reference)";
+    rows.push(ctx.row(&dir, label, &runs, &env, &seeds, &mut csv)?.0);
+    out.text("e1c_episodes.csv", csv.text())?;
+    let bars = success_bars(&rows, |name| {
+        PAPER_TABLE6.iter().find(|p| p.0 == name).map(|p| p.2)
+    });
     out.figure("table6_success", |stem| {
         plot::bar_chart(
             stem,
@@ -396,15 +367,6 @@ fn verdicts(
             ppo.clearly_above(reference) && gru.clearly_above(reference),
         ),
     ]
-}
-
-/// Appends a CSV to another, keeping one header.
-pub fn push_csv(acc: &mut String, csv: &str) {
-    if acc.is_empty() {
-        acc.push_str(csv);
-    } else {
-        acc.extend(csv.lines().skip(1).map(|l| format!("{l}\n")));
-    }
 }
 
 fn report(

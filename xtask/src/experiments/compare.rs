@@ -2,12 +2,11 @@
 //! E2a the U-trap (Fig. 12), E2b maps of non-convex obstacles, E2c the 50 × 50 m
 //! three-target scene (Fig. 13), E2d success against obstacle speed (Fig. 15).
 
-use super::ablation::push_csv;
 use super::{
-    Agent, Ctx, Episode, Outputs, Row, Trained, Verdict, map_of, md_figure, md_table, md_verdicts,
+    Agent, Ctx, Episode, EpisodesCsv, Row, Run, Trained, Verdict, map_of, md_figure, md_table,
+    md_verdicts, success_bars,
 };
 use crate::plot;
-use crate::runner;
 use omninav_env::{OmniWheelConfig, ScenarioSource};
 use omninav_world::Span;
 use serde_json::json;
@@ -77,17 +76,11 @@ fn paths(episodes: &[Episode], dt: f32) -> Vec<plot::PathDraw> {
 pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let sec = &ctx.profile.compare_baselines;
     let gru = ctx.policies(Agent::PpoGru)?;
-    let dir = ctx.out_dir(NAME);
     let used: Vec<&Trained> = gru.iter().collect();
-    let inputs = ctx.inputs(sec, &used);
-    if ctx.up_to_date(&dir, &inputs) {
-        println!(
-            "{NAME}: up to date in {} (--force redoes it)",
-            dir.display()
-        );
+    let Some((mut out, inputs)) = ctx.begin(NAME, sec, &used)? else {
         return Ok(());
-    }
-    let mut out = Outputs::new(ctx, dir.clone())?;
+    };
+    let dir = out.dir.clone();
     let (apf, astar, dwa) = (ctx.apf()?, ctx.astar()?, ctx.dwa()?);
     let policy = gru[0].planner();
 
@@ -112,56 +105,17 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let env = ctx.env(&sec.nonconvex_env)?;
     let seeds = ctx.seeds(sec.nonconvex_episodes);
     let mut e2b_rows = Vec::new();
-    let mut csv = String::new();
+    let mut csv = EpisodesCsv::default();
     for (p, key) in [(&apf, "apf"), (&astar, "astar"), (&dwa, "dwa")] {
-        let recs = ctx.episodes(&dir, &format!("e2b-{key}"), p, &env, &seeds)?;
-        push_csv(
-            &mut csv,
-            &runner::records_csv(
-                &recs,
-                &[("planner", p.name()), ("train_seed", String::new())],
-            ),
-        );
-        e2b_rows.push(Row::of(&p.name(), &[recs]));
+        let runs = Run::planner(p, format!("e2b-{key}"));
+        e2b_rows.push(ctx.row(&dir, &p.name(), &runs, &env, &seeds, &mut csv)?.0);
     }
-    let mut runs = Vec::new();
-    for t in &gru {
-        let recs = ctx.episodes(
-            &dir,
-            &format!("e2b-ppo-gru-seed{}", t.train_seed),
-            &t.planner(),
-            &env,
-            &seeds,
-        )?;
-        push_csv(
-            &mut csv,
-            &runner::records_csv(
-                &recs,
-                &[
-                    ("planner", "PPO-GRU".into()),
-                    ("train_seed", t.train_seed.to_string()),
-                ],
-            ),
-        );
-        runs.push(recs);
-    }
-    e2b_rows.push(Row::of("PPO-GRU", &runs));
-    out.text("e2b_episodes.csv", &csv)?;
-    let bars: Vec<plot::Bar> = e2b_rows
-        .iter()
-        .map(|r| plot::Bar {
-            label: r.planner.clone(),
-            value: 100.0 * r.success_rate.mean,
-            ci: Some((
-                100.0 * r.pooled.success_rate.ci95.0,
-                100.0 * r.pooled.success_rate.ci95.1,
-            )),
-            reference: PAPER_E2B
-                .iter()
-                .find(|p| p.0 == r.planner)
-                .map(|p| 100.0 * p.1),
-        })
-        .collect();
+    let runs = Run::policies(&gru, |s| format!("e2b-ppo-gru-seed{s}"));
+    e2b_rows.push(ctx.row(&dir, "PPO-GRU", &runs, &env, &seeds, &mut csv)?.0);
+    out.text("e2b_episodes.csv", csv.text())?;
+    let bars = success_bars(&e2b_rows, |name| {
+        PAPER_E2B.iter().find(|p| p.0 == name).map(|p| p.1)
+    });
     out.figure("e2b_nonconvex_success", |stem| {
         plot::bar_chart(
             stem,
@@ -214,47 +168,16 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let env = ctx.env(&sec.speed_env)?;
     let seeds = ctx.seeds(sec.speed_episodes);
     let speeds = sec.speeds.values();
-    let mut csv = String::new();
+    let mut csv = EpisodesCsv::default();
     let mut per_speed = Vec::new();
     let (mut dwa_pts, mut dwa_band, mut gru_pts, mut gru_band) = (vec![], vec![], vec![], vec![]);
     for &v in &speeds {
         let env_v = with_mover_speed(&env, v);
-        let recs = ctx.episodes(&dir, &format!("e2d-dwa-{v:.2}"), &dwa, &env_v, &seeds)?;
-        push_csv(
-            &mut csv,
-            &runner::records_csv(
-                &recs,
-                &[
-                    ("speed", format!("{v}")),
-                    ("planner", "DWA".into()),
-                    ("train_seed", String::new()),
-                ],
-            ),
-        );
-        let dwa_row = Row::of("DWA", &[recs]);
-        let mut runs = Vec::new();
-        for t in &gru {
-            let recs = ctx.episodes(
-                &dir,
-                &format!("e2d-ppo-gru-seed{}-{v:.2}", t.train_seed),
-                &t.planner(),
-                &env_v,
-                &seeds,
-            )?;
-            push_csv(
-                &mut csv,
-                &runner::records_csv(
-                    &recs,
-                    &[
-                        ("speed", format!("{v}")),
-                        ("planner", "PPO-GRU".into()),
-                        ("train_seed", t.train_seed.to_string()),
-                    ],
-                ),
-            );
-            runs.push(recs);
-        }
-        let gru_row = Row::of("PPO-GRU", &runs);
+        csv.extra = vec![("speed", format!("{v}"))];
+        let runs = Run::planner(&dwa, format!("e2d-dwa-{v:.2}"));
+        let dwa_row = ctx.row(&dir, "DWA", &runs, &env_v, &seeds, &mut csv)?.0;
+        let runs = Run::policies(&gru, |s| format!("e2d-ppo-gru-seed{s}-{v:.2}"));
+        let gru_row = ctx.row(&dir, "PPO-GRU", &runs, &env_v, &seeds, &mut csv)?.0;
         let x = v as f64;
         for (row, pts, band) in [
             (&dwa_row, &mut dwa_pts, &mut dwa_band),
@@ -266,7 +189,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         }
         per_speed.push(json!({ "speed": v, "rows": [dwa_row, gru_row] }));
     }
-    out.text("e2d_episodes.csv", &csv)?;
+    out.text("e2d_episodes.csv", csv.text())?;
     out.figure("fig15_success_vs_speed", |stem| {
         plot::line_chart(
             stem,

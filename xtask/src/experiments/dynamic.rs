@@ -2,12 +2,11 @@
 //! the velocity and heading-error curves of one episode (Fig. 17–18) and its
 //! snapshots (Fig. 16).
 
-use super::ablation::push_csv;
 use super::{
-    Agent, Ctx, Episode, Outputs, Row, Trained, Verdict, map_of, md_figure, md_table, md_verdicts,
+    Agent, Ctx, Episode, EpisodesCsv, Row, Run, Trained, Verdict, map_of, md_figure, md_table,
+    md_verdicts,
 };
 use crate::plot;
-use crate::runner;
 use serde_json::json;
 
 pub const NAME: &str = "dynamic-test";
@@ -28,39 +27,19 @@ pub fn share_in(e: &Episode, lo: f32, hi: f32) -> f64 {
 pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let sec = &ctx.profile.dynamic_test;
     let gru = ctx.policies(Agent::PpoGru)?;
-    let dir = ctx.out_dir(NAME);
     let used: Vec<&Trained> = gru.iter().collect();
-    let inputs = ctx.inputs(sec, &used);
-    if ctx.up_to_date(&dir, &inputs) {
-        println!(
-            "{NAME}: up to date in {} (--force redoes it)",
-            dir.display()
-        );
+    let Some((mut out, inputs)) = ctx.begin(NAME, sec, &used)? else {
         return Ok(());
-    }
-    let mut out = Outputs::new(ctx, dir.clone())?;
+    };
+    let dir = out.dir.clone();
     let env = ctx.env(&sec.env)?;
     let v_max = env.robot.limits.linear as f64;
     let dt = env.episode.dt;
     let seeds = ctx.seeds(sec.episodes);
-    let mut runs = Vec::new();
-    let mut csv = String::new();
-    for t in &gru {
-        let recs = ctx.episodes(
-            &dir,
-            &format!("e3-ppo-gru-seed{}", t.train_seed),
-            &t.planner(),
-            &env,
-            &seeds,
-        )?;
-        push_csv(
-            &mut csv,
-            &runner::records_csv(&recs, &[("train_seed", t.train_seed.to_string())]),
-        );
-        runs.push(recs);
-    }
-    out.text("e3_episodes.csv", &csv)?;
-    let row = Row::of("PPO-GRU", &runs);
+    let mut csv = EpisodesCsv::default();
+    let policy_runs = Run::policies(&gru, |s| format!("e3-ppo-gru-seed{s}"));
+    let (row, runs) = ctx.row(&dir, "PPO-GRU", &policy_runs, &env, &seeds, &mut csv)?;
+    out.text("e3_episodes.csv", csv.text())?;
 
     // The episode of the figures: the first success of training seed 0, as the paper
     // shows a successful run; the first episode if there is none.

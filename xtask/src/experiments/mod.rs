@@ -128,7 +128,6 @@ impl Agent {
 /// One trained policy of one seed, with the folder its training wrote.
 #[derive(Clone, Debug)]
 pub struct Trained {
-    pub agent: Agent,
     pub train_seed: u64,
     pub dir: PathBuf,
     pub policy: PolicyRef,
@@ -300,7 +299,6 @@ impl Ctx {
             crate::train::train(config, env_config, &dir, self.args.backend, resume)?;
         }
         Ok(Trained {
-            agent,
             train_seed: seed,
             dir: dir.clone(),
             policy: PolicyRef::open(&checkpoint, Some(agent.label()))?,
@@ -324,6 +322,27 @@ impl Ctx {
             bar.finish();
             r
         })
+    }
+
+    /// A table row: one batch of `seeds` episodes on `env` per run (the training seeds of
+    /// a policy, or one run of a planner), each cached, every record appended to `csv`.
+    /// Also returns the records, run by run.
+    pub fn row(
+        &self,
+        dir: &Path,
+        label: &str,
+        runs: &[Run],
+        env: &OmniWheelConfig,
+        seeds: &[u64],
+        csv: &mut EpisodesCsv,
+    ) -> anyhow::Result<(Row, Vec<Vec<EpisodeRecord>>)> {
+        let mut all = Vec::with_capacity(runs.len());
+        for run in runs {
+            let recs = self.episodes(dir, &run.key, &run.planner, env, seeds)?;
+            csv.push(label, run.train_seed, &recs);
+            all.push(recs);
+        }
+        Ok((Row::of(label, &all), all))
     }
 
     /// `f()`, or its stored output when `<dir>/work/<key>.json` was written for the
@@ -382,6 +401,26 @@ impl Ctx {
         })
     }
 
+    /// Starts experiment `name`: its output folder and the inputs its results depend on,
+    /// or `None` when the folder is already complete for those inputs.
+    pub fn begin(
+        &self,
+        name: &str,
+        section: &impl Serialize,
+        policies: &[&Trained],
+    ) -> anyhow::Result<Option<(Outputs, Value)>> {
+        let dir = self.out_dir(name);
+        let inputs = self.inputs(section, policies);
+        if self.up_to_date(&dir, &inputs) {
+            println!(
+                "{name}: up to date in {} (--force redoes it)",
+                dir.display()
+            );
+            return Ok(None);
+        }
+        Ok(Some((Outputs::new(self, dir)?, inputs)))
+    }
+
     /// True when `<dir>/summary.json` records `inputs` and every file it lists exists.
     pub fn up_to_date(&self, dir: &Path, inputs: &Value) -> bool {
         if self.args.force {
@@ -423,6 +462,68 @@ pub fn canonical(v: &impl Serialize) -> Value {
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok())
         .unwrap_or(Value::Null)
+}
+
+/// One batch of episodes to run: a planner, the key of its cached records, and the
+/// training seed when the planner is a learned policy.
+#[derive(Clone, Debug)]
+pub struct Run {
+    pub planner: Planner,
+    pub key: String,
+    pub train_seed: Option<u64>,
+}
+
+impl Run {
+    /// A planner without training seeds.
+    pub fn planner(planner: &Planner, key: String) -> Vec<Run> {
+        vec![Run {
+            planner: planner.clone(),
+            key,
+            train_seed: None,
+        }]
+    }
+
+    /// One run per training seed of a policy; `key` names each seed's cache entry.
+    pub fn policies(trained: &[Trained], key: impl Fn(u64) -> String) -> Vec<Run> {
+        trained
+            .iter()
+            .map(|t| Run {
+                planner: t.planner(),
+                key: key(t.train_seed),
+                train_seed: Some(t.train_seed),
+            })
+            .collect()
+    }
+}
+
+/// The per-episode CSV of an experiment: the columns of the current condition (`extra`,
+/// e.g. the obstacle speed), the planner and training seed, then the record.
+#[derive(Default)]
+pub struct EpisodesCsv {
+    text: String,
+    pub extra: Vec<(&'static str, String)>,
+}
+
+impl EpisodesCsv {
+    pub fn push(&mut self, planner: &str, train_seed: Option<u64>, records: &[EpisodeRecord]) {
+        let mut cols = self.extra.clone();
+        cols.push(("planner", planner.to_string()));
+        cols.push((
+            "train_seed",
+            train_seed.map_or(String::new(), |s| s.to_string()),
+        ));
+        let csv = runner::records_csv(records, &cols);
+        if self.text.is_empty() {
+            self.text = csv;
+        } else {
+            self.text
+                .extend(csv.lines().skip(1).map(|l| format!("{l}\n")));
+        }
+    }
+
+    pub fn text(&self) -> &str {
+        &self.text
+    }
 }
 
 /// A recorded episode for figures.
@@ -672,6 +773,22 @@ impl Row {
             )
         }
     }
+}
+
+/// Success-rate bars of table rows (percent, pooled 95% interval), with the paper's
+/// rate from `paper(planner)` where it has one.
+pub fn success_bars(rows: &[Row], paper: impl Fn(&str) -> Option<f64>) -> Vec<plot::Bar> {
+    rows.iter()
+        .map(|r| plot::Bar {
+            label: r.planner.clone(),
+            value: 100.0 * r.success_rate.mean,
+            ci: Some((
+                100.0 * r.pooled.success_rate.ci95.0,
+                100.0 * r.pooled.success_rate.ci95.1,
+            )),
+            reference: paper(&r.planner).map(|p| 100.0 * p),
+        })
+        .collect()
 }
 
 /// Writes `bytes` to `path` through a temporary file and a rename, so a reader never

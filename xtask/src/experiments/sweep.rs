@@ -2,10 +2,10 @@
 //! through the realism filters (§4.5). E4a success over τ × μ (Fig. 19), E4b one
 //! episode on a slippery floor with commanded against actual velocity (Fig. 20–23).
 
-use super::ablation::push_csv;
-use super::{Agent, Ctx, Outputs, Row, Trained, Verdict, map_of, md_figure, md_table, md_verdicts};
+use super::{
+    Agent, Ctx, EpisodesCsv, Run, Trained, Verdict, map_of, md_figure, md_table, md_verdicts,
+};
 use crate::plot;
-use crate::runner;
 use omninav_env::OmniWheelConfig;
 use serde_json::json;
 
@@ -33,17 +33,11 @@ fn rms(xs: impl Iterator<Item = f32>) -> f64 {
 pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let sec = &ctx.profile.sweep_friction_inertia;
     let gru = ctx.policies(Agent::PpoGru)?;
-    let dir = ctx.out_dir(NAME);
     let used: Vec<&Trained> = gru.iter().collect();
-    let inputs = ctx.inputs(sec, &used);
-    if ctx.up_to_date(&dir, &inputs) {
-        println!(
-            "{NAME}: up to date in {} (--force redoes it)",
-            dir.display()
-        );
+    let Some((mut out, inputs)) = ctx.begin(NAME, sec, &used)? else {
         return Ok(());
-    }
-    let mut out = Outputs::new(ctx, dir.clone())?;
+    };
+    let dir = out.dir.clone();
 
     // E4a: the grid.
     let env = ctx.env(&sec.env)?;
@@ -51,33 +45,22 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let (taus, mus) = (sec.taus.values(), sec.mus.values());
     let mut values = vec![vec![f64::NAN; taus.len()]; mus.len()];
     let mut cells = Vec::new();
-    let mut csv = String::new();
+    let mut csv = EpisodesCsv::default();
     for (iy, &mu) in mus.iter().enumerate() {
         for (ix, &tau) in taus.iter().enumerate() {
             let cell_env = with_realism(&env, tau, mu);
-            let mut runs = Vec::new();
-            for t in &gru {
-                let key = format!("e4a-ppo-gru-seed{}-tau{tau:.3}-mu{mu:.3}", t.train_seed);
-                let recs = ctx.episodes(&dir, &key, &t.planner(), &cell_env, &seeds)?;
-                push_csv(
-                    &mut csv,
-                    &runner::records_csv(
-                        &recs,
-                        &[
-                            ("tau", format!("{tau}")),
-                            ("mu", format!("{mu}")),
-                            ("train_seed", t.train_seed.to_string()),
-                        ],
-                    ),
-                );
-                runs.push(recs);
-            }
-            let row = Row::of("PPO-GRU", &runs);
+            csv.extra = vec![("tau", format!("{tau}")), ("mu", format!("{mu}"))];
+            let runs = Run::policies(&gru, |s| {
+                format!("e4a-ppo-gru-seed{s}-tau{tau:.3}-mu{mu:.3}")
+            });
+            let row = ctx
+                .row(&dir, "PPO-GRU", &runs, &cell_env, &seeds, &mut csv)?
+                .0;
             values[iy][ix] = row.success_rate.mean;
             cells.push(json!({ "tau": tau, "mu": mu, "row": row }));
         }
     }
-    out.text("e4a_episodes.csv", &csv)?;
+    out.text("e4a_episodes.csv", csv.text())?;
     let heat = plot::Heatmap {
         title: format!(
             "E4a (Fig. 19): PPO-GRU success, {} episodes per cell and seed",
