@@ -859,6 +859,7 @@ impl Outputs {
             "experiment": experiment,
             "profile": ctx.profile_name,
             "profile_file": shown(&ctx.profile_path),
+            "profile_config": ctx.profile,
             "command": command_line(ctx, experiment),
             "elapsed_s": self.elapsed_s(),
             "evaluation_s": ctx.work_s.get(),
