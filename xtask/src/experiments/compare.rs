@@ -268,7 +268,9 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         &rows,
     ));
     s.push_str(&format!(
-        "{} maps from `{}`, the same for every planner.\n\n",
+        "{} maps from `{}`, the same for every planner. Its traps stand at uniform random \
+         places and orientations, so few of them lie across the route with their mouth toward \
+         the robot — the case that catches APF in E2a; the paper's maps are not given.\n\n",
         sec.nonconvex_episodes, sec.nonconvex_env
     ));
     s.push_str(&md_figure(
