@@ -13,15 +13,17 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-/// A trained policy on disk, identified by the hash of its weights so that cached
-/// evaluations of an older policy are never taken for this one.
+/// A trained policy on disk, identified by the hash of its model file so that cached
+/// evaluations of an older policy are never taken for this one. burn writes a random id
+/// per parameter into the file, so the same weights trained twice hash differently: a
+/// retrained policy is always evaluated again, never mistaken for another.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PolicyRef {
     pub name: String,
     pub kind: PolicyKind,
     pub checkpoint: PathBuf,
     pub steps: u64,
-    pub weights_hash: String,
+    pub model_hash: String,
 }
 
 impl PolicyRef {
@@ -48,7 +50,7 @@ impl PolicyRef {
             kind,
             checkpoint: dir,
             steps,
-            weights_hash: format!("{:016x}", fnv1a(&bytes)),
+            model_hash: format!("{:016x}", fnv1a(&bytes)),
         })
     }
 }

@@ -191,3 +191,56 @@ fn smoke_reproduce_writes_every_output_and_reuses_work() {
     let after = summary(out, "dynamic-test")["results"]["e3"]["row"]["success_rate"].clone();
     assert_eq!(before, after);
 }
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn editing_a_scenario_file_redoes_only_the_experiment_that_uses_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let configs = dir.path().join("configs");
+    copy_dir(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs"),
+        &configs,
+    );
+    let profile = configs.join("experiments/smoke.ron");
+    let out = dir.path().join("results");
+    let run = || {
+        let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+            .args(["reproduce", "--jobs", "2", "--config"])
+            .arg(&profile)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    run();
+    assert!(
+        out.join("sweep-friction-inertia/smoke/summary.json")
+            .exists()
+    );
+    // Only the E4a scene changes: its movers slow down.
+    let scene = configs.join("scenarios/sweep.ron");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let edited = text.replace("speed: (1.4, 1.4)", "speed: (0.5, 0.5)");
+    assert_ne!(edited, text);
+    std::fs::write(&scene, edited).unwrap();
+    let second = run();
+    assert_eq!(second.matches("up to date").count(), 3, "{second}");
+    assert!(
+        second.contains("sweep-friction-inertia: outputs in"),
+        "{second}"
+    );
+}

@@ -267,7 +267,11 @@ pub enum StaticKind {
 }
 
 /// Random static obstacles: `count` shapes of the listed kinds, sized by `size`
-/// (disc diameter, box length, trap width and depth), uniform position and orientation.
+/// (disc diameter, box length, trap width and depth). `Uniform` placement draws position
+/// and orientation uniformly; `NearRoute` puts each shape's anchor (a trap's back wall,
+/// apex or corner) near the start → targets route and turns its mouth toward the start
+/// of that leg, so that a robot heading for the target drives into it — the case that
+/// catches potential-field planners (E2b).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StaticGen {
@@ -275,6 +279,7 @@ pub struct StaticGen {
     pub kinds: Vec<StaticKind>,
     pub size: Span,
     pub thickness: f32,
+    pub placement: Placement,
 }
 
 impl Default for StaticGen {
@@ -290,6 +295,7 @@ impl Default for StaticGen {
             ],
             size: Span(3.0, 6.0),
             thickness: 0.5,
+            placement: Placement::Uniform,
         }
     }
 }
@@ -362,6 +368,14 @@ impl ScenarioGenerator {
         if !(self.movers.segment_length.is_finite() && self.movers.segment_length >= 0.0) {
             return Err(invalid(
                 "movers.segment_length",
+                "must be finite and not negative",
+            ));
+        }
+        if let Placement::NearRoute { spread } = self.statics.placement
+            && !(spread.is_finite() && spread >= 0.0)
+        {
+            return Err(invalid(
+                "statics.placement.spread",
                 "must be finite and not negative",
             ));
         }
@@ -538,11 +552,23 @@ impl ScenarioGenerator {
         for _ in 0..self.max_tries {
             let kind = g.kinds[rng.random_range(0..g.kinds.len())];
             let s = g.size.sample(rng);
-            let at = Vec2::new(
-                rng.random_range(bounds.min.x..bounds.max.x),
-                rng.random_range(bounds.min.y..bounds.max.y),
-            );
-            let angle = rng.random_range(-PI..PI);
+            let (at, angle) = match g.placement {
+                Placement::Uniform => {
+                    let at = Vec2::new(
+                        rng.random_range(bounds.min.x..bounds.max.x),
+                        rng.random_range(bounds.min.y..bounds.max.y),
+                    );
+                    (at, rng.random_range(-PI..PI))
+                }
+                Placement::NearRoute { spread } => {
+                    let leg = rng.random_range(0..keep_clear.len() - 1);
+                    let (a, b) = (keep_clear[leg], keep_clear[leg + 1]);
+                    let along = a + (b - a) * rng.random_range(0.0f32..=1.0);
+                    let side = (b - a).normalize_or_zero().perp();
+                    let at = along + side * rng.random_range(-spread..=spread);
+                    (at, (a - at).to_angle())
+                }
+            };
             let t = g.thickness;
             let shape = match kind {
                 StaticKind::Disc => ShapeSpec::Disc {
@@ -563,7 +589,12 @@ impl ScenarioGenerator {
                 },
                 StaticKind::LTrap => ShapeSpec::LTrap {
                     corner: at,
-                    angle,
+                    // The inside of an L spans `angle` to `angle + 90°`; near the route
+                    // its bisector, like a U's or V's mouth, points at the leg's start.
+                    angle: match g.placement {
+                        Placement::Uniform => angle,
+                        Placement::NearRoute { .. } => angle - std::f32::consts::FRAC_PI_4,
+                    },
                     arm_a: s,
                     arm_b: s,
                     thickness: t,
@@ -599,6 +630,50 @@ impl ScenarioGenerator {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn traps_near_the_route_open_toward_the_robot() {
+        let g = ScenarioGenerator {
+            targets: TargetGen {
+                count: 1,
+                min_spacing: 20.0,
+                max_spacing: 30.0,
+                ..Default::default()
+            },
+            movers: MoverGen {
+                count: 0,
+                ..Default::default()
+            },
+            statics: StaticGen {
+                count: 3,
+                kinds: vec![StaticKind::UTrap, StaticKind::VTrap],
+                placement: Placement::NearRoute { spread: 2.0 },
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        for seed in 0..20 {
+            let s = g.generate(seed).unwrap();
+            let (a, b) = (s.start.position(), s.targets[0]);
+            for o in &s.static_obstacles {
+                let (anchor, facing) = match o {
+                    ShapeSpec::UTrap { base, facing, .. } => (*base, *facing),
+                    ShapeSpec::VTrap { apex, facing, .. } => (*apex, *facing),
+                    other => panic!("unexpected {other:?}"),
+                };
+                let t = ((anchor - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+                assert!(
+                    (a + (b - a) * t - anchor).length() <= 2.0 + 1e-3,
+                    "{anchor}"
+                );
+                let to_start = (a - anchor).normalize();
+                assert!(
+                    Vec2::from_angle(facing).dot(to_start) > 0.999,
+                    "mouth toward the start"
+                );
+            }
+        }
+    }
 
     #[test]
     fn same_seed_same_scenario_other_seed_other() {

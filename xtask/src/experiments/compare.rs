@@ -268,9 +268,9 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         &rows,
     ));
     s.push_str(&format!(
-        "{} maps from `{}`, the same for every planner. Its traps stand at uniform random \
-         places and orientations, so few of them lie across the route with their mouth toward \
-         the robot — the case that catches APF in E2a; the paper's maps are not given.\n\n",
+        "{} maps from `{}`, the same for every planner. Each holds four traps across the \
+         start–target line with their mouths toward the robot, the situation that catches APF \
+         in E2a; the paper does not describe its maps.\n\n",
         sec.nonconvex_episodes, sec.nonconvex_env
     ));
     s.push_str(&md_figure(
@@ -484,7 +484,7 @@ mod tests {
         for seed in 0..5 {
             e.reset(Some(seed)).unwrap();
             let s = e.scenario();
-            assert_eq!(s.static_obstacles.len(), 8);
+            assert_eq!(s.static_obstacles.len(), 4);
             assert!(s.moving_obstacles.is_empty());
             assert!(
                 s.static_obstacles

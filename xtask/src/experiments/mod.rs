@@ -8,7 +8,7 @@
 //!
 //! Work is kept, not redone: a policy whose checkpoint is complete and whose config is
 //! unchanged is reused (a partial one is resumed), each evaluation's records are cached
-//! under `work/` keyed by everything they depend on (planner, weights hash, resolved
+//! under `work/` keyed by everything they depend on (planner, model-file hash, resolved
 //! environment config, seeds), and an experiment whose summary.json records the same
 //! inputs and whose files all exist is skipped.
 
@@ -263,14 +263,19 @@ impl Ctx {
         }
         let checkpoint = dir.join("checkpoint");
         let state = omninav_agent::train::checkpoint_to_read(&checkpoint).join("state.json");
-        let env_text = ron::ser::to_string_pretty(&env_config, ron::ser::PrettyConfig::default())?;
-        let same_env = std::fs::read_to_string(dir.join("env.ron")).ok() == Some(env_text);
+        // Compared as values, not as text: a field added to a config struct since the
+        // policy was trained reads back with its default and must not force retraining.
+        // (Plain `ron::from_str`: the file is ron's own output, newtype variants wrapped.)
+        let same_env = std::fs::read_to_string(dir.join("env.ron"))
+            .ok()
+            .and_then(|t| ron::from_str::<OmniWheelConfig>(&t).ok())
+            .is_some_and(|e| e == env_config);
         let head: Option<Value> = std::fs::read(&state)
             .ok()
             .and_then(|b| serde_json::from_slice(&b).ok());
-        let same_config = head
-            .as_ref()
-            .is_some_and(|h| h["config"] == canonical(&config));
+        let same_config = head.as_ref().is_some_and(|h| {
+            serde_json::from_value::<TrainConfig>(h["config"].clone()).is_ok_and(|c| c == config)
+        });
         let complete = head
             .as_ref()
             .is_some_and(|h| h["steps"].as_u64().unwrap_or(0) >= config.total_steps);
@@ -421,6 +426,22 @@ impl Ctx {
         Ok(Some((Outputs::new(self, dir)?, inputs)))
     }
 
+    fn collect_files(&self, v: &Value, out: &mut serde_json::Map<String, Value>) {
+        match v {
+            Value::String(rel) if rel.ends_with(".ron") => {
+                let path = self.resolve(rel);
+                let content = match OmniWheelConfig::load(&path) {
+                    Ok(env) => canonical(&env),
+                    Err(_) => Value::String(std::fs::read_to_string(&path).unwrap_or_default()),
+                };
+                out.insert(rel.clone(), content);
+            }
+            Value::Array(xs) => xs.iter().for_each(|x| self.collect_files(x, out)),
+            Value::Object(m) => m.values().for_each(|x| self.collect_files(x, out)),
+            _ => {}
+        }
+    }
+
     /// True when `<dir>/summary.json` records `inputs` and every file it lists exists.
     pub fn up_to_date(&self, dir: &Path, inputs: &Value) -> bool {
         if self.args.force {
@@ -439,10 +460,15 @@ impl Ctx {
             })
     }
 
-    /// The inputs an experiment's outputs depend on: its part of the profile, the
-    /// policies' weights and the code version.
+    /// The inputs an experiment's outputs depend on: its part of the profile, what the
+    /// files it names hold (environment files resolved with all their parts, so an edit
+    /// to a scenario file counts), the policies' weights and the code version.
     pub fn inputs(&self, section: &impl Serialize, policies: &[&Trained]) -> Value {
+        let mut files = serde_json::Map::new();
+        let named = canonical(&json!([section, &self.profile.baselines]));
+        self.collect_files(&named, &mut files);
         canonical(&json!({
+            "files": files,
             "version": env!("CARGO_PKG_VERSION"),
             "profile": self.profile_name,
             "max_steps": self.profile.max_steps,
@@ -1048,6 +1074,19 @@ pub fn md_figure(stem: &str, caption: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_stored_environment_reads_back_equal() {
+        // Policies are reused only when the env.ron their training wrote reads back equal
+        // to the current config; an old file without a newer field takes its default.
+        let path = configs_dir().join("env/train-fast.ron");
+        let env = OmniWheelConfig::load(&path).unwrap();
+        let text = ron::ser::to_string_pretty(&env, ron::ser::PrettyConfig::default()).unwrap();
+        assert_eq!(ron::from_str::<OmniWheelConfig>(&text).unwrap(), env);
+        let older = text.replacen("placement: Uniform,", "", 1);
+        assert_ne!(older, text, "the test removes a field");
+        assert_eq!(ron::from_str::<OmniWheelConfig>(&older).unwrap(), env);
+    }
 
     #[test]
     fn student_t_interval_by_hand() {
