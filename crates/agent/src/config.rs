@@ -92,6 +92,10 @@ pub struct PpoConfig {
     pub scale_rewards: bool,
     /// Clip for normalised observations and scaled rewards.
     pub clip_normalized: f32,
+    /// How many pieces each minibatch (and each rollout step) is cut into, computed in
+    /// parallel and summed in a fixed order. Results depend on this number, never on the
+    /// thread count; more shards than cores buys nothing.
+    pub shards: usize,
 }
 
 impl Default for PpoConfig {
@@ -115,6 +119,7 @@ impl Default for PpoConfig {
             normalize_observations: true,
             scale_rewards: true,
             clip_normalized: 10.0,
+            shards: 2,
         }
     }
 }
@@ -169,6 +174,7 @@ impl PpoConfig {
             ("steps_per_update", self.steps_per_update),
             ("minibatch_size", self.minibatch_size),
             ("epochs", self.epochs),
+            ("shards", self.shards),
         ] {
             if v == 0 {
                 return Err(ConfigError::invalid(file, name, "must be at least 1"));

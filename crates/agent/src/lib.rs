@@ -20,6 +20,7 @@ pub mod backend;
 pub mod config;
 pub mod controller;
 pub mod gae;
+pub mod host;
 pub mod normalize;
 pub mod policy;
 pub mod ppo;

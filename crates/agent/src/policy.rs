@@ -3,6 +3,7 @@
 //! Both give a Gaussian over actions with a state-independent log-σ, and a value.
 
 use crate::config::{Activation, PolicyConfig};
+use crate::host::{HostNet, Layout, gru::GruNet, mlp::MlpNet};
 use burn::module::{Module, Param, ParamId};
 use burn::nn::Linear;
 use burn::nn::gru::{Gru, GruConfig};
@@ -39,6 +40,54 @@ pub trait ActorCritic: Module + 'static {
 
     /// Parameters trained with the critic's learning rate.
     fn critic_param_ids(&self) -> Vec<ParamId>;
+
+    /// The architecture as the training engine runs it ([`crate::host`]).
+    fn host_net(&self) -> HostNet;
+
+    /// Every parameter, flat, in [`Self::host_net`]'s layout.
+    fn host_params(&self) -> Vec<f32>;
+
+    /// The same module with its parameters replaced by `params` (in the layout of
+    /// [`Self::host_net`]); parameter ids are kept.
+    fn with_host_params(self, params: &[f32]) -> Self;
+}
+
+fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().try_into_vec::<f32>().expect("f32 parameters")
+}
+
+/// Replaces a parameter's value by `data` of the same shape, on the same device.
+fn set_param<const D: usize>(param: Param<Tensor<D>>, data: &[f32]) -> Param<Tensor<D>> {
+    param.map(|t| {
+        let shape = t.dims();
+        let tracked = t.is_require_grad();
+        Tensor::from_data(TensorData::new(data.to_vec(), shape), &t.device())
+            .set_require_grad(tracked)
+    })
+}
+
+/// A linear layer's weight `[in, out]` and bias into `p` at the given offsets.
+fn read_linear(l: &Linear, p: &mut [f32], w: usize, b: usize) {
+    let wv = to_vec(l.weight.val());
+    p[w..w + wv.len()].copy_from_slice(&wv);
+    if let Some(bias) = &l.bias {
+        let bv = to_vec(bias.val());
+        p[b..b + bv.len()].copy_from_slice(&bv);
+    }
+}
+
+fn write_linear(mut l: Linear, p: &[f32], w: usize, b: usize) -> Linear {
+    let [d_in, d_out] = l.weight.dims();
+    l.weight = set_param(l.weight, &p[w..w + d_in * d_out]);
+    l.bias = l.bias.map(|bias| set_param(bias, &p[b..b + d_out]));
+    l
+}
+
+fn offset(layout: &Layout, name: &str) -> usize {
+    layout
+        .segment(name)
+        .unwrap_or_else(|| panic!("layout has no `{name}`"))
+        .offset
 }
 
 /// A `rows × cols` matrix with orthonormal rows or columns (whichever are fewer),
@@ -198,6 +247,87 @@ impl ActorCritic for MlpActorCritic {
     fn critic_param_ids(&self) -> Vec<ParamId> {
         param_ids(&self.critic)
     }
+
+    fn host_net(&self) -> HostNet {
+        let [obs_dim, _] = self
+            .actor_body
+            .first()
+            .unwrap_or(&self.actor_head)
+            .weight
+            .dims();
+        let act_dim = self.actor_head.weight.dims()[1];
+        let hidden: Vec<usize> = self.actor_body.iter().map(|l| l.weight.dims()[1]).collect();
+        HostNet::Mlp(MlpNet::new(obs_dim, act_dim, &hidden, self.relu))
+    }
+
+    fn host_params(&self) -> Vec<f32> {
+        let net = self.host_net();
+        let lay = net.layout();
+        let mut p = vec![0.0f32; lay.len()];
+        for (prefix, body, head) in [
+            ("actor", &self.actor_body, &self.actor_head),
+            ("critic", &self.critic.body, &self.critic.head),
+        ] {
+            for (i, l) in body.iter().enumerate() {
+                let w = offset(lay, &format!("{prefix}.{i}.weight"));
+                let b = offset(lay, &format!("{prefix}.{i}.bias"));
+                read_linear(l, &mut p, w, b);
+            }
+            let w = offset(lay, &format!("{prefix}.head.weight"));
+            let b = offset(lay, &format!("{prefix}.head.bias"));
+            read_linear(head, &mut p, w, b);
+        }
+        let s = offset(lay, "log_std");
+        let ls = to_vec(self.log_std.val());
+        p[s..s + ls.len()].copy_from_slice(&ls);
+        p
+    }
+
+    fn with_host_params(mut self, p: &[f32]) -> Self {
+        let net = self.host_net();
+        let lay = net.layout();
+        let at = |name: String| offset(lay, &name);
+        self.actor_body = std::mem::take(&mut self.actor_body)
+            .into_iter()
+            .enumerate()
+            .map(|(i, l)| {
+                write_linear(
+                    l,
+                    p,
+                    at(format!("actor.{i}.weight")),
+                    at(format!("actor.{i}.bias")),
+                )
+            })
+            .collect();
+        self.actor_head = write_linear(
+            self.actor_head,
+            p,
+            at("actor.head.weight".into()),
+            at("actor.head.bias".into()),
+        );
+        self.critic.body = std::mem::take(&mut self.critic.body)
+            .into_iter()
+            .enumerate()
+            .map(|(i, l)| {
+                write_linear(
+                    l,
+                    p,
+                    at(format!("critic.{i}.weight")),
+                    at(format!("critic.{i}.bias")),
+                )
+            })
+            .collect();
+        self.critic.head = write_linear(
+            self.critic.head,
+            p,
+            at("critic.head.weight".into()),
+            at("critic.head.bias".into()),
+        );
+        let s = at("log_std".into());
+        let a = self.log_std.dims()[0];
+        self.log_std = set_param(self.log_std, &p[s..s + a]);
+        self
+    }
 }
 
 /// One shared GRU layer feeding an actor head and a critic head (the paper's PPO-GRU).
@@ -320,6 +450,114 @@ impl ActorCritic for GruActorCritic {
 
     fn critic_param_ids(&self) -> Vec<ParamId> {
         param_ids(&self.critic_head)
+    }
+
+    fn host_net(&self) -> HostNet {
+        let [obs_dim, _] = self.gru.update_gate.input_transform.weight.dims();
+        let act_dim = self.actor_head.weight.dims()[1];
+        HostNet::Gru(GruNet::new(obs_dim, act_dim, self.hidden))
+    }
+
+    fn host_params(&self) -> Vec<f32> {
+        let net = self.host_net();
+        let lay = net.layout();
+        let h = self.hidden;
+        let mut p = vec![0.0f32; lay.len()];
+        let g = &self.gru;
+        for (transform, w, b) in [
+            (true, "gru.w_ih", "gru.b_ih"),
+            (false, "gru.w_hh", "gru.b_hh"),
+        ] {
+            let (w, b) = (offset(lay, w), offset(lay, b));
+            // Gate k's [rows, H] block goes to columns k·H..(k+1)·H of the fused [rows, 3H].
+            for (k, gate) in [&g.reset_gate, &g.update_gate, &g.new_gate]
+                .into_iter()
+                .enumerate()
+            {
+                let l = if transform {
+                    &gate.input_transform
+                } else {
+                    &gate.hidden_transform
+                };
+                let wv = to_vec(l.weight.val());
+                let rows = wv.len() / h;
+                for r in 0..rows {
+                    let dst = w + r * 3 * h + k * h;
+                    p[dst..dst + h].copy_from_slice(&wv[r * h..(r + 1) * h]);
+                }
+                if let Some(bias) = &l.bias {
+                    p[b + k * h..b + (k + 1) * h].copy_from_slice(&to_vec(bias.val()));
+                }
+            }
+        }
+        read_linear(
+            &self.actor_head,
+            &mut p,
+            offset(lay, "actor_head.weight"),
+            offset(lay, "actor_head.bias"),
+        );
+        read_linear(
+            &self.critic_head,
+            &mut p,
+            offset(lay, "critic_head.weight"),
+            offset(lay, "critic_head.bias"),
+        );
+        let s = offset(lay, "log_std");
+        let ls = to_vec(self.log_std.val());
+        p[s..s + ls.len()].copy_from_slice(&ls);
+        p
+    }
+
+    fn with_host_params(mut self, p: &[f32]) -> Self {
+        let net = self.host_net();
+        let lay = net.layout();
+        let h = self.hidden;
+        for (transform, w, b) in [
+            (true, "gru.w_ih", "gru.b_ih"),
+            (false, "gru.w_hh", "gru.b_hh"),
+        ] {
+            let (w, b) = (offset(lay, w), offset(lay, b));
+            let g = &mut self.gru;
+            for (k, gate) in [&mut g.reset_gate, &mut g.update_gate, &mut g.new_gate]
+                .into_iter()
+                .enumerate()
+            {
+                let l = if transform {
+                    &mut gate.input_transform
+                } else {
+                    &mut gate.hidden_transform
+                };
+                let rows = l.weight.dims()[0];
+                let mut wv = vec![0.0f32; rows * h];
+                for r in 0..rows {
+                    let src = w + r * 3 * h + k * h;
+                    wv[r * h..(r + 1) * h].copy_from_slice(&p[src..src + h]);
+                }
+                // Linear has no placeholder value to swap in; a clone shares the tensors.
+                let mut nl = l.clone();
+                nl.weight = set_param(nl.weight, &wv);
+                nl.bias = nl
+                    .bias
+                    .map(|bias| set_param(bias, &p[b + k * h..b + (k + 1) * h]));
+                *l = nl;
+            }
+        }
+        self.actor_head = write_linear(
+            self.actor_head,
+            p,
+            offset(lay, "actor_head.weight"),
+            offset(lay, "actor_head.bias"),
+        );
+        self.critic_head = write_linear(
+            self.critic_head,
+            p,
+            offset(lay, "critic_head.weight"),
+            offset(lay, "critic_head.bias"),
+        );
+        let s = offset(lay, "log_std");
+        let a = self.log_std.dims()[0];
+        self.log_std = set_param(self.log_std, &p[s..s + a]);
+        self
     }
 }
 

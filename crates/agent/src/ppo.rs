@@ -1,11 +1,15 @@
 //! The PPO update, in the paper's order (Eq. 14–19): for each epoch, for each
 //! minibatch — log-probabilities under the new policy, ratio, clipped surrogate, value
 //! loss, entropy, one optimiser step.
+//!
+//! [`update`] runs on the training engine ([`crate::host`]); the burn versions of the
+//! loss and of the forward pass ([`ppo_loss`], [`replay`]) are the reference the
+//! engine's tests check it against.
 
 use crate::config::PpoConfig;
+use crate::host::{self, Adam, HostNet, ShardData};
 use crate::policy::ActorCritic;
-use burn::module::{Module, ModuleVisitor, Param, ParamId};
-use burn::optim::{AdamConfig, GradientsParams};
+use burn::module::{Module, ModuleVisitor, Param};
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::Rng;
 use rand::seq::SliceRandom;
@@ -129,81 +133,6 @@ pub struct UpdateStats {
     pub minibatches: usize,
 }
 
-/// The two Adam optimisers: one for the critic's parameters, one for the rest.
-pub struct Optimisers {
-    pub actor: burn::optim::ModuleOptimizer,
-    pub critic: burn::optim::ModuleOptimizer,
-}
-
-impl Optimisers {
-    pub fn new(cfg: &PpoConfig) -> Self {
-        let adam = || AdamConfig::new().with_epsilon(cfg.adam_epsilon).init();
-        Self {
-            actor: adam(),
-            critic: adam(),
-        }
-    }
-}
-
-/// Sums the squares of every gradient the visitor finds.
-struct SquaredNorm<'a> {
-    grads: &'a GradientsParams,
-    total: Option<Tensor<1>>,
-}
-
-impl ModuleVisitor for SquaredNorm<'_> {
-    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-        if let Some(g) = self.grads.get::<D>(param.id) {
-            let s = g.powi_scalar(2).sum();
-            self.total = Some(match self.total.take() {
-                Some(t) => t + s,
-                None => s,
-            });
-        }
-    }
-}
-
-struct Scale<'a> {
-    grads: &'a mut GradientsParams,
-    factor: f32,
-}
-
-impl ModuleVisitor for Scale<'_> {
-    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-        if let Some(g) = self.grads.remove::<D>(param.id) {
-            self.grads.register(param.id, g.mul_scalar(self.factor));
-        }
-    }
-}
-
-/// Clips the global L2 norm of all gradients (both groups together) to `max`;
-/// returns the norm before clipping.
-pub fn clip_global_norm<M: Module>(
-    model: &M,
-    groups: &mut [&mut GradientsParams],
-    max: f32,
-) -> f32 {
-    let mut total = 0.0f32;
-    for g in groups.iter() {
-        let mut v = SquaredNorm {
-            grads: g,
-            total: None,
-        };
-        model.visit(&mut v);
-        if let Some(t) = v.total {
-            total += t.into_scalar::<f32>();
-        }
-    }
-    let norm = total.sqrt();
-    if norm > max && norm.is_finite() {
-        let factor = max / (norm + 1e-6);
-        for g in groups.iter_mut() {
-            model.visit(&mut Scale { grads: g, factor });
-        }
-    }
-    norm
-}
-
 fn tensor3(data: Vec<f32>, shape: [usize; 3], device: &Device) -> Tensor<3> {
     Tensor::from_data(TensorData::new(data, shape), device)
 }
@@ -218,12 +147,12 @@ fn tensor1(data: Vec<f32>, device: &Device) -> Tensor<1> {
 }
 
 /// One minibatch as sequences: which `(env, t_start, len)` windows it holds.
-struct Minibatch {
+pub struct Minibatch {
     /// `(env, first step)` of each sequence; all sequences have length `len`.
-    sequences: Vec<(usize, usize)>,
-    len: usize,
+    pub sequences: Vec<(usize, usize)>,
+    pub len: usize,
     /// Whether each sequence replays from the stored initial hidden state.
-    from_rollout_start: bool,
+    pub from_rollout_start: bool,
 }
 
 /// Minibatches for one epoch. A recurrent policy gets whole env sequences (so the
@@ -320,11 +249,10 @@ fn evaluate<P: ActorCritic>(model: &P, t: &MinibatchTensors) -> (Tensor<1>, Tens
     (logp, value.reshape([b * len]), gaussian_entropy(log_std))
 }
 
-/// Replays a whole rollout through the training path: the log-probs and values the
-/// minibatches would see, in rollout order. For tests and diagnostics.
-pub fn replay<P: ActorCritic>(model: &P, batch: &Batch, device: &Device) -> (Vec<f32>, Vec<f32>) {
-    let recurrent = model.hidden_size().is_some();
-    let mb = if recurrent {
+/// The whole rollout as one minibatch: every env's sequence (recurrent) or every
+/// transition in rollout order (feed-forward).
+fn whole(batch: &Batch, recurrent: bool) -> Minibatch {
+    if recurrent {
         Minibatch {
             sequences: (0..batch.envs).map(|e| (e, 0)).collect(),
             len: batch.steps,
@@ -338,22 +266,60 @@ pub fn replay<P: ActorCritic>(model: &P, batch: &Batch, device: &Device) -> (Vec
             len: 1,
             from_rollout_start: false,
         }
-    };
-    let t = gather(batch, &mb, device);
-    let (logp, value, _) = evaluate(model, &t);
-    let logp: Vec<f32> = logp.into_data().try_into_vec::<f32>().expect("f32 data");
-    let value: Vec<f32> = value.into_data().try_into_vec::<f32>().expect("f32 data");
-    // Back from sequence-major to time-major.
-    let mut lp = vec![0.0; logp.len()];
+    }
+}
+
+/// Replays a whole rollout through the training path (the engine, as the update runs
+/// it): the log-probs and values the minibatches would see, in rollout order. For tests
+/// and diagnostics.
+pub fn replay<P: ActorCritic>(model: &P, batch: &Batch) -> (Vec<f32>, Vec<f32>) {
+    let net = model.host_net();
+    let params = model.host_params();
+    let ls = net.layout().segment("log_std").expect("log σ").range();
+    let mb = whole(batch, model.hidden_size().is_some());
+    let shard = gather_shard(batch, &mb.sequences, mb.len, mb.from_rollout_start);
+    let (mean, value) = net.evaluate(&params, &shard);
+    let a = batch.act_dim;
+    let b = mb.sequences.len();
+    let mut lp = vec![0.0; value.len()];
     let mut v = vec![0.0; value.len()];
-    for (j, &(e, t0)) in mb.sequences.iter().enumerate() {
-        for s in 0..mb.len {
+    // Shard rows are time-major within the minibatch: row = s·B + j.
+    for s in 0..mb.len {
+        for (j, &(e, t0)) in mb.sequences.iter().enumerate() {
+            let row = s * b + j;
             let k = (t0 + s) * batch.envs + e;
-            lp[k] = logp[j * mb.len + s];
-            v[k] = value[j * mb.len + s];
+            lp[k] = crate::host::loss::gaussian_log_prob(
+                &mean[row * a..(row + 1) * a],
+                &params[ls.clone()],
+                &batch.actions[k * a..(k + 1) * a],
+            );
+            v[k] = value[row];
         }
     }
     (lp, v)
+}
+
+/// PPO's loss of one minibatch computed on burn tensors by burn's own ops, with
+/// `model` on `device` (an autodiff device for gradients): the reference the training
+/// engine is tested against.
+pub fn reference_loss<P: ActorCritic>(
+    model: &P,
+    batch: &Batch,
+    mb: &Minibatch,
+    cfg: &PpoConfig,
+    device: &Device,
+) -> Loss {
+    let t = gather(batch, mb, device);
+    let (logp, value, entropy) = evaluate(model, &t);
+    ppo_loss(
+        logp,
+        t.old_log_prob,
+        t.advantages,
+        value,
+        t.returns,
+        entropy,
+        cfg,
+    )
 }
 
 fn explained_variance(values: &[f32], returns: &[f32]) -> f32 {
@@ -378,19 +344,72 @@ fn explained_variance(values: &[f32], returns: &[f32]) -> f32 {
     }
 }
 
-/// Runs `cfg.epochs` epochs of minibatch updates on `batch`. `lr_scale` multiplies
-/// both learning rates (annealing). `device` is the autodiff device the model is on.
-pub fn update<P: ActorCritic>(
-    mut model: P,
-    opts: &mut Optimisers,
+/// One minibatch's rows as the engine's shards: a recurrent minibatch's sequences, or a
+/// feed-forward one's transitions, cut into `shards` contiguous groups (empty ones
+/// dropped), each time-major.
+pub fn shard_data(batch: &Batch, mb: &Minibatch, shards: usize) -> Vec<ShardData> {
+    let per = mb.sequences.len().div_ceil(shards.max(1)).max(1);
+    mb.sequences
+        .chunks(per)
+        .map(|seqs| gather_shard(batch, seqs, mb.len, mb.from_rollout_start))
+        .collect()
+}
+
+fn gather_shard(batch: &Batch, seqs: &[(usize, usize)], len: usize, from_start: bool) -> ShardData {
+    let (n, d, a) = (batch.envs, batch.obs_dim, batch.act_dim);
+    let b = seqs.len();
+    let rows = b * len;
+    let mut s = ShardData {
+        steps: len,
+        batch: b,
+        obs: Vec::with_capacity(rows * d),
+        starts: Vec::with_capacity(rows),
+        h0: Vec::new(),
+        actions: Vec::with_capacity(rows * a),
+        old_log_prob: Vec::with_capacity(rows),
+        advantages: Vec::with_capacity(rows),
+        returns: Vec::with_capacity(rows),
+    };
+    for step in 0..len {
+        for &(e, t0) in seqs {
+            let k = (t0 + step) * n + e;
+            s.obs
+                .extend_from_slice(&batch.observations[k * d..(k + 1) * d]);
+            s.starts.push(batch.starts[k]);
+            s.actions
+                .extend_from_slice(&batch.actions[k * a..(k + 1) * a]);
+            s.old_log_prob.push(batch.log_probs[k]);
+            s.advantages.push(batch.advantages[k]);
+            s.returns.push(batch.returns[k]);
+        }
+    }
+    let h = batch.hidden;
+    if h > 0 {
+        s.h0 = vec![0.0; b * h];
+        if from_start {
+            for (j, &(e, _)) in seqs.iter().enumerate() {
+                s.h0[j * h..(j + 1) * h].copy_from_slice(&batch.initial_hidden[e * h..(e + 1) * h]);
+            }
+        }
+    }
+    s
+}
+
+/// Runs `cfg.epochs` epochs of minibatch updates on `batch` with the training engine,
+/// updating `params` (in `net`'s layout) and `adam` in place. `lr_scale` multiplies both
+/// learning rates (annealing). On a fault the caller must discard `params` and `adam`:
+/// they may be part-way through the update.
+pub fn update(
+    net: &HostNet,
+    params: &mut [f32],
+    adam: &mut Adam,
     batch: &Batch,
     cfg: &PpoConfig,
     lr_scale: f64,
     rng: &mut impl Rng,
-    device: &Device,
-) -> Result<(P, UpdateStats), NumericalFault> {
-    let recurrent = model.hidden_size().is_some();
-    let critic_ids: Vec<ParamId> = model.critic_param_ids();
+) -> Result<UpdateStats, NumericalFault> {
+    let recurrent = net.hidden() > 0;
+    let critic_start = net.layout().critic_start;
     let mut minibatch = 0usize;
     let mut stats = UpdateStats {
         explained_variance: explained_variance(&batch.values, &batch.returns),
@@ -399,20 +418,10 @@ pub fn update<P: ActorCritic>(
     'epochs: for _ in 0..cfg.epochs {
         stats.epochs_run += 1;
         for mb in minibatches(batch, cfg, recurrent, rng) {
-            let t = gather(batch, &mb, device);
-            let (logp, value, entropy) = evaluate(&model, &t);
-            let loss = ppo_loss(
-                logp,
-                t.old_log_prob.clone(),
-                t.advantages.clone(),
-                value,
-                t.returns.clone(),
-                entropy,
-                cfg,
-            );
-            let scalar = |x: Tensor<1>| x.into_scalar::<f32>();
+            let shards = shard_data(batch, &mb, cfg.shards);
+            let r = net.minibatch_gradient(params, &shards, cfg);
+            let [total, policy, value, entropy, kl, clip_fraction] = r.terms;
             minibatch += 1;
-            let total = scalar(loss.total.clone());
             if !total.is_finite() {
                 return Err(NumericalFault {
                     quantity: "loss",
@@ -420,10 +429,8 @@ pub fn update<P: ActorCritic>(
                     minibatch,
                 });
             }
-            let mut grads = loss.total.backward();
-            let mut critic = GradientsParams::from_params(&mut grads, &model, &critic_ids);
-            let mut actor = GradientsParams::from_module(&mut grads, &model);
-            let norm = clip_global_norm(&model, &mut [&mut actor, &mut critic], cfg.max_grad_norm);
+            let mut grad = r.grad;
+            let norm = host::clip_global_norm(&mut grad, cfg.max_grad_norm);
             if !norm.is_finite() {
                 return Err(NumericalFault {
                     quantity: "gradient norm",
@@ -431,14 +438,18 @@ pub fn update<P: ActorCritic>(
                     minibatch,
                 });
             }
-            model = opts.actor.step(cfg.actor_lr * lr_scale, model, actor);
-            model = opts.critic.step(cfg.critic_lr * lr_scale, model, critic);
-            let kl = scalar(loss.approx_kl);
-            stats.policy_loss += scalar(loss.policy);
-            stats.value_loss += scalar(loss.value);
-            stats.entropy += scalar(loss.entropy);
+            adam.step(
+                params,
+                &grad,
+                critic_start,
+                (cfg.actor_lr * lr_scale) as f32,
+                (cfg.critic_lr * lr_scale) as f32,
+            );
+            stats.policy_loss += policy;
+            stats.value_loss += value;
+            stats.entropy += entropy;
             stats.approx_kl += kl;
-            stats.clip_fraction += scalar(loss.clip_fraction);
+            stats.clip_fraction += clip_fraction;
             stats.grad_norm += norm;
             stats.minibatches += 1;
             if cfg.target_kl.is_some_and(|k| kl > k) {
@@ -453,15 +464,19 @@ pub fn update<P: ActorCritic>(
     stats.approx_kl /= m;
     stats.clip_fraction /= m;
     stats.grad_norm /= m;
-    let params = parameter_norm(&model);
-    if !params.is_finite() {
+    let norm = params
+        .iter()
+        .map(|p| (*p as f64).powi(2))
+        .sum::<f64>()
+        .sqrt() as f32;
+    if !norm.is_finite() {
         return Err(NumericalFault {
             quantity: "parameters",
-            value: params,
+            value: norm,
             minibatch,
         });
     }
-    Ok((model, stats))
+    Ok(stats)
 }
 
 /// A NaN or infinity met during an update, and where.

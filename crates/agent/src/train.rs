@@ -3,18 +3,23 @@
 
 use crate::config::{PolicyConfig, TrainConfig};
 use crate::gae::{self, GaeInput};
+use crate::host::{Adam, HostNet};
 use crate::normalize::{ObsNormalizer, RewardScaler};
 use crate::policy::{ActorCritic, GruActorCritic, MlpActorCritic};
-use crate::ppo::{self, Batch, Optimisers, UpdateStats, gaussian_log_prob, tensor2};
-use burn::tensor::{Device, Tensor};
+use crate::ppo::{self, Batch, UpdateStats};
+use burn::tensor::Device;
 use omninav_env::{Env, EnvError, Snapshot, VecEnv, VecEnvState};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
+
+/// The optimiser's state in a checkpoint folder.
+const ADAM_FILE: &str = "adam.bin";
 
 /// Whether a finished episode counts as a success, read from its last step's info.
 pub trait EpisodeOutcome {
@@ -158,8 +163,13 @@ struct TrainerState<S> {
 /// PPO training of policy `P` on environment `E`.
 pub struct Trainer<P: BuildPolicy, E: Env + Snapshot + Send> {
     pub config: TrainConfig,
+    /// The burn module, kept equal to `params` after every update (for checkpoints,
+    /// controllers and [`Trainer::model`]).
     model: P,
-    opts: Optimisers,
+    /// The engine's view of the network: training reads and writes `params`.
+    net: HostNet,
+    params: Vec<f32>,
+    adam: Adam,
     envs: VecEnv<E>,
     obs_norm: ObsNormalizer,
     reward_scaler: RewardScaler,
@@ -174,10 +184,6 @@ pub struct Trainer<P: BuildPolicy, E: Env + Snapshot + Send> {
     device: Device,
 }
 
-fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
-    t.into_data().try_into_vec::<f32>().expect("f32 tensor")
-}
-
 impl<P, E> Trainer<P, E>
 where
     P: BuildPolicy,
@@ -185,17 +191,21 @@ where
     E::Info: EpisodeOutcome + Send,
 {
     /// A fresh run: envs seeded from `config.seed`, network initialised from it.
-    /// `device` is the plain device; training runs on its autodiff decorator.
+    /// `device` is the plain (inference) device the module lives on; the updates run on
+    /// the training engine ([`crate::host`]).
     pub fn new(config: TrainConfig, envs: Vec<E>, device: Device) -> Result<Self, TrainError> {
         let n = envs.len();
         let envs = VecEnv::new(envs, config.seed)?;
         let (obs_dim, act_dim) = (envs.observation_dim(), envs.action_dim());
-        let ad = device.autodiff();
-        let model = P::build(&config.policy, obs_dim, act_dim, config.seed, &ad);
+        let model = P::build(&config.policy, obs_dim, act_dim, config.seed, &device);
         let h = model.hidden_size().unwrap_or(0);
         let ppo = &config.ppo;
+        let net = model.host_net();
+        let params = model.host_params();
         Ok(Self {
-            opts: Optimisers::new(ppo),
+            adam: Adam::new(params.len(), ppo.adam_epsilon),
+            net,
+            params,
             obs_norm: ObsNormalizer::new(obs_dim, ppo.clip_normalized, ppo.normalize_observations),
             reward_scaler: RewardScaler::new(n, ppo.gamma, ppo.clip_normalized, ppo.scale_rewards),
             rng: ChaCha8Rng::seed_from_u64(omninav_env::derive_seed(config.seed, 1 << 32)),
@@ -208,7 +218,7 @@ where
             episodes: 0,
             model,
             envs,
-            device: ad,
+            device,
             config,
         })
     }
@@ -239,16 +249,43 @@ where
         self.updates >= self.total_updates()
     }
 
+    /// Means and values of one step for all envs, `hidden` advanced in place. The envs are
+    /// cut into `shards` groups run in parallel (fixed by config, so results do not depend
+    /// on the thread count).
+    fn policy_step(&self, obs: &[f32], hidden: &mut [f32]) -> (Vec<f32>, Vec<f32>) {
+        let n = self.envs.len();
+        let (d, a, h) = (
+            self.envs.observation_dim(),
+            self.envs.action_dim(),
+            self.net.hidden(),
+        );
+        let per = n.div_ceil(self.config.ppo.shards.max(1)).max(1);
+        let (net, params) = (&self.net, &self.params);
+        let mut mean = vec![0.0f32; n * a];
+        let mut value = vec![0.0f32; n];
+        let hidden_chunks: Vec<&mut [f32]> = if h > 0 {
+            hidden.chunks_mut(per * h).collect()
+        } else {
+            (0..n.div_ceil(per)).map(|_| Default::default()).collect()
+        };
+        mean.par_chunks_mut(per * a)
+            .zip(value.par_chunks_mut(per))
+            .zip(obs.par_chunks(per * d))
+            .zip(hidden_chunks)
+            .for_each(|(((m, v), o), hc)| {
+                net.step(params, o, hc, v.len(), m, v);
+            });
+        (mean, value)
+    }
+
     /// Collects one rollout with the current policy (sampling actions).
     pub fn collect(&mut self) -> Result<Batch, TrainError> {
-        let infer = self.model.valid();
-        let dev = self.device.clone().inner();
         let (n, d, a) = (
             self.envs.len(),
             self.envs.observation_dim(),
             self.envs.action_dim(),
         );
-        let h = infer.hidden_size().unwrap_or(0);
+        let h = self.net.hidden();
         let steps = self.config.ppo.rollout_len();
         let mut batch = Batch {
             steps,
@@ -263,35 +300,34 @@ where
         let mut terminated = Vec::with_capacity(steps * n);
         let mut truncated = Vec::with_capacity(steps * n);
         let mut bootstrap = vec![0.0f32; steps * n];
-        let log_std = infer.log_std();
-        let std: Vec<f32> = to_vec(log_std.clone().exp());
+        let ls = self.log_std_range();
+        let log_std: Vec<f32> = self.params[ls].to_vec();
+        let std: Vec<f32> = log_std.iter().map(|s| s.exp()).collect();
         for t in 0..steps {
             let mut obs = self.envs.observations().to_vec();
             self.obs_norm.update(&obs);
             self.obs_norm.normalize(&mut obs);
-            let hidden = (h > 0).then(|| tensor2(self.hidden.clone(), [n, h], &dev));
-            let (mean, value, next_h) = infer.step(tensor2(obs.clone(), [n, d], &dev), hidden);
-            let mean_v = to_vec(mean.clone());
+            let mut next_h = self.hidden.clone();
+            let (mean_v, value) = self.policy_step(&obs, &mut next_h);
             let mut actions = Vec::with_capacity(n * a);
             for (k, m) in mean_v.iter().enumerate() {
                 let z: f32 = StandardNormal.sample(&mut self.rng);
                 actions.push(m + std[k % a] * z);
             }
-            let logp = gaussian_log_prob(
-                mean,
-                log_std.clone(),
-                tensor2(actions.clone(), [n, a], &dev),
-            );
             batch.observations.extend_from_slice(&obs);
             batch.actions.extend_from_slice(&actions);
-            batch.log_probs.extend(to_vec(logp));
-            batch.values.extend(to_vec(value));
+            batch.log_probs.extend((0..n).map(|i| {
+                crate::host::loss::gaussian_log_prob(
+                    &mean_v[i * a..(i + 1) * a],
+                    &log_std,
+                    &actions[i * a..(i + 1) * a],
+                )
+            }));
+            batch.values.extend(value);
             batch
                 .starts
                 .extend(self.starts.iter().map(|s| if *s { 1.0 } else { 0.0 }));
-            if let Some(nh) = next_h {
-                self.hidden = to_vec(nh);
-            }
+            self.hidden = next_h;
 
             self.envs.step(&actions)?;
             let raw = self.envs.rewards();
@@ -308,10 +344,11 @@ where
                     // the hidden state it would have had.
                     let mut fin = self.envs.final_observation(i).expect("ended").to_vec();
                     self.obs_norm.normalize(&mut fin);
-                    let hi = (h > 0)
-                        .then(|| tensor2(self.hidden[i * h..(i + 1) * h].to_vec(), [1, h], &dev));
-                    let (_, v, _) = infer.step(tensor2(fin, [1, d], &dev), hi);
-                    bootstrap[t * n + i] = to_vec(v)[0];
+                    let mut hi = self.hidden[i * h..(i + 1) * h].to_vec();
+                    let (mut m, mut v) = (vec![0.0f32; a], vec![0.0f32; 1]);
+                    self.net
+                        .step(&self.params, &fin, &mut hi, 1, &mut m, &mut v);
+                    bootstrap[t * n + i] = v[0];
                 }
                 if done[i] {
                     let success = self.envs.info(i).success();
@@ -329,9 +366,8 @@ where
         }
         let mut last = self.envs.observations().to_vec();
         self.obs_norm.normalize(&mut last);
-        let hidden = (h > 0).then(|| tensor2(self.hidden.clone(), [n, h], &dev));
-        let (_, last_v, _) = infer.step(tensor2(last, [n, d], &dev), hidden);
-        let last_values = to_vec(last_v);
+        let mut h_last = self.hidden.clone();
+        let (_, last_values) = self.policy_step(&last, &mut h_last);
         let (adv, ret) = gae::compute(
             &GaeInput {
                 num_envs: n,
@@ -351,6 +387,14 @@ where
         Ok(batch)
     }
 
+    fn log_std_range(&self) -> std::ops::Range<usize> {
+        self.net
+            .layout()
+            .segment("log_std")
+            .expect("every policy has log σ")
+            .range()
+    }
+
     /// One rollout and one PPO update; returns the update's metrics.
     pub fn train_update(&mut self) -> Result<UpdateMetrics, TrainError> {
         let start = std::time::Instant::now();
@@ -368,7 +412,7 @@ where
             success_rate: self.recent.iter().filter(|r| r.1).count() as f32 / k,
             steps_per_second: (batch.steps * batch.envs) as f32 / secs,
             actor_lr: cfg.actor_lr * lr_scale,
-            log_std_mean: to_vec(self.model.log_std()).iter().sum::<f32>()
+            log_std_mean: self.params[self.log_std_range()].iter().sum::<f32>()
                 / self.envs.action_dim() as f32,
             ppo: stats,
         })
@@ -383,35 +427,35 @@ where
     }
 
     /// One PPO update (all epochs) on a collected batch. On a numerical fault the
-    /// model and optimisers are left as they were before the update.
+    /// model and optimiser are left as they were before the update.
     pub fn update_with(&mut self, batch: &Batch) -> Result<UpdateStats, TrainError> {
         let cfg = self.config.ppo.clone();
         let lr_scale = self.lr_scale(self.updates);
-        let saved_opts = (self.opts.actor.clone(), self.opts.critic.clone());
+        let mut params = self.params.clone();
+        let mut adam = self.adam.clone();
         let result = ppo::update(
-            self.model.clone(),
-            &mut self.opts,
+            &self.net,
+            &mut params,
+            &mut adam,
             batch,
             &cfg,
             lr_scale,
             &mut self.rng,
-            &self.device,
         );
         match result {
-            Ok((model, stats)) => {
-                self.model = model;
+            Ok(stats) => {
+                self.params = params;
+                self.adam = adam;
+                self.model = self.model.clone().with_host_params(&self.params);
                 self.updates += 1;
                 Ok(stats)
             }
-            Err(f) => {
-                (self.opts.actor, self.opts.critic) = saved_opts;
-                Err(TrainError::Numerical {
-                    update: self.updates + 1,
-                    quantity: f.quantity,
-                    value: f.value,
-                    minibatch: f.minibatch,
-                })
-            }
+            Err(f) => Err(TrainError::Numerical {
+                update: self.updates + 1,
+                quantity: f.quantity,
+                value: f.value,
+                minibatch: f.minibatch,
+            }),
         }
     }
 
@@ -433,19 +477,13 @@ where
         std::fs::create_dir_all(&staging)?;
         let model_path = staging.join("model.bpk");
         self.model
-            .valid()
+            .clone()
             .save_file(&model_path)
             .map_err(|e| ck_err(&model_path, e))?;
-        let actor_path = staging.join("optim_actor.bin");
-        self.opts
-            .actor
-            .save(&actor_path)
-            .map_err(|e| ck_err(&actor_path, e))?;
-        let critic_path = staging.join("optim_critic.bin");
-        self.opts
-            .critic
-            .save(&critic_path)
-            .map_err(|e| ck_err(&critic_path, e))?;
+        let adam_path = staging.join(ADAM_FILE);
+        self.adam
+            .save(&adam_path)
+            .map_err(|e| ck_err(&adam_path, e))?;
         let state = TrainerState {
             config: self.config.clone(),
             steps: self.steps,
@@ -493,20 +531,19 @@ where
             .clone()
             .try_load_file(&model_path)
             .map_err(|e| ck_err(&model_path, e))?;
-        let actor_path = dir.join("optim_actor.bin");
-        t.opts.actor = t
-            .opts
-            .actor
-            .clone()
-            .load(&actor_path)
-            .map_err(|e| ck_err(&actor_path, e))?;
-        let critic_path = dir.join("optim_critic.bin");
-        t.opts.critic = t
-            .opts
-            .critic
-            .clone()
-            .load(&critic_path)
-            .map_err(|e| ck_err(&critic_path, e))?;
+        t.params = t.model.host_params();
+        let adam_path = dir.join(ADAM_FILE);
+        t.adam = Adam::load(&adam_path).map_err(|e| ck_err(&adam_path, e))?;
+        if t.adam.moment_1.len() != t.params.len() {
+            return Err(ck_err(
+                &adam_path,
+                format!(
+                    "optimiser state for {} parameters, but the network has {}",
+                    t.adam.moment_1.len(),
+                    t.params.len()
+                ),
+            ));
+        }
         t.envs.restore(state.envs)?;
         t.steps = state.steps;
         t.updates = state.updates;
@@ -524,9 +561,9 @@ where
     /// A deterministic controller from the current policy, normaliser frozen.
     pub fn controller(&self) -> crate::controller::PolicyController<P> {
         crate::controller::PolicyController::new(
-            self.model.valid(),
+            self.model.clone(),
             self.obs_norm.clone(),
-            self.device.clone().inner(),
+            self.device.clone(),
         )
     }
 }

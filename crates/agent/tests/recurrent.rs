@@ -1,7 +1,6 @@
 //! The recurrent path: our masked GRU loop against burn's `Gru`, and replaying a
 //! recorded rollout through the minibatch path.
 
-use burn::module::Module;
 use burn::tensor::{Distribution, Tensor};
 use omninav_agent::policy::ActorCritic;
 use omninav_agent::ppo::replay;
@@ -78,9 +77,8 @@ fn replaying_a_rollout_reproduces_its_log_probs_and_values() {
     let batch = t.collect().unwrap();
     assert!(batch.starts.iter().filter(|s| **s == 1.0).count() >= 6);
     assert!(batch.initial_hidden.iter().any(|h| *h != 0.0));
-    let dev = Backend::default().device();
-    let model = t.model().clone().valid();
-    let (lp, v) = replay(&model, &batch, &dev);
+    let model = t.model().clone();
+    let (lp, v) = replay(&model, &batch);
     for k in 0..lp.len() {
         assert!(
             (lp[k] - batch.log_probs[k]).abs() < 1e-4,
@@ -98,7 +96,7 @@ fn replaying_a_rollout_reproduces_its_log_probs_and_values() {
     // Without the episode-start mask the replay would not match.
     let mut unmasked = batch.clone();
     unmasked.starts.iter_mut().for_each(|s| *s = 0.0);
-    let (_, v2) = replay(&model, &unmasked, &dev);
+    let (_, v2) = replay(&model, &unmasked);
     let worst = v2
         .iter()
         .zip(&batch.values)

@@ -1,0 +1,395 @@
+//! The training engine: the actor-critics' forward and backward passes, PPO's loss and
+//! Adam on flat `f32` parameter vectors in host memory.
+//!
+//! Why not burn's autodiff: at these sizes (batches of 10 sequences, 205 steps, 512
+//! units) its per-op bookkeeping, scalar activations and one-core products cost 3–4× the
+//! arithmetic (docs/PERFORMANCE.md has the profile). The networks stay burn modules —
+//! checkpoints, evaluation and the tests' reference gradients are burn's — and
+//! [`crate::policy::ActorCritic`] converts between a module and its flat parameters.
+//!
+//! Determinism: a minibatch is cut into a fixed number of shards (`PpoConfig::shards`,
+//! not the thread count); each shard's gradient is computed on one thread with
+//! single-threaded products, and the shards' gradients and loss sums are added in shard
+//! order. So 1 or 2 threads (or 16) give the same bits.
+
+pub mod gru;
+pub mod linalg;
+pub mod loss;
+pub mod mlp;
+
+use crate::config::PpoConfig;
+use loss::{AdvantageScale, LossInput, LossSums};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// One named parameter tensor inside the flat vector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Segment {
+    pub name: String,
+    pub offset: usize,
+    pub shape: Vec<usize>,
+}
+
+impl Segment {
+    pub fn len(&self) -> usize {
+        self.shape.iter().product()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn range(&self) -> std::ops::Range<usize> {
+        self.offset..self.offset + self.len()
+    }
+}
+
+/// Where each parameter tensor lives in the flat vector. Parameters at and after
+/// `critic_start` are trained with the critic's learning rate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    pub segments: Vec<Segment>,
+    pub critic_start: usize,
+}
+
+impl Layout {
+    fn end(segs: &[Segment]) -> usize {
+        segs.last().map(|s| s.offset + s.len()).unwrap_or(0)
+    }
+
+    fn push(segs: &mut Vec<Segment>, name: String, shape: Vec<usize>) -> usize {
+        let offset = Self::end(segs);
+        segs.push(Segment {
+            name,
+            offset,
+            shape,
+        });
+        offset
+    }
+
+    pub fn len(&self) -> usize {
+        Self::end(&self.segments)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn segment(&self, name: &str) -> Option<&Segment> {
+        self.segments.iter().find(|s| s.name == name)
+    }
+}
+
+/// The architecture of an actor-critic, as the engine runs it.
+#[derive(Clone, Debug)]
+pub enum HostNet {
+    Mlp(mlp::MlpNet),
+    Gru(gru::GruNet),
+}
+
+/// The rows of one shard: `steps × batch` samples, time-major (`row = t·batch + b`).
+#[derive(Clone, Debug, Default)]
+pub struct ShardData {
+    pub steps: usize,
+    pub batch: usize,
+    pub obs: Vec<f32>,
+    pub starts: Vec<f32>,
+    pub h0: Vec<f32>,
+    pub actions: Vec<f32>,
+    pub old_log_prob: Vec<f32>,
+    pub advantages: Vec<f32>,
+    pub returns: Vec<f32>,
+}
+
+impl ShardData {
+    fn rows(&self) -> usize {
+        self.steps * self.batch
+    }
+}
+
+/// A minibatch's gradient and loss terms.
+pub struct MinibatchResult {
+    pub grad: Vec<f32>,
+    /// `total, policy, value, entropy, approx_kl, clip_fraction`.
+    pub terms: [f32; 6],
+}
+
+impl HostNet {
+    pub fn layout(&self) -> &Layout {
+        match self {
+            HostNet::Mlp(n) => n.layout(),
+            HostNet::Gru(n) => n.layout(),
+        }
+    }
+
+    fn log_std_range(&self) -> std::ops::Range<usize> {
+        let seg = self
+            .layout()
+            .segment("log_std")
+            .expect("every net has log σ");
+        seg.range()
+    }
+
+    /// Size of the recurrent state (0 for an MLP).
+    pub fn hidden(&self) -> usize {
+        match self {
+            HostNet::Mlp(_) => 0,
+            HostNet::Gru(n) => n.hidden(),
+        }
+    }
+
+    /// One step for `batch` observations `[B, D]`: means `[B, A]` and values `[B]`;
+    /// a recurrent state `[B, H]` is replaced by the next one.
+    pub fn step(
+        &self,
+        p: &[f32],
+        obs: &[f32],
+        hidden: &mut [f32],
+        batch: usize,
+        mean: &mut [f32],
+        value: &mut [f32],
+    ) {
+        match self {
+            HostNet::Mlp(n) => {
+                n.forward(p, obs, batch, mean, value);
+            }
+            HostNet::Gru(n) => n.step(p, obs, hidden, batch, mean, value),
+        }
+    }
+
+    /// Means and values of a shard's rows (the replay of the training path).
+    pub fn evaluate(&self, p: &[f32], s: &ShardData) -> (Vec<f32>, Vec<f32>) {
+        let a = self.log_std_range().len();
+        let mut mean = vec![0.0f32; s.rows() * a];
+        let mut value = vec![0.0f32; s.rows()];
+        match self {
+            HostNet::Mlp(n) => {
+                n.forward(p, &s.obs, s.rows(), &mut mean, &mut value);
+            }
+            HostNet::Gru(n) => {
+                n.forward(
+                    p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
+                );
+            }
+        }
+        (mean, value)
+    }
+
+    /// Forward, loss and backward of one shard: its gradient (log σ's entropy term
+    /// excluded) and loss sums.
+    fn shard_gradient(
+        &self,
+        p: &[f32],
+        s: &ShardData,
+        scale: AdvantageScale,
+        minibatch: usize,
+        cfg: &PpoConfig,
+    ) -> (Vec<f32>, LossSums) {
+        let ls = self.log_std_range();
+        let a = ls.len();
+        let rows = s.rows();
+        let mut mean = vec![0.0f32; rows * a];
+        let mut value = vec![0.0f32; rows];
+        let mut grad = vec![0.0f32; p.len()];
+        let mut d_mean = vec![0.0f32; rows * a];
+        let mut d_value = vec![0.0f32; rows];
+        let mut d_log_std = vec![0.0f64; a];
+        let loss_of = |mean: &[f32],
+                       value: &[f32],
+                       d_mean: &mut [f32],
+                       d_value: &mut [f32],
+                       d_log_std: &mut [f64]| {
+            loss::shard_loss(
+                &LossInput {
+                    mean,
+                    value,
+                    log_std: &p[ls.clone()],
+                    actions: &s.actions,
+                    old_log_prob: &s.old_log_prob,
+                    advantages: &s.advantages,
+                    returns: &s.returns,
+                },
+                scale,
+                minibatch,
+                cfg,
+                d_mean,
+                d_value,
+                d_log_std,
+            )
+        };
+        let sums = match self {
+            HostNet::Mlp(n) => {
+                let cache = n.forward(p, &s.obs, rows, &mut mean, &mut value);
+                let sums = loss_of(&mean, &value, &mut d_mean, &mut d_value, &mut d_log_std);
+                n.backward(p, &s.obs, &cache, &d_mean, &d_value, &mut grad);
+                sums
+            }
+            HostNet::Gru(n) => {
+                let cache = n.forward(
+                    p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
+                );
+                let sums = loss_of(&mean, &value, &mut d_mean, &mut d_value, &mut d_log_std);
+                n.backward(p, &s.obs, &s.starts, &cache, &d_mean, &d_value, &mut grad);
+                sums
+            }
+        };
+        for (g, d) in grad[ls].iter_mut().zip(&d_log_std) {
+            *g = *d as f32;
+        }
+        (grad, sums)
+    }
+
+    /// The gradient of the minibatch loss over all `shards` (in parallel where threads
+    /// allow; summed in shard order).
+    pub fn minibatch_gradient(
+        &self,
+        p: &[f32],
+        shards: &[ShardData],
+        cfg: &PpoConfig,
+    ) -> MinibatchResult {
+        let minibatch: usize = shards.iter().map(|s| s.rows()).sum();
+        let scale = AdvantageScale::of(shards.iter().flat_map(|s| s.advantages.iter().copied()));
+        let parts: Vec<(Vec<f32>, LossSums)> = shards
+            .par_iter()
+            .map(|s| self.shard_gradient(p, s, scale, minibatch, cfg))
+            .collect();
+        let mut parts = parts.into_iter();
+        let (mut grad, mut sums) = parts
+            .next()
+            .unwrap_or_else(|| (vec![0.0; p.len()], LossSums::default()));
+        for (g, s) in parts {
+            for (a, b) in grad.iter_mut().zip(&g) {
+                *a += b;
+            }
+            sums.add(&s);
+        }
+        let ls = self.log_std_range();
+        // The entropy bonus: d(−c2·S)/d log σ = −c2 for every dimension.
+        for g in &mut grad[ls.clone()] {
+            *g -= cfg.entropy_coef;
+        }
+        let terms = loss::totals(&sums, &p[ls], minibatch, cfg);
+        MinibatchResult { grad, terms }
+    }
+}
+
+/// The global L2 norm of `grad`; scales it down to `max` when above. Returns the norm
+/// before clipping.
+pub fn clip_global_norm(grad: &mut [f32], max: f32) -> f32 {
+    let norm = grad
+        .iter()
+        .map(|g| (*g as f64) * (*g as f64))
+        .sum::<f64>()
+        .sqrt() as f32;
+    if norm > max && norm.is_finite() {
+        let factor = max / (norm + 1e-6);
+        for g in grad.iter_mut() {
+            *g *= factor;
+        }
+    }
+    norm
+}
+
+/// Adam over the flat parameters, with burn's formula (so that training computes what
+/// it computed on burn's optimiser): `p ← p − lr · m·c / (√v + ε·√(1 − β2^t))`,
+/// `c = √(1 − β2^t) / (1 − β1^t)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Adam {
+    pub beta_1: f32,
+    pub beta_2: f32,
+    pub epsilon: f32,
+    pub time: u32,
+    pub moment_1: Vec<f32>,
+    pub moment_2: Vec<f32>,
+}
+
+impl Adam {
+    pub fn new(len: usize, epsilon: f32) -> Self {
+        Self {
+            beta_1: 0.9,
+            beta_2: 0.999,
+            epsilon,
+            time: 0,
+            moment_1: vec![0.0; len],
+            moment_2: vec![0.0; len],
+        }
+    }
+
+    const MAGIC: &'static [u8; 8] = b"OMNADAM1";
+
+    /// Writes the whole state (exact: the moments as raw little-endian `f32`).
+    pub fn save(&self, path: &std::path::Path) -> std::io::Result<()> {
+        let n = self.moment_1.len();
+        let mut out = Vec::with_capacity(32 + 8 * n);
+        out.extend_from_slice(Self::MAGIC);
+        out.extend_from_slice(&self.time.to_le_bytes());
+        for x in [self.beta_1, self.beta_2, self.epsilon] {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        out.extend_from_slice(&(n as u64).to_le_bytes());
+        for x in self.moment_1.iter().chain(&self.moment_2) {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        std::fs::write(path, out)
+    }
+
+    /// Reads a state written by [`Adam::save`]; a truncated or foreign file is an error.
+    pub fn load(path: &std::path::Path) -> Result<Self, String> {
+        let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
+        let bad = |what: &str| format!("not an omninav optimiser state: {what}");
+        if bytes.len() < 32 || &bytes[..8] != Self::MAGIC {
+            return Err(bad("wrong header"));
+        }
+        let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().expect("4 bytes"));
+        let f32_at = |i: usize| f32::from_bits(u32_at(i));
+        let n = u64::from_le_bytes(bytes[24..32].try_into().expect("8 bytes")) as usize;
+        if bytes.len() != 32 + 8 * n {
+            return Err(bad(&format!("{} bytes for {n} parameters", bytes.len())));
+        }
+        let read = |from: usize| (0..n).map(|i| f32_at(from + 4 * i)).collect::<Vec<f32>>();
+        Ok(Self {
+            time: u32_at(8),
+            beta_1: f32_at(12),
+            beta_2: f32_at(16),
+            epsilon: f32_at(20),
+            moment_1: read(32),
+            moment_2: read(32 + 4 * n),
+        })
+    }
+
+    /// One step: parameters before `critic_start` move at `actor_lr`, the rest at
+    /// `critic_lr`.
+    pub fn step(
+        &mut self,
+        p: &mut [f32],
+        grad: &[f32],
+        critic_start: usize,
+        actor_lr: f32,
+        critic_lr: f32,
+    ) {
+        assert_eq!(
+            p.len(),
+            self.moment_1.len(),
+            "Adam state of another network"
+        );
+        self.time += 1;
+        let t = self.time as i32;
+        let bc2 = (1.0 - self.beta_2.powi(t)).sqrt();
+        let factor = bc2 / (1.0 - self.beta_1.powi(t));
+        let eps = self.epsilon * bc2;
+        let (b1, b2) = (self.beta_1, self.beta_2);
+        let run = |p: &mut [f32], g: &[f32], m: &mut [f32], v: &mut [f32], lr: f32| {
+            for i in 0..p.len() {
+                m[i] = m[i] * b1 + g[i] * (1.0 - b1);
+                v[i] = v[i] * b2 + g[i] * g[i] * (1.0 - b2);
+                p[i] -= lr * (m[i] * factor / (v[i].sqrt() + eps));
+            }
+        };
+        let c = critic_start;
+        let (pa, pc) = p.split_at_mut(c);
+        let (ma, mc) = self.moment_1.split_at_mut(c);
+        let (va, vc) = self.moment_2.split_at_mut(c);
+        run(pa, &grad[..c], ma, va, actor_lr);
+        run(pc, &grad[c..], mc, vc, critic_lr);
+    }
+}
