@@ -1,7 +1,8 @@
 //! Same config and seed, same training numbers, with 1 and with 2 threads.
 //!
 //! Thread count is fixed per process (`RAYON_NUM_THREADS`, read by rayon's global pool,
-//! which burn-flex and `VecEnv` both use), so the test re-runs this test binary twice.
+//! which the training engine's shards and `VecEnv` both use), so the test re-runs this
+//! test binary twice.
 
 use omninav::agent::{Backend, MlpActorCritic, PolicyConfig, PolicyKind, TrainConfig, Trainer};
 use omninav::env::{OmniWheel, OmniWheelConfig};
@@ -15,7 +16,7 @@ fn print_training_metrics() {
     let mut cfg = TrainConfig {
         policy: PolicyConfig {
             kind: PolicyKind::Mlp,
-            // Big enough that flex's matmuls and reductions take their parallel paths.
+            // Big enough that the products take gemm's blocked kernels.
             mlp_hidden: vec![256, 256],
             ..Default::default()
         },

@@ -5,6 +5,7 @@
 //! reports) and printing where they went. It holds no simulation or learning of its
 //! own: every number comes from the crates below through the one harness.
 
+mod bench_training;
 mod demo;
 mod evaluate;
 mod experiments;
@@ -42,6 +43,9 @@ enum Command {
     /// E4a-E4b: success over inertia lag x friction (Fig. 19) and a slippery-floor
     /// episode with commanded vs actual velocity (Fig. 20-23).
     SweepFrictionInertia(ExperimentArgs),
+    /// Time training end to end (steps/s, CPU use, peak memory) for the Table 4 configs,
+    /// and optionally the Python anchors in the same run.
+    BenchTraining(bench_training::BenchTrainingArgs),
     /// Every experiment above, in order, sharing the trained policies; writes an
     /// overview of which of the paper's claims hold.
     Reproduce(ReproduceArgs),
@@ -61,6 +65,7 @@ fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Demo(args) => demo::run(&args),
         Command::Train(args) => train::run(&args),
+        Command::BenchTraining(args) => bench_training::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
         Command::Ablation(args) => experiments::ablation::run(&Ctx::new(&args)?),
         Command::CompareBaselines(args) => experiments::compare::run(&Ctx::new(&args)?),

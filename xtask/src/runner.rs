@@ -223,6 +223,29 @@ pub fn records_csv(records: &[EpisodeRecord], extra: &[(&str, String)]) -> Strin
     s
 }
 
+/// The CPU's model name as the OS reports it (`/proc/cpuinfo` on Linux), with the
+/// instruction-set extensions that change which kernels the matrix products take.
+pub fn cpu_model() -> String {
+    let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let field = |key: &str| {
+        info.lines()
+            .find(|l| l.starts_with(key))
+            .and_then(|l| l.split_once(':'))
+            .map(|(_, v)| v.trim().to_string())
+    };
+    let name = field("model name").unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    let flags = field("flags").unwrap_or_default();
+    let simd: Vec<&str> = ["avx2", "fma", "avx512f"]
+        .into_iter()
+        .filter(|f| flags.split_whitespace().any(|x| x == *f))
+        .collect();
+    if simd.is_empty() {
+        name
+    } else {
+        format!("{name} ({})", simd.join(", "))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

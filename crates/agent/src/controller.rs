@@ -1,18 +1,25 @@
 //! A trained policy as a controller: deterministic mean action, observation
 //! normaliser frozen, hidden state reset at each episode start.
+//!
+//! It acts through the training engine's forward pass ([`crate::host`]), the code that
+//! produced the rollouts the policy was trained on, and a few times faster than burn's
+//! per-op path at batch 1.
 
 use crate::config::{PolicyConfig, TrainConfig};
+use crate::host::HostNet;
 use crate::normalize::ObsNormalizer;
 use crate::policy::ActorCritic;
 use crate::train::{BuildPolicy, TrainError};
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::Device;
 use std::path::Path;
 
 pub struct PolicyController<P: ActorCritic> {
     model: P,
+    net: HostNet,
+    params: Vec<f32>,
     obs_norm: ObsNormalizer,
-    device: Device,
-    hidden: Option<Tensor<2>>,
+    /// The recurrent state `[1, H]` (empty for an MLP).
+    hidden: Vec<f32>,
     /// Linear and angular limits, to turn normalised actions into a body twist when
     /// driven by the harness.
     limits: (f32, f32),
@@ -20,13 +27,17 @@ pub struct PolicyController<P: ActorCritic> {
 }
 
 impl<P: ActorCritic> PolicyController<P> {
-    /// `model` on the plain (non-autodiff) `device`.
-    pub fn new(model: P, obs_norm: ObsNormalizer, device: Device) -> Self {
+    /// `model` on the plain (non-autodiff) device it was built on.
+    pub fn new(model: P, obs_norm: ObsNormalizer, _device: Device) -> Self {
+        let net = model.host_net();
+        let params = model.host_params();
+        let hidden = vec![0.0; net.hidden()];
         Self {
             model,
+            net,
+            params,
             obs_norm,
-            device,
-            hidden: None,
+            hidden,
             limits: (3.26, 2.0),
             name: "PPO policy".into(),
         }
@@ -40,18 +51,32 @@ impl<P: ActorCritic> PolicyController<P> {
 
     /// Call at the start of every episode.
     pub fn reset(&mut self) {
-        self.hidden = None;
+        self.hidden.fill(0.0);
     }
 
     /// The mean action for one observation (raw, as the environment gives it).
     pub fn act(&mut self, observation: &[f32]) -> Vec<f32> {
         let mut obs = observation.to_vec();
         self.obs_norm.normalize(&mut obs);
-        let d = obs.len();
-        let x = Tensor::from_data(TensorData::new(obs, [1, d]), &self.device);
-        let (mean, _, h) = self.model.step(x, self.hidden.take());
-        self.hidden = h;
-        mean.into_data().try_into_vec::<f32>().expect("f32 tensor")
+        assert_eq!(
+            obs.len(),
+            self.net.obs_dim(),
+            "observation of {} values for a policy trained on {}",
+            obs.len(),
+            self.net.obs_dim()
+        );
+        let a = self.net.act_dim();
+        let mut mean = vec![0.0f32; a];
+        let mut value = [0.0f32];
+        self.net.step(
+            &self.params,
+            &obs,
+            &mut self.hidden,
+            1,
+            &mut mean,
+            &mut value,
+        );
+        mean
     }
 
     pub fn model(&self) -> &P {

@@ -12,7 +12,6 @@ use omninav_env::{Env, EnvError, Snapshot, VecEnv, VecEnvState};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -253,28 +252,12 @@ where
     /// cut into `shards` groups run in parallel (fixed by config, so results do not depend
     /// on the thread count).
     fn policy_step(&self, obs: &[f32], hidden: &mut [f32]) -> (Vec<f32>, Vec<f32>) {
-        let n = self.envs.len();
-        let (d, a, h) = (
-            self.envs.observation_dim(),
-            self.envs.action_dim(),
-            self.net.hidden(),
-        );
-        let per = n.div_ceil(self.config.ppo.shards.max(1)).max(1);
-        let (net, params) = (&self.net, &self.params);
+        let (n, a) = (self.envs.len(), self.envs.action_dim());
         let mut mean = vec![0.0f32; n * a];
         let mut value = vec![0.0f32; n];
-        let hidden_chunks: Vec<&mut [f32]> = if h > 0 {
-            hidden.chunks_mut(per * h).collect()
-        } else {
-            (0..n.div_ceil(per)).map(|_| Default::default()).collect()
-        };
-        mean.par_chunks_mut(per * a)
-            .zip(value.par_chunks_mut(per))
-            .zip(obs.par_chunks(per * d))
-            .zip(hidden_chunks)
-            .for_each(|(((m, v), o), hc)| {
-                net.step(params, o, hc, v.len(), m, v);
-            });
+        let shards = self.config.ppo.shards;
+        self.net
+            .step_sharded(&self.params, obs, hidden, n, shards, &mut mean, &mut value);
         (mean, value)
     }
 

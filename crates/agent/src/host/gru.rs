@@ -144,6 +144,10 @@ impl GruNet {
         }
     }
 
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
     pub fn layout(&self) -> &Layout {
         &self.layout
     }

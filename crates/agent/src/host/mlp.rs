@@ -82,6 +82,10 @@ impl MlpNet {
         }
     }
 
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+
     pub fn layout(&self) -> &Layout {
         &self.layout
     }

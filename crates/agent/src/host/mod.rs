@@ -130,6 +130,19 @@ impl HostNet {
         seg.range()
     }
 
+    /// Size of the observation the network takes.
+    pub fn obs_dim(&self) -> usize {
+        match self {
+            HostNet::Mlp(n) => n.obs_dim(),
+            HostNet::Gru(n) => n.obs_dim(),
+        }
+    }
+
+    /// Size of the action.
+    pub fn act_dim(&self) -> usize {
+        self.log_std_range().len()
+    }
+
     /// Size of the recurrent state (0 for an MLP).
     pub fn hidden(&self) -> usize {
         match self {
@@ -155,6 +168,36 @@ impl HostNet {
             }
             HostNet::Gru(n) => n.step(p, obs, hidden, batch, mean, value),
         }
+    }
+
+    /// [`HostNet::step`] with the batch cut into `shards` contiguous groups run in
+    /// parallel. Each row's result depends on the shard count (a product's blocking
+    /// follows its row count), never on the thread count.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_sharded(
+        &self,
+        p: &[f32],
+        obs: &[f32],
+        hidden: &mut [f32],
+        batch: usize,
+        shards: usize,
+        mean: &mut [f32],
+        value: &mut [f32],
+    ) {
+        let (d, a, h) = (self.obs_dim(), self.act_dim(), self.hidden());
+        let per = batch.div_ceil(shards.max(1)).max(1);
+        let hidden_chunks: Vec<&mut [f32]> = if h > 0 {
+            hidden.chunks_mut(per * h).collect()
+        } else {
+            (0..batch.div_ceil(per))
+                .map(|_| Default::default())
+                .collect()
+        };
+        mean.par_chunks_mut(per * a)
+            .zip(value.par_chunks_mut(per))
+            .zip(obs.par_chunks(per * d))
+            .zip(hidden_chunks)
+            .for_each(|(((m, v), o), hc)| self.step(p, o, hc, v.len(), m, v));
     }
 
     /// Means and values of a shard's rows (the replay of the training path).
