@@ -12,8 +12,12 @@
 //! after the time loop.
 
 use super::linalg::{add_bias, add_column_sums, matmul, sigmoid, tanh};
+use super::small::{Packed, matmul_packed};
 use super::{Layout, Segment};
 use multiversion::multiversion;
+
+/// Sequences at least this long pack `W_hh` once for their per-step products.
+const PACK_FROM_STEPS: usize = 8;
 
 #[derive(Clone, Debug)]
 pub struct GruNet {
@@ -231,6 +235,8 @@ impl GruNet {
         let w_hh = &p[self.w_hh..self.w_hh + h * h3];
         let b_hh = &p[self.b_hh..self.b_hh + h3];
         let mut gh = vec![0.0f32; batch * h3];
+        // Packing pays off over a sequence; a single step (a rollout) uses gemm directly.
+        let packed = (steps >= PACK_FROM_STEPS).then(|| Packed::new(w_hh, h, h3, false));
         for t in 0..steps {
             let r0 = t * batch;
             {
@@ -251,7 +257,10 @@ impl GruNet {
                 }
             }
             let h_in = &cache.h_in[r0 * h..(r0 + batch) * h];
-            matmul(&mut gh, h_in, w_hh, batch, h, h3, false, false, false);
+            match &packed {
+                Some(w) => matmul_packed(&mut gh, h_in, batch, w, false),
+                None => matmul(&mut gh, h_in, w_hh, batch, h, h3, false, false, false),
+            }
             add_bias(&mut gh, b_hh);
             for b in 0..batch {
                 let r = r0 + b;
@@ -361,6 +370,7 @@ impl GruNet {
         );
 
         let w_hh = &p[self.w_hh..self.w_hh + h * h3];
+        let packed_t = (steps >= PACK_FROM_STEPS).then(|| Packed::new(w_hh, h3, h, true));
         let mut dgh = vec![0.0f32; rows * h3];
         let mut dgi = vec![0.0f32; rows * h3];
         // Carried gradient w.r.t. the state entering step t+1 (before its mask), [B, H].
@@ -392,17 +402,11 @@ impl GruNet {
             if t == 0 {
                 break; // the gradient w.r.t. h0 is not needed
             }
-            matmul(
-                &mut dh_in,
-                &dgh[r0 * h3..(r0 + batch) * h3],
-                w_hh,
-                batch,
-                h3,
-                h,
-                false,
-                true,
-                true,
-            );
+            let dg = &dgh[r0 * h3..(r0 + batch) * h3];
+            match &packed_t {
+                Some(wt) => matmul_packed(&mut dh_in, dg, batch, wt, true),
+                None => matmul(&mut dh_in, dg, w_hh, batch, h3, h, false, true, true),
+            }
             for b in 0..batch {
                 let keep = 1.0 - starts[r0 + b];
                 for (c, v) in carry[b * h..(b + 1) * h]

@@ -16,6 +16,7 @@ pub mod gru;
 pub mod linalg;
 pub mod loss;
 pub mod mlp;
+pub mod small;
 
 use crate::config::PpoConfig;
 use loss::{AdvantageScale, LossInput, LossSums};
