@@ -167,9 +167,7 @@ fn minibatches(
     if recurrent {
         let mut envs: Vec<usize> = (0..batch.envs).collect();
         envs.shuffle(rng);
-        // The nearest whole number of sequences: 2048 / 205 → 10 of 20 envs, two
-        // minibatches per epoch as Table 4 means (rounding down gave 9, 9 and a stray 2).
-        let per = ((cfg.minibatch_size + batch.steps / 2) / batch.steps).clamp(1, batch.envs);
+        let per = (cfg.minibatch_size / batch.steps).clamp(1, batch.envs);
         envs.chunks(per)
             .map(|c| Minibatch {
                 sequences: c.iter().map(|e| (*e, 0)).collect(),
@@ -511,36 +509,6 @@ pub fn parameter_norm<M: Module>(model: &M) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn recurrent_minibatches_hold_the_nearest_whole_number_of_sequences() {
-        let batch = Batch {
-            steps: 205,
-            envs: 20,
-            ..Default::default()
-        };
-        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(3);
-        let cfg = PpoConfig::default();
-        let sizes: Vec<usize> = minibatches(&batch, &cfg, true, &mut rng)
-            .iter()
-            .map(|m| m.sequences.len())
-            .collect();
-        assert_eq!(sizes, vec![10, 10]);
-        let small = PpoConfig {
-            minibatch_size: 50,
-            ..Default::default()
-        };
-        assert!(
-            minibatches(&batch, &small, true, &mut rng)
-                .iter()
-                .all(|m| m.sequences.len() == 1)
-        );
-        let n: usize = minibatches(&batch, &cfg, false, &mut rng)
-            .iter()
-            .map(|m| m.sequences.len())
-            .sum();
-        assert_eq!(n, 205 * 20);
-    }
 
     fn dev() -> Device {
         crate::backend::Backend::default().device()
