@@ -4,7 +4,7 @@
 
 use crate::config::{Activation, PolicyConfig};
 use crate::host::{HostNet, Layout, gru::GruNet, mlp::MlpNet};
-use burn::module::{Module, Param, ParamId};
+use burn::module::{Module, Param};
 use burn::nn::Linear;
 use burn::nn::gru::{Gru, GruConfig};
 use burn::tensor::activation::{relu, sigmoid, tanh};
@@ -37,9 +37,6 @@ pub trait ActorCritic: Module + 'static {
 
     /// log σ per action dimension.
     fn log_std(&self) -> Tensor<1>;
-
-    /// Parameters trained with the critic's learning rate.
-    fn critic_param_ids(&self) -> Vec<ParamId>;
 
     /// The architecture as the training engine runs it ([`crate::host`]).
     fn host_net(&self) -> HostNet;
@@ -133,18 +130,6 @@ fn orthogonal(d_in: usize, d_out: usize, gain: f64, rng: &mut impl Rng, device: 
         weight: Param::from_tensor(Tensor::from_data(TensorData::new(w, [d_in, d_out]), device)),
         bias: Some(Param::from_tensor(Tensor::zeros([d_out], device))),
     }
-}
-
-fn param_ids<M: Module>(m: &M) -> Vec<ParamId> {
-    struct Collect(Vec<ParamId>);
-    impl burn::module::ModuleVisitor for Collect {
-        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-            self.0.push(param.id);
-        }
-    }
-    let mut c = Collect(Vec::new());
-    m.visit(&mut c);
-    c.0
 }
 
 /// Separate actor and critic MLPs (the paper's PPO baseline: 3 × 512).
@@ -244,10 +229,6 @@ impl ActorCritic for MlpActorCritic {
         self.log_std.val()
     }
 
-    fn critic_param_ids(&self) -> Vec<ParamId> {
-        param_ids(&self.critic)
-    }
-
     fn host_net(&self) -> HostNet {
         let [obs_dim, _] = self
             .actor_body
@@ -287,42 +268,23 @@ impl ActorCritic for MlpActorCritic {
         let net = self.host_net();
         let lay = net.layout();
         let at = |name: String| offset(lay, &name);
-        self.actor_body = std::mem::take(&mut self.actor_body)
-            .into_iter()
-            .enumerate()
-            .map(|(i, l)| {
-                write_linear(
-                    l,
-                    p,
-                    at(format!("actor.{i}.weight")),
-                    at(format!("actor.{i}.bias")),
-                )
-            })
-            .collect();
-        self.actor_head = write_linear(
-            self.actor_head,
-            p,
-            at("actor.head.weight".into()),
-            at("actor.head.bias".into()),
-        );
-        self.critic.body = std::mem::take(&mut self.critic.body)
-            .into_iter()
-            .enumerate()
-            .map(|(i, l)| {
-                write_linear(
-                    l,
-                    p,
-                    at(format!("critic.{i}.weight")),
-                    at(format!("critic.{i}.bias")),
-                )
-            })
-            .collect();
-        self.critic.head = write_linear(
-            self.critic.head,
-            p,
-            at("critic.head.weight".into()),
-            at("critic.head.bias".into()),
-        );
+        let tower = |prefix: &str, body: Vec<Linear>, head: Linear| {
+            let body = body
+                .into_iter()
+                .enumerate()
+                .map(|(i, l)| {
+                    let (w, b) = (format!("{prefix}.{i}.weight"), format!("{prefix}.{i}.bias"));
+                    write_linear(l, p, at(w), at(b))
+                })
+                .collect();
+            let (w, b) = (
+                format!("{prefix}.head.weight"),
+                format!("{prefix}.head.bias"),
+            );
+            (body, write_linear(head, p, at(w), at(b)))
+        };
+        (self.actor_body, self.actor_head) = tower("actor", self.actor_body, self.actor_head);
+        (self.critic.body, self.critic.head) = tower("critic", self.critic.body, self.critic.head);
         let s = at("log_std".into());
         let a = self.log_std.dims()[0];
         self.log_std = set_param(self.log_std, &p[s..s + a]);
@@ -446,10 +408,6 @@ impl ActorCritic for GruActorCritic {
 
     fn log_std(&self) -> Tensor<1> {
         self.log_std.val()
-    }
-
-    fn critic_param_ids(&self) -> Vec<ParamId> {
-        param_ids(&self.critic_head)
     }
 
     fn host_net(&self) -> HostNet {

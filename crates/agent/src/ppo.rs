@@ -275,7 +275,7 @@ fn whole(batch: &Batch, recurrent: bool) -> Minibatch {
 pub fn replay<P: ActorCritic>(model: &P, batch: &Batch) -> (Vec<f32>, Vec<f32>) {
     let net = model.host_net();
     let params = model.host_params();
-    let ls = net.layout().segment("log_std").expect("log σ").range();
+    let ls = net.log_std_range();
     let mb = whole(batch, model.hidden_size().is_some());
     let shard = gather_shard(batch, &mb.sequences, mb.len, mb.from_rollout_start);
     let (mean, value) = net.evaluate(&params, &shard);

@@ -283,7 +283,7 @@ where
         let mut terminated = Vec::with_capacity(steps * n);
         let mut truncated = Vec::with_capacity(steps * n);
         let mut bootstrap = vec![0.0f32; steps * n];
-        let ls = self.log_std_range();
+        let ls = self.net.log_std_range();
         let log_std: Vec<f32> = self.params[ls].to_vec();
         let std: Vec<f32> = log_std.iter().map(|s| s.exp()).collect();
         for t in 0..steps {
@@ -370,14 +370,6 @@ where
         Ok(batch)
     }
 
-    fn log_std_range(&self) -> std::ops::Range<usize> {
-        self.net
-            .layout()
-            .segment("log_std")
-            .expect("every policy has log σ")
-            .range()
-    }
-
     /// One rollout and one PPO update; returns the update's metrics.
     pub fn train_update(&mut self) -> Result<UpdateMetrics, TrainError> {
         let start = std::time::Instant::now();
@@ -395,7 +387,7 @@ where
             success_rate: self.recent.iter().filter(|r| r.1).count() as f32 / k,
             steps_per_second: (batch.steps * batch.envs) as f32 / secs,
             actor_lr: cfg.actor_lr * lr_scale,
-            log_std_mean: self.params[self.log_std_range()].iter().sum::<f32>()
+            log_std_mean: self.params[self.net.log_std_range()].iter().sum::<f32>()
                 / self.envs.action_dim() as f32,
             ppo: stats,
         })

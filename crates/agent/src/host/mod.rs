@@ -123,7 +123,8 @@ impl HostNet {
         }
     }
 
-    fn log_std_range(&self) -> std::ops::Range<usize> {
+    /// Where log σ lies in the flat parameters.
+    pub fn log_std_range(&self) -> std::ops::Range<usize> {
         let seg = self
             .layout()
             .segment("log_std")
