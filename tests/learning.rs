@@ -1,7 +1,8 @@
 //! PPO actually improves a policy on OmniWheel: one target, no obstacles.
 
 use omninav::agent::{
-    Backend, MlpActorCritic, PolicyConfig, PolicyController, PolicyKind, TrainConfig, Trainer,
+    ActionMode, Backend, MlpActorCritic, PolicyConfig, PolicyController, PolicyKind, TrainConfig,
+    Trainer,
 };
 use omninav::env::harness::evaluate;
 use omninav::env::{OmniWheel, OmniWheelConfig};
@@ -18,6 +19,11 @@ fn success_rate(ctl: &mut PolicyController<MlpActorCritic>, episodes: u64) -> f3
     let e = evaluate(ctl, &env_config(), &seeds, false).unwrap();
     e.summary.success_rate.mean as f32
 }
+
+/// The guard of docs/AGENT.md's protocol: what is scored is the mean action, so the mean
+/// action must do at least about as well as the noisy policy that training measures. A
+/// policy that only succeeds thanks to its noise (the failure seen at the paper's setting
+/// before the protocol study) fails here.
 
 #[test]
 fn ppo_learns_to_reach_a_target() {
@@ -49,11 +55,18 @@ fn ppo_learns_to_reach_a_target() {
         last = Some(t.train_update().unwrap());
     }
     let after = success_rate(&mut t.controller(), 40);
+    let sampled = success_rate(&mut t.controller().with_actions(ActionMode::Sampled), 40);
     let m = last.unwrap();
     eprintln!(
-        "success {before:.2} -> {after:.2} after {} steps; training-episode success {:.2}, mean return {:.1}",
+        "mean-action success {before:.2} -> {after:.2} after {} steps; sampled actions {sampled:.2}; \
+         training-episode success {:.2}, mean return {:.1}",
         m.steps, m.success_rate, m.mean_return
     );
     assert!(after >= before + 0.5, "success {before} -> {after}");
     assert!(after >= 0.7, "{after}");
+    assert!(
+        after >= sampled - 0.1 && after >= m.success_rate - 0.15,
+        "the mean action ({after}) scores below the noisy policy (sampled {sampled}, training {})",
+        m.success_rate
+    );
 }

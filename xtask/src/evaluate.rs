@@ -1,7 +1,7 @@
 //! `cargo xtask evaluate`: score one controller — a classical planner, the scripted
 //! reference, or a trained checkpoint — on seeded episodes through the harness.
 
-use crate::runner::{self, Planner, PolicyRef};
+use crate::runner::{self, ActionsArg, Planner, PolicyRef};
 use anyhow::Context;
 use omninav_agent::Backend;
 use omninav_env::OmniWheelConfig;
@@ -38,6 +38,10 @@ pub struct EvaluateArgs {
     /// Checkpoint folder of a trained policy (for `--planner policy`).
     #[arg(long)]
     checkpoint: Option<PathBuf>,
+    /// How a trained policy acts: its mean action, or actions sampled from its Gaussian
+    /// with a generator seeded by each episode's seed.
+    #[arg(long, value_enum, default_value = "mean")]
+    actions: ActionsArg,
     #[arg(long, default_value = "flex")]
     backend: Backend,
     /// Worker threads (default: all cores). Records do not depend on it.
@@ -64,7 +68,7 @@ fn planner(args: &EvaluateArgs) -> anyhow::Result<Planner> {
                 .checkpoint
                 .as_deref()
                 .context("--planner policy needs --checkpoint DIR")?;
-            Planner::Policy(PolicyRef::open(dir, None)?)
+            Planner::Policy(PolicyRef::open(dir, None)?.with_actions(args.actions.into()))
         }
     })
 }
@@ -85,11 +89,18 @@ pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {
     bar.finish();
     let summary = Summary::of(&planner.name(), &records);
     std::fs::write(out.join("episodes.csv"), runner::records_csv(&records, &[]))?;
+    let mut json = serde_json::to_value(&summary)?;
+    if let Planner::Policy(p) = &planner {
+        json["actions"] = serde_json::to_value(p.actions)?;
+    }
     std::fs::write(
         out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?,
+        serde_json::to_string_pretty(&json)?,
     )?;
     let s = &summary;
+    if let Planner::Policy(p) = &planner {
+        println!("scored with the policy's {}", p.actions.describe());
+    }
     println!(
         "{} on {} ({} episodes from seed {}): success {:.1}% [95% CI {:.1}–{:.1}], collisions {:.2} ± {:.2}, reward {:.1} ± {:.1}, speed {:.2} m/s, plan {:.1} µs/step",
         s.controller,

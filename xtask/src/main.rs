@@ -43,6 +43,9 @@ enum Command {
     /// E4a-E4b: success over inertia lag x friction (Fig. 19) and a slippery-floor
     /// episode with commanded vs actual velocity (Fig. 20-23).
     SweepFrictionInertia(ExperimentArgs),
+    /// Not in the paper: observation normalisation on/off, each snapshot scored with the
+    /// mean action and with sampled actions (the study behind docs/AGENT.md's protocol).
+    ProtocolStudy(ExperimentArgs),
     /// Time training end to end (steps/s, CPU use, peak memory) for the Table 4 configs,
     /// and optionally the Python anchors in the same run.
     BenchTraining(bench_training::BenchTrainingArgs),
@@ -71,6 +74,7 @@ fn main() -> anyhow::Result<()> {
         Command::CompareBaselines(args) => experiments::compare::run(&Ctx::new(&args)?),
         Command::DynamicTest(args) => experiments::dynamic::run(&Ctx::new(&args)?),
         Command::SweepFrictionInertia(args) => experiments::sweep::run(&Ctx::new(&args)?),
+        Command::ProtocolStudy(args) => experiments::protocol::run(&Ctx::new(&args)?),
         Command::Reproduce(args) => {
             let ctx = Ctx::new(&args.common)?;
             let start = std::time::Instant::now();
@@ -87,8 +91,8 @@ fn main() -> anyhow::Result<()> {
             let overview = ctx
                 .args
                 .out
-                .join(format!("overview-{}.md", ctx.profile_name));
-            let profile = ctx.profile_name.clone();
+                .join(format!("overview-{}.md", ctx.results_name()));
+            let profile = ctx.results_name();
             experiments::write_overview(&ctx, &all, &overview, |e| {
                 format!("{e}/{profile}/report.md")
             })?;

@@ -4,7 +4,9 @@
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
-use omninav_agent::{Backend, GruActorCritic, MlpActorCritic, PolicyController, PolicyKind};
+use omninav_agent::{
+    ActionMode, Backend, GruActorCritic, MlpActorCritic, PolicyController, PolicyKind,
+};
 use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig};
 use omninav_env::harness::{Controller, EpisodeRecord, GoToGoalController, evaluate};
 use omninav_env::{OmniWheelConfig, RewardTerms};
@@ -24,6 +26,32 @@ pub struct PolicyRef {
     pub checkpoint: PathBuf,
     pub steps: u64,
     pub model_hash: String,
+    /// How it is scored. Left out of the serialised form when it is the mean action, so
+    /// that results cached before sampled scoring existed keep their keys.
+    #[serde(default, skip_serializing_if = "is_mean")]
+    pub actions: ActionMode,
+}
+
+/// `--actions`: how the learned policies are scored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ActionsArg {
+    /// The Gaussian's mean (deterministic; the default protocol).
+    Mean,
+    /// A sample of the Gaussian per step, seeded by the episode's seed (reproducible).
+    Sampled,
+}
+
+impl From<ActionsArg> for ActionMode {
+    fn from(a: ActionsArg) -> Self {
+        match a {
+            ActionsArg::Mean => ActionMode::Mean,
+            ActionsArg::Sampled => ActionMode::Sampled,
+        }
+    }
+}
+
+fn is_mean(a: &ActionMode) -> bool {
+    *a == ActionMode::Mean
 }
 
 impl PolicyRef {
@@ -51,7 +79,14 @@ impl PolicyRef {
             checkpoint: dir,
             steps,
             model_hash: format!("{:016x}", fnv1a(&bytes)),
+            actions: ActionMode::Mean,
         })
+    }
+
+    /// The same policy scored with `actions`.
+    pub fn with_actions(mut self, actions: ActionMode) -> Self {
+        self.actions = actions;
+        self
     }
 }
 
@@ -97,11 +132,13 @@ impl Planner {
                 match p.kind {
                     PolicyKind::Mlp => Box::new(
                         PolicyController::<MlpActorCritic>::load(&p.checkpoint, obs_dim, 3, dev)?
-                            .with_name(p.name.clone()),
+                            .with_name(p.name.clone())
+                            .with_actions(p.actions),
                     ),
                     PolicyKind::Gru => Box::new(
                         PolicyController::<GruActorCritic>::load(&p.checkpoint, obs_dim, 3, dev)?
-                            .with_name(p.name.clone()),
+                            .with_name(p.name.clone())
+                            .with_actions(p.actions),
                     ),
                 }
             }
@@ -188,7 +225,7 @@ pub fn records_csv(records: &[EpisodeRecord], extra: &[(&str, String)]) -> Strin
         write!(s, "{k},").unwrap();
     }
     s.push_str(
-        "seed,success,collisions,targets_reached,targets,steps,reward,path_length,mean_linear_speed,mean_heading_error,mean_plan_us,max_plan_us",
+        "seed,success,collisions,targets_reached,targets,steps,timed_out,idle_steps,reward,path_length,turning,mean_linear_speed,mean_heading_error,mean_plan_us,max_plan_us",
     );
     for n in RewardTerms::NAMES {
         write!(s, ",{n}").unwrap();
@@ -200,15 +237,18 @@ pub fn records_csv(records: &[EpisodeRecord], extra: &[(&str, String)]) -> Strin
         }
         write!(
             s,
-            "{},{},{},{},{},{},{:.3},{:.3},{:.4},{:.4},{:.2},{:.2}",
+            "{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.4},{:.4},{:.2},{:.2}",
             r.seed,
             r.success,
             r.collisions,
             r.targets_reached,
             r.targets,
             r.steps,
+            r.timed_out,
+            r.idle_steps,
             r.reward,
             r.path_length,
+            r.turning,
             r.mean_linear_speed,
             r.mean_heading_error,
             r.mean_plan_us,
@@ -288,6 +328,9 @@ mod tests {
             reward: 1.0,
             terms: RewardTerms::default(),
             path_length: 2.0,
+            timed_out: false,
+            idle_steps: 3,
+            turning: 0.5,
             mean_linear_speed: 1.0,
             mean_heading_error: 0.1,
             mean_plan_us: 1.0,

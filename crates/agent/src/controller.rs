@@ -1,5 +1,6 @@
-//! A trained policy as a controller: deterministic mean action, observation
-//! normaliser frozen, hidden state reset at each episode start.
+//! A trained policy as a controller: the mean action (default) or a seeded sample of the
+//! policy's Gaussian, observation normaliser frozen, hidden state reset at each episode
+//! start.
 //!
 //! It acts through the training engine's forward pass ([`crate::host`]), the code that
 //! produced the rollouts the policy was trained on, and a few times faster than burn's
@@ -11,7 +12,40 @@ use crate::normalize::ObsNormalizer;
 use crate::policy::ActorCritic;
 use crate::train::{BuildPolicy, TrainError};
 use burn::tensor::Device;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
 use std::path::Path;
+
+/// How a trained policy turns its Gaussian into a command when it is scored.
+///
+/// PPO trains a stochastic policy; the paper does not say which of the two it scored.
+/// `Mean` is the usual deterministic protocol. `Sampled` draws `mean + σ·z` as in
+/// training, from a generator seeded by the episode's seed alone, so a sampled score is
+/// as reproducible as a mean one and does not depend on threads or episode order.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum ActionMode {
+    /// The Gaussian's mean (deterministic).
+    #[default]
+    Mean,
+    /// A sample of the Gaussian, seeded per episode.
+    Sampled,
+}
+
+impl ActionMode {
+    /// `"mean action"` or `"sampled actions"`, for reports.
+    pub fn describe(self) -> &'static str {
+        match self {
+            ActionMode::Mean => "mean action",
+            ActionMode::Sampled => "sampled actions",
+        }
+    }
+}
+
+/// The stream of `derive_seed(episode seed, ·)` that sampled actions draw from: apart from
+/// the environment's own streams, so sampling never changes the scenario.
+const SAMPLING_STREAM: u64 = 0x5A3F_1E00;
 
 pub struct PolicyController<P: ActorCritic> {
     model: P,
@@ -24,6 +58,8 @@ pub struct PolicyController<P: ActorCritic> {
     /// driven by the harness.
     limits: (f32, f32),
     name: String,
+    actions: ActionMode,
+    rng: ChaCha8Rng,
 }
 
 impl<P: ActorCritic> PolicyController<P> {
@@ -40,7 +76,34 @@ impl<P: ActorCritic> PolicyController<P> {
             hidden,
             limits: (3.26, 2.0),
             name: "PPO policy".into(),
+            actions: ActionMode::Mean,
+            rng: ChaCha8Rng::seed_from_u64(0),
         }
+    }
+
+    /// Scores with `mode` instead of the mean action.
+    pub fn with_actions(mut self, mode: ActionMode) -> Self {
+        self.actions = mode;
+        self
+    }
+
+    pub fn actions(&self) -> ActionMode {
+        self.actions
+    }
+
+    /// Re-seeds the generator of sampled actions (the harness does it at each episode
+    /// start from the episode's seed).
+    pub fn seed_sampling(&mut self, episode_seed: u64) {
+        self.rng =
+            ChaCha8Rng::seed_from_u64(omninav_env::derive_seed(episode_seed, SAMPLING_STREAM));
+    }
+
+    /// The policy's action σ (in normalised action units), one per action dimension.
+    pub fn action_std(&self) -> Vec<f32> {
+        self.params[self.net.log_std_range()]
+            .iter()
+            .map(|s| s.exp())
+            .collect()
     }
 
     /// Names the controller in evaluation summaries.
@@ -54,7 +117,8 @@ impl<P: ActorCritic> PolicyController<P> {
         self.hidden.fill(0.0);
     }
 
-    /// The mean action for one observation (raw, as the environment gives it).
+    /// The action for one observation (raw, as the environment gives it): the mean, or a
+    /// sample when scoring with [`ActionMode::Sampled`].
     pub fn act(&mut self, observation: &[f32]) -> Vec<f32> {
         let mut obs = observation.to_vec();
         self.obs_norm.normalize(&mut obs);
@@ -76,6 +140,14 @@ impl<P: ActorCritic> PolicyController<P> {
             &mut mean,
             &mut value,
         );
+        if self.actions == ActionMode::Sampled {
+            // The training rollout's draw: one standard normal per dimension, in order.
+            let log_std = &self.params[self.net.log_std_range()];
+            for (m, s) in mean.iter_mut().zip(log_std) {
+                let z: f32 = StandardNormal.sample(&mut self.rng);
+                *m += s.exp() * z;
+            }
+        }
         mean
     }
 
@@ -126,6 +198,7 @@ impl<P: ActorCritic> omninav_env::harness::Controller for PolicyController<P> {
     fn reset(&mut self, brief: &omninav_env::harness::EpisodeBrief) -> Result<(), String> {
         self.limits = (brief.limits.linear, brief.limits.angular);
         PolicyController::reset(self);
+        self.seed_sampling(brief.seed);
         Ok(())
     }
 

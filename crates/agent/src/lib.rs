@@ -29,6 +29,6 @@ pub mod train;
 
 pub use backend::Backend;
 pub use config::{Activation, PolicyConfig, PolicyKind, PpoConfig, TrainConfig};
-pub use controller::PolicyController;
+pub use controller::{ActionMode, PolicyController};
 pub use policy::{ActorCritic, GruActorCritic, MlpActorCritic};
 pub use train::{BuildPolicy, EpisodeOutcome, TrainError, Trainer, UpdateMetrics};

@@ -207,3 +207,35 @@ fn a_truncated_checkpoint_or_another_observation_size_is_an_error() {
         .expect("must fail");
     assert!(err.to_string().contains("state.json"), "{err}");
 }
+
+/// Sampled scoring: the draws depend on the episode seed alone (so they reproduce in any
+/// order or thread), differ between episodes, and have the policy's σ around the mean.
+#[test]
+fn sampled_actions_are_seeded_per_episode_and_spread_by_sigma() {
+    use omninav_agent::ActionMode;
+    let t =
+        Trainer::<MlpActorCritic, CueMemory>::new(config(PolicyKind::Mlp), envs(), dev()).unwrap();
+    let obs = [1.0f32, 0.5];
+    let mut mean_ctl = t.controller();
+    let mean = mean_ctl.act(&obs)[0];
+    assert_eq!(mean_ctl.actions(), ActionMode::Mean);
+    assert_eq!(
+        mean_ctl.act(&obs)[0],
+        mean,
+        "the mean action is deterministic"
+    );
+    let draws = |seed: u64, n: usize| {
+        let mut c = t.controller().with_actions(ActionMode::Sampled);
+        c.seed_sampling(seed);
+        (0..n).map(|_| c.act(&obs)[0]).collect::<Vec<f32>>()
+    };
+    assert_eq!(draws(7, 5), draws(7, 5), "same episode seed, same draws");
+    assert_ne!(draws(7, 5), draws(8, 5), "another episode, other draws");
+    let xs = draws(11, 4000);
+    let n = xs.len() as f32;
+    let m = xs.iter().sum::<f32>() / n;
+    let sd = (xs.iter().map(|x| (x - m).powi(2)).sum::<f32>() / n).sqrt();
+    let sigma = t.controller().action_std()[0];
+    assert!((m - mean).abs() < 4.0 * sigma / n.sqrt(), "{m} vs {mean}");
+    assert!((sd / sigma - 1.0).abs() < 0.05, "{sd} vs σ {sigma}");
+}

@@ -36,7 +36,7 @@ fn bench(c: &mut Criterion) {
     let env = env();
     let cfg = env.config().clone();
     let s = env.scenario().clone();
-    let brief = EpisodeBrief::new(&s, &cfg);
+    let brief = EpisodeBrief::new(&s, &cfg, 1008);
     let pose = env.pose();
     let points = env
         .scan()

@@ -16,6 +16,9 @@ use std::time::Instant;
 /// the moving obstacles.
 #[derive(Clone, Debug)]
 pub struct EpisodeBrief<'a> {
+    /// The episode's seed: a stochastic controller seeds its own generator from it, so
+    /// that its episodes reproduce whatever order or thread runs them.
+    pub seed: u64,
     pub bounds: Bounds,
     pub static_obstacles: &'a [ShapeSpec],
     pub start: Pose,
@@ -28,8 +31,9 @@ pub struct EpisodeBrief<'a> {
 
 impl<'a> EpisodeBrief<'a> {
     /// The brief for an episode of `scenario` run under `config`.
-    pub fn new(scenario: &'a omninav_world::Scenario, config: &OmniWheelConfig) -> Self {
+    pub fn new(scenario: &'a omninav_world::Scenario, config: &OmniWheelConfig, seed: u64) -> Self {
         Self {
+            seed,
             bounds: scenario.bounds,
             static_obstacles: &scenario.static_obstacles,
             start: scenario.start,
@@ -79,6 +83,16 @@ pub struct EpisodeRecord {
     pub reward: f32,
     pub terms: RewardTerms,
     pub path_length: f32,
+    /// The episode ran out of steps (`max_steps`) before it ended otherwise.
+    #[serde(default)]
+    pub timed_out: bool,
+    /// Steps at which the robot stood still: linear speed under [`IDLE_LINEAR`] and
+    /// yaw rate under [`IDLE_ANGULAR`].
+    #[serde(default)]
+    pub idle_steps: u32,
+    /// Total heading change, Σ|Δθ| (rad): with a short path, a sign of circling on the spot.
+    #[serde(default)]
+    pub turning: f32,
     pub mean_linear_speed: f32,
     /// Mean |bearing of the current target in the robot frame| (rad).
     pub mean_heading_error: f32,
@@ -88,6 +102,11 @@ pub struct EpisodeRecord {
     /// Why the controller could not start, if it could not (the episode then fails).
     pub error: Option<String>,
 }
+
+/// Below this linear speed (m/s) and [`IDLE_ANGULAR`] a step counts as idle.
+pub const IDLE_LINEAR: f32 = 0.05;
+/// Below this yaw rate (rad/s) and [`IDLE_LINEAR`] a step counts as idle.
+pub const IDLE_ANGULAR: f32 = 0.05;
 
 /// Per-step data for plots.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -215,7 +234,7 @@ pub fn evaluate(
     for &seed in seeds {
         let (mut obs, info) = env.reset(Some(seed))?;
         let scenario = env.scenario().clone();
-        let brief = EpisodeBrief::new(&scenario, config);
+        let brief = EpisodeBrief::new(&scenario, config, seed);
         let mut record = EpisodeRecord {
             seed,
             success: false,
@@ -226,6 +245,9 @@ pub fn evaluate(
             reward: 0.0,
             terms: RewardTerms::default(),
             path_length: 0.0,
+            timed_out: false,
+            idle_steps: 0,
+            turning: 0.0,
             mean_linear_speed: 0.0,
             mean_heading_error: 0.0,
             mean_plan_us: 0.0,
@@ -265,10 +287,14 @@ pub fn evaluate(
                 cmd.omega / limits.angular,
             ]
             .map(|a| if a.is_finite() { a } else { 0.0 });
-            let prev = last.pose.position();
+            let prev = last.pose;
             let s = env.step(&action)?;
             let i = &s.info;
-            record.path_length += (i.pose.position() - prev).length();
+            record.path_length += (i.pose.position() - prev.position()).length();
+            record.turning += omninav_kinematics::wrap_angle(i.pose.theta - prev.theta).abs();
+            if i.velocity.linear().length() < IDLE_LINEAR && i.velocity.omega.abs() < IDLE_ANGULAR {
+                record.idle_steps += 1;
+            }
             speed_total += i.velocity.linear().length() as f64;
             heading_total += i.goal_bearing.abs() as f64;
             let t = &mut record.terms;
@@ -293,6 +319,7 @@ pub fn evaluate(
             last = s.info;
             obs = s.observation;
             if s.terminated || s.truncated {
+                record.timed_out = s.truncated && !s.terminated;
                 break;
             }
         }

@@ -28,6 +28,8 @@ pub struct CurvePoint {
     pub mean_return: f64,
     pub success_rate: f64,
     pub steps_per_second: f64,
+    /// Mean of the policy's log σ after the update (NaN in logs that lack the column).
+    pub log_std_mean: f64,
 }
 
 /// Reads the `metrics.csv` a training run wrote.
@@ -51,6 +53,7 @@ pub fn training_curve(dir: &Path) -> anyhow::Result<Vec<CurvePoint>> {
         col("success_rate")?,
         col("steps_per_second")?,
     );
+    let sigma = header.iter().position(|h| *h == "log_std_mean");
     lines
         .filter(|l| !l.trim().is_empty())
         .map(|l| {
@@ -63,6 +66,10 @@ pub fn training_curve(dir: &Path) -> anyhow::Result<Vec<CurvePoint>> {
                 mean_return: get(r).parse()?,
                 success_rate: get(k).parse()?,
                 steps_per_second: get(v).parse()?,
+                log_std_mean: match sigma {
+                    Some(i) => get(i).parse()?,
+                    None => f64::NAN,
+                },
             })
         })
         .collect::<anyhow::Result<Vec<_>>>()
@@ -506,6 +513,7 @@ mod tests {
             mean_return,
             success_rate: 0.0,
             steps_per_second: sps,
+            log_std_mean: 0.0,
         }
     }
 
@@ -538,7 +546,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(
             dir.path().join("metrics.csv"),
-            "update,steps,episodes,mean_return,success_rate,steps_per_second,actor_lr\n1,4100,3,-12.5,0.25,2000.0,1e-4\n",
+            "update,steps,episodes,mean_return,success_rate,steps_per_second,actor_lr,log_std_mean\n1,4100,3,-12.5,0.25,2000.0,1e-4,-0.5\n",
         )
         .unwrap();
         assert_eq!(
@@ -550,6 +558,7 @@ mod tests {
                 mean_return: -12.5,
                 success_rate: 0.25,
                 steps_per_second: 2000.0,
+                log_std_mean: -0.5,
             }]
         );
         std::fs::write(dir.path().join("metrics.csv"), "update,steps\n1,2\n").unwrap();

@@ -1,6 +1,7 @@
 //! Experiment profiles: every budget, episode count and grid of the paper's experiments,
 //! read from `configs/experiments/<profile>.ron`.
 
+use omninav_agent::ActionMode;
 use omninav_env::config::{ConfigError, load_ron};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -131,12 +132,20 @@ pub struct Profile {
     /// environment file's own limit.
     #[serde(default)]
     pub max_steps: Option<u32>,
+    /// How the learned policies are scored: `Mean` (the default) or `Sampled` (seeded per
+    /// episode). docs/AGENT.md says why the default is what it is.
+    #[serde(default)]
+    pub policy_actions: ActionMode,
     pub policies: PolicyFiles,
     pub baselines: BaselineFiles,
     pub ablation: Ablation,
     pub compare_baselines: CompareBaselines,
     pub dynamic_test: DynamicTest,
     pub sweep_friction_inertia: SweepFrictionInertia,
+    /// The evaluation-protocol study (`cargo xtask protocol-study`); optional in a
+    /// profile of your own.
+    #[serde(default)]
+    pub protocol_study: Option<super::protocol::ProtocolStudy>,
 }
 
 impl Profile {
@@ -185,6 +194,9 @@ impl Profile {
                 "compare_baselines.speeds",
                 "speeds must not be negative",
             ));
+        }
+        if let Some(p) = &self.protocol_study {
+            p.validate(file)?;
         }
         let s = &self.sweep_friction_inertia;
         s.taus.validate(file, "sweep_friction_inertia.taus")?;
