@@ -1189,6 +1189,7 @@ mod tests {
             retrain: false,
             force: false,
             jobs: Some(1),
+            actions: None,
         };
         let ctx = Ctx::new(&args).unwrap();
         let calls = std::cell::Cell::new(0);

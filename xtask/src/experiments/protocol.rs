@@ -57,7 +57,7 @@ impl ProtocolStudy {
         let bad = |field: &str, why: &str| {
             Err(omninav_env::config::ConfigError::invalid(
                 file,
-                &format!("protocol_study.{field}"),
+                format!("protocol_study.{field}"),
                 why,
             ))
         };
@@ -92,6 +92,17 @@ fn mode_slug(m: ActionMode) -> &'static str {
         ActionMode::Mean => "mean",
         ActionMode::Sampled => "sampled",
     }
+}
+
+/// One snapshot of one seed along training: its steps, the training rate, the scored
+/// success of both protocols, and the mean log σ.
+#[derive(Clone, Copy)]
+struct Point {
+    steps: f64,
+    training: f64,
+    mean: f64,
+    sampled: f64,
+    log_std: f64,
 }
 
 /// One snapshot of one training seed of one arm.
@@ -304,8 +315,8 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let mut curve_json = Vec::new();
     for (arm, seeds) in sec.arms.iter().zip(&runs) {
         let slug = &arm.slug;
-        // [snapshot][seed] of (steps, training, mean, sampled, log σ).
-        let mut table: Vec<Vec<(f64, f64, f64, f64, f64)>> = vec![Vec::new(); sec.snapshots];
+        // [snapshot][seed].
+        let mut table: Vec<Vec<Point>> = vec![Vec::new(); sec.snapshots];
         for r in seeds {
             let curve = training_curve(&r.dir)?;
             for (j, s) in r.snapshots.iter().enumerate() {
@@ -338,14 +349,20 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                     rewards[0],
                     rewards[1]
                 ));
-                table[j].push((s.steps as f64, training, rates[0], rates[1], log_std));
+                table[j].push(Point {
+                    steps: s.steps as f64,
+                    training,
+                    mean: rates[0],
+                    sampled: rates[1],
+                    log_std,
+                });
             }
         }
-        let line = |name: &str, f: &dyn Fn(&(f64, f64, f64, f64, f64)) -> f64, scale: f64| {
+        let line = |name: &str, f: &dyn Fn(&Point) -> f64, scale: f64| {
             let mut points = Vec::new();
             let mut band = Vec::new();
             for row in &table {
-                let x = row.iter().map(|p| p.0).sum::<f64>() / row.len().max(1) as f64;
+                let x = row.iter().map(|p| p.steps).sum::<f64>() / row.len().max(1) as f64;
                 let ys: Vec<f64> = row.iter().map(|p| scale * f(p)).collect();
                 let sp = Spread::of(&ys);
                 points.push((x, sp.mean));
@@ -364,23 +381,29 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             x_label: "environment steps".into(),
             y_label: "success (%)".into(),
             series: vec![
-                line("training (sampled, last 50)", &|p| p.1, 100.0),
-                line("scored: mean action", &|p| p.2, 100.0),
-                line("scored: sampled actions", &|p| p.3, 100.0),
+                line("training (sampled, last 50)", &|p| p.training, 100.0),
+                line("scored: mean action", &|p| p.mean, 100.0),
+                line("scored: sampled actions", &|p| p.sampled, 100.0),
             ],
             y_range: Some((0.0, 100.0)),
             hlines: vec![],
         });
-        let mut s = line(&arm.name, &|p| p.4.exp(), 1.0);
+        let mut s = line(&arm.name, &|p| p.log_std.exp(), 1.0);
         s.name = arm.name.clone();
         sigma_series.push(s);
+        let spreads = |f: &dyn Fn(&Point) -> f64| {
+            table
+                .iter()
+                .map(|row| Spread::of(&row.iter().map(f).collect::<Vec<_>>()))
+                .collect::<Vec<_>>()
+        };
         curve_json.push(json!({
             "arm": arm.name,
-            "steps": table.iter().map(|row| row.first().map_or(0.0, |p| p.0)).collect::<Vec<_>>(),
-            "training_success": table.iter().map(|row| Spread::of(&row.iter().map(|p| p.1).collect::<Vec<_>>())).collect::<Vec<_>>(),
-            "mean_success": table.iter().map(|row| Spread::of(&row.iter().map(|p| p.2).collect::<Vec<_>>())).collect::<Vec<_>>(),
-            "sampled_success": table.iter().map(|row| Spread::of(&row.iter().map(|p| p.3).collect::<Vec<_>>())).collect::<Vec<_>>(),
-            "sigma": table.iter().map(|row| Spread::of(&row.iter().map(|p| p.4.exp()).collect::<Vec<_>>())).collect::<Vec<_>>(),
+            "steps": table.iter().map(|row| row.first().map_or(0.0, |p| p.steps)).collect::<Vec<_>>(),
+            "training_success": spreads(&|p| p.training),
+            "mean_success": spreads(&|p| p.mean),
+            "sampled_success": spreads(&|p| p.sampled),
+            "sigma": spreads(&|p| p.log_std.exp()),
         }));
     }
     out.text("curves.csv", &curve_csv)?;
