@@ -131,6 +131,43 @@ impl Agent {
     }
 }
 
+/// What a policy folder on disk holds, against the config and environment wanted.
+struct Found {
+    /// It has a readable state.json.
+    started: bool,
+    same_config: bool,
+    same_env: bool,
+    /// Trained to the config's total steps.
+    complete: bool,
+}
+
+impl Found {
+    fn read(state: &Path, env_file: &Path, config: &TrainConfig, env: &OmniWheelConfig) -> Self {
+        // Compared as values, not as text: a field added to a config struct since the
+        // policy was trained reads back with its default and must not force retraining.
+        // (Plain `ron::from_str`: the file is ron's own output, newtype variants wrapped.)
+        let same_env = std::fs::read_to_string(env_file)
+            .ok()
+            .and_then(|t| ron::from_str::<OmniWheelConfig>(&t).ok())
+            .is_some_and(|e| e == *env);
+        let head: Option<Value> = std::fs::read(state)
+            .ok()
+            .and_then(|b| serde_json::from_slice(&b).ok());
+        let same_config = head.as_ref().is_some_and(|h| {
+            serde_json::from_value::<TrainConfig>(h["config"].clone()).is_ok_and(|c| c == *config)
+        });
+        let complete = head
+            .as_ref()
+            .is_some_and(|h| h["steps"].as_u64().unwrap_or(0) >= config.total_steps);
+        Self {
+            started: head.is_some(),
+            same_config,
+            same_env,
+            complete,
+        }
+    }
+}
+
 /// One trained policy of one seed, with the folder its training wrote.
 #[derive(Clone, Debug)]
 pub struct Trained {
@@ -287,25 +324,32 @@ impl Ctx {
         }
         let checkpoint = dir.join("checkpoint");
         let state = omninav_agent::train::checkpoint_to_read(&checkpoint).join("state.json");
-        // Compared as values, not as text: a field added to a config struct since the
-        // policy was trained reads back with its default and must not force retraining.
-        // (Plain `ron::from_str`: the file is ron's own output, newtype variants wrapped.)
-        let same_env = std::fs::read_to_string(dir.join("env.ron"))
-            .ok()
-            .and_then(|t| ron::from_str::<OmniWheelConfig>(&t).ok())
-            .is_some_and(|e| e == env_config);
-        let head: Option<Value> = std::fs::read(&state)
-            .ok()
-            .and_then(|b| serde_json::from_slice(&b).ok());
-        let same_config = head.as_ref().is_some_and(|h| {
-            serde_json::from_value::<TrainConfig>(h["config"].clone()).is_ok_and(|c| c == config)
-        });
-        let complete = head
-            .as_ref()
-            .is_some_and(|h| h["steps"].as_u64().unwrap_or(0) >= config.total_steps);
+        let found = Found::read(&state, &dir.join("env.ron"), &config, &env_config);
+        let (same_config, same_env, complete, head) = (
+            found.same_config,
+            found.same_env,
+            found.complete,
+            found.started,
+        );
         let seed = config.seed;
         let label = format!("{} seed {seed}", agent.label());
-        if same_config && same_env && complete {
+        let own_complete = same_config && same_env && complete;
+        if !own_complete
+            && !self.args.retrain
+            && let Some(shipped) = self.shipped(agent, &config, &env_config)
+        {
+            println!(
+                "{label}: reusing the pretrained policy shipped in {} (no training; --retrain trains it here)",
+                shown(&shipped)
+            );
+            return Ok(Trained {
+                train_seed: seed,
+                dir: shipped.clone(),
+                policy: PolicyRef::open(&shipped, Some(agent.label()))?
+                    .with_actions(self.profile.policy_actions),
+            });
+        }
+        if own_complete {
             println!("{label}: reusing the complete policy in {}", dir.display());
         } else {
             let resume = same_config && same_env;
@@ -317,7 +361,7 @@ impl Ctx {
             }
             println!(
                 "{label}: {} {} ({} steps)",
-                if resume && head.is_some() {
+                if resume && head {
                     "resuming"
                 } else {
                     "training"
@@ -333,6 +377,20 @@ impl Ctx {
             policy: PolicyRef::open(&checkpoint, Some(agent.label()))?
                 .with_actions(self.profile.policy_actions),
         })
+    }
+
+    /// The profile's pretrained policy `<pretrained>/<slug>-seed<k>/` of exactly this
+    /// config and environment, complete, if the profile names a folder and it holds one.
+    fn shipped(
+        &self,
+        agent: Agent,
+        config: &TrainConfig,
+        env: &OmniWheelConfig,
+    ) -> Option<PathBuf> {
+        let root = self.resolve(self.profile.pretrained.as_deref()?);
+        let dir = root.join(format!("{}-seed{}", agent.slug(), config.seed));
+        let f = Found::read(&dir.join("state.json"), &dir.join("env.ron"), config, env);
+        (f.same_config && f.same_env && f.complete && dir.join("model.bpk").exists()).then_some(dir)
     }
 
     /// The records of `planner` on `env` for `seeds`, from `<dir>/work/<key>.json` when

@@ -137,6 +137,12 @@ pub struct Profile {
     #[serde(default)]
     pub policy_actions: ActionMode,
     pub policies: PolicyFiles,
+    /// A folder of pretrained policies (`<slug>-seed<k>/` with model.bpk, state.json,
+    /// env.ron, metrics.csv), relative to this file. A policy there of exactly the
+    /// profile's config and environment is used instead of training one (`--retrain`
+    /// trains anyway); a missing or different one is trained as usual.
+    #[serde(default)]
+    pub pretrained: Option<String>,
     pub baselines: BaselineFiles,
     pub ablation: Ablation,
     pub compare_baselines: CompareBaselines,
