@@ -8,15 +8,16 @@ use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct DemoArgs {
-    /// Environment config (RON).
-    #[arg(long, default_value = "configs/env/train.ron")]
-    config: PathBuf,
+    /// Environment config (RON) [default: <workspace>/configs/env/train.ron, found from any
+    /// directory]. A path you give is relative to the current directory.
+    #[arg(long)]
+    config: Option<PathBuf>,
     /// Episode seed: the same seed gives the same scenario and trajectory.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Output folder.
-    #[arg(long, default_value = "results/demo")]
-    out: PathBuf,
+    /// Output folder [default: <workspace>/results/demo].
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Further episodes (seeds seed+1, seed+2, ...) to score the controller on; only
     /// the first episode's trajectory is written.
     #[arg(long, default_value_t = 1)]
@@ -67,7 +68,15 @@ impl RewardTermSums {
 }
 
 pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
-    let config = OmniWheelConfig::load(&args.config)?;
+    let config_path = args
+        .config
+        .clone()
+        .unwrap_or_else(|| crate::experiments::configs_dir().join("env/train.ron"));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::experiments::repo_root().join("results/demo"));
+    let config = OmniWheelConfig::load(&config_path)?;
     let mut env = OmniWheel::new(config)?;
     let ctl = GoToGoal::new(env.layout());
     let (mut obs, info) = env.reset(Some(args.seed))?;
@@ -136,7 +145,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let info = last.info;
     let targets = env.scenario().targets.len();
     let summary = Summary {
-        config: args.config.display().to_string(),
+        config: crate::experiments::shown(&config_path),
         seed: args.seed,
         scenario: env.scenario().name.clone(),
         steps: info.step,
@@ -152,17 +161,16 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         mean_linear_speed_m_s: path / (info.step as f32 * dt),
     };
 
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let traj = args.out.join("trajectory.csv");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let traj = out.join("trajectory.csv");
     std::fs::write(&traj, csv)?;
-    let scenario_path = args.out.join("scenario.ron");
+    let scenario_path = out.join("scenario.ron");
     let pretty = ron::ser::PrettyConfig::default();
     std::fs::write(
         &scenario_path,
         ron::ser::to_string_pretty(env.scenario(), pretty)?,
     )?;
-    let summary_path = args.out.join("summary.json");
+    let summary_path = out.join("summary.json");
     std::fs::write(&summary_path, serde_json::to_string_pretty(&summary)?)?;
 
     println!(

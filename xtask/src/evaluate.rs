@@ -24,15 +24,17 @@ pub struct EvaluateArgs {
     /// Which controller.
     #[arg(long, value_enum)]
     planner: PlannerArg,
-    /// Environment config (RON).
-    #[arg(long, default_value = "configs/env/table6.ron")]
-    env: PathBuf,
+    /// Environment config (RON) [default: <workspace>/configs/env/table6.ron, found from
+    /// any directory]. A path you give is relative to the current directory.
+    #[arg(long)]
+    env: Option<PathBuf>,
     /// Number of episodes; episode k uses seed `seed + k`.
     #[arg(long, default_value_t = 100)]
     episodes: u64,
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Planner parameters (RON); defaults to the paper's values.
+    /// Planner parameters (RON) [default: the paper's values in
+    /// <workspace>/configs/baselines/<planner>.ron].
     #[arg(long)]
     params: Option<PathBuf>,
     /// Checkpoint folder of a trained policy (for `--planner policy`).
@@ -47,7 +49,7 @@ pub struct EvaluateArgs {
     /// Worker threads (default: all cores). Records do not depend on it.
     #[arg(long)]
     jobs: Option<usize>,
-    /// Output folder (default: results/evaluate/<planner>).
+    /// Output folder [default: <workspace>/results/evaluate/<planner>].
     #[arg(long)]
     out: Option<PathBuf>,
 }
@@ -56,7 +58,7 @@ fn planner(args: &EvaluateArgs) -> anyhow::Result<Planner> {
     let params = |default: &str| {
         args.params
             .clone()
-            .unwrap_or_else(|| PathBuf::from(default))
+            .unwrap_or_else(|| crate::experiments::repo_root().join(default))
     };
     Ok(match args.planner {
         PlannerArg::GoToGoal => Planner::GoToGoal { speed: 3.26 },
@@ -74,13 +76,18 @@ fn planner(args: &EvaluateArgs) -> anyhow::Result<Planner> {
 }
 
 pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {
-    let env = OmniWheelConfig::load(&args.env)?;
+    let env_path = args
+        .env
+        .clone()
+        .unwrap_or_else(|| crate::experiments::configs_dir().join("env/table6.ron"));
+    let env = OmniWheelConfig::load(&env_path)?;
     let planner = planner(args)?;
     let name = format!("{:?}", args.planner).to_lowercase();
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("results/evaluate").join(&name));
+    let out = args.out.clone().unwrap_or_else(|| {
+        crate::experiments::repo_root()
+            .join("results/evaluate")
+            .join(&name)
+    });
     std::fs::create_dir_all(&out)?;
     let seeds: Vec<u64> = (0..args.episodes).map(|k| args.seed + k).collect();
     let bar = runner::episode_bar(args.episodes, &planner.name());
@@ -104,7 +111,7 @@ pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {
     println!(
         "{} on {} ({} episodes from seed {}): success {:.1}% [95% CI {:.1}–{:.1}], collisions {:.2} ± {:.2}, reward {:.1} ± {:.1}, speed {:.2} m/s, plan {:.1} µs/step",
         s.controller,
-        args.env.display(),
+        crate::experiments::shown(&env_path),
         s.episodes,
         args.seed,
         100.0 * s.success_rate.mean,

@@ -16,7 +16,7 @@ pub struct TrainArgs {
     /// Training config (RON), e.g. configs/train/ppo-gru.ron.
     #[arg(long)]
     config: PathBuf,
-    /// Output folder (default: results/train/<config name>).
+    /// Output folder [default: <workspace>/results/train/<config name>].
     #[arg(long)]
     out: Option<PathBuf>,
     /// CPU backend: flex (default) or ndarray (needs `--features ndarray`).
@@ -81,10 +81,11 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "run".into());
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("results/train").join(name));
+    let out = args.out.clone().unwrap_or_else(|| {
+        crate::experiments::repo_root()
+            .join("results/train")
+            .join(name)
+    });
     train(config, env_config, &out, args.backend, args.resume)
 }
 

@@ -46,3 +46,29 @@ fn evaluate_writes_a_summary_and_episode_rows_for_each_planner() {
     assert!(!st.status.success());
     assert!(String::from_utf8_lossy(&st.stderr).contains("--checkpoint"));
 }
+
+/// The defaults (the Table 6 environment, the planners' parameter files, the output
+/// folder) are found from the workspace, so the command works from any directory.
+#[test]
+fn evaluate_with_defaults_works_outside_the_workspace() {
+    let elsewhere = tempfile::tempdir().unwrap();
+    let out = elsewhere.path().join("out");
+    let st = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .current_dir(elsewhere.path())
+        .args(["evaluate", "--planner", "apf", "--episodes", "1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    assert!(String::from_utf8_lossy(&st.stdout).contains("configs/env/table6.ron"));
+    assert!(out.join("summary.json").exists());
+    let help = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(["evaluate", "--help"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&help.stdout).contains("<workspace>/configs/env/table6.ron"));
+}

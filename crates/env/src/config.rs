@@ -224,7 +224,28 @@ impl OmniWheelConfig {
 
 /// Loads a scenario file (`Fixed(...)` or `Generated(...)`) and validates it.
 pub fn load_scenario(path: &Path) -> Result<ScenarioSource, ConfigError> {
-    let source: ScenarioSource = load_ron(path)?;
+    let source: ScenarioSource = load_ron(path).map_err(|e| match e {
+        // A bare `(...)` is what a scenario looks like without its kind: ron can only say
+        // that it expected an identifier.
+        ConfigError::Parse {
+            file,
+            line,
+            column,
+            field: None,
+            message,
+        } if message.contains("Expected identifier") => ConfigError::Parse {
+            file,
+            line,
+            column,
+            field: None,
+            message: format!(
+                "{message}: a scenario file starts with its kind, `Fixed(` (one layout) or \
+                 `Generated(` (a generator), e.g. `Fixed(name: \"u-trap\", bounds: ..., ...)`; \
+                 see configs/scenarios/"
+            ),
+        },
+        other => other,
+    })?;
     source
         .validate()
         .map_err(|e| ConfigError::from_scenario(path, "", e))?;
@@ -317,6 +338,23 @@ fn validate_episode(e: &EpisodeConfig, file: &Path) -> Result<(), ConfigError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_scenario_without_its_kind_gets_a_hint() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bare.ron");
+        let text = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/scenarios/u-trap.ron"),
+        )
+        .unwrap()
+        .replace("Fixed(", "(");
+        std::fs::write(&path, text).unwrap();
+        let err = load_scenario(&path).unwrap_err().to_string();
+        assert!(
+            err.contains("bare.ron") && err.contains("`Fixed(`"),
+            "{err}"
+        );
+    }
 
     #[test]
     fn misspelt_field_names_file_line_and_field() {

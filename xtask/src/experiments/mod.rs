@@ -59,8 +59,9 @@ pub struct ExperimentArgs {
     /// Training seeds per learned policy (overrides the profile's `seeds`).
     #[arg(long)]
     pub seeds: Option<usize>,
-    /// Results root: <out>/<experiment>/<profile>/ and <out>/policies/<profile>/.
-    #[arg(long, default_value = "results")]
+    /// Results root: <out>/<experiment>/<profile>/ and <out>/policies/<profile>/
+    /// [default: the workspace's results/, whatever the current directory].
+    #[arg(long, default_value_os_t = default_results())]
     pub out: PathBuf,
     /// CPU backend for the policies: flex (default) or ndarray (needs `--features ndarray`).
     #[arg(long, default_value = "flex")]
@@ -86,6 +87,11 @@ pub struct ExperimentArgs {
 pub fn repo_root() -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     root.canonicalize().unwrap_or(root)
+}
+
+/// The default results root: `<workspace>/results`.
+pub fn default_results() -> PathBuf {
+    repo_root().join("results")
 }
 
 /// The project's `configs/` folder.
@@ -1001,8 +1007,8 @@ pub fn command_line(ctx: &Ctx, experiment: &str) -> String {
     if let Some(a) = ctx.args.actions {
         s.push_str(&format!(" --actions {}", format!("{a:?}").to_lowercase()));
     }
-    if ctx.args.out != Path::new("results") {
-        s.push_str(&format!(" --out {}", ctx.args.out.display()));
+    if ctx.args.out != default_results() {
+        s.push_str(&format!(" --out {}", shown(&ctx.args.out)));
     }
     s
 }
