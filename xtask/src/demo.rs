@@ -149,7 +149,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         seed: args.seed,
         scenario: env.scenario().name.clone(),
         steps: info.step,
-        success: info.events.all_targets_reached && info.collisions == 0,
+        success: info.success(),
         targets_reached: info.targets_reached,
         targets,
         collisions: info.collisions,
@@ -207,7 +207,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
             loop {
                 let s = env.step(&ctl.act(&obs))?;
                 if s.terminated || s.truncated {
-                    wins += u64::from(s.info.events.all_targets_reached && s.info.collisions == 0);
+                    wins += u64::from(s.info.success());
                     collided += u64::from(s.info.collisions > 0);
                     break;
                 }

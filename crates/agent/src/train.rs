@@ -27,7 +27,7 @@ pub trait EpisodeOutcome {
 
 impl EpisodeOutcome for omninav_env::StepInfo {
     fn success(&self) -> bool {
-        self.events.all_targets_reached && self.collisions == 0
+        omninav_env::StepInfo::success(self)
     }
 }
 

@@ -7,7 +7,7 @@
 
 use crate::realism::RealismConfig;
 use crate::reward::RewardConfig;
-use omninav_kinematics::RobotConfig;
+use omninav_kinematics::{Footprint, RobotConfig};
 use omninav_world::{LidarConfig, Scenario, ScenarioError, ScenarioGenerator};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -116,6 +116,15 @@ impl ScenarioSource {
         }
     }
 
+    /// Checks that the robot (its footprint) fits the layout, or every layout drawn:
+    /// see [`Scenario::validate_robot`] and [`ScenarioGenerator::validate_robot`].
+    pub fn validate_robot(&self, footprint: &Footprint, reach: f32) -> Result<(), ScenarioError> {
+        match self {
+            ScenarioSource::Fixed(s) => s.validate_robot(footprint, reach),
+            ScenarioSource::Generated(g) => g.validate_robot(footprint, reach),
+        }
+    }
+
     /// The layout of the episode seeded with `seed`.
     pub fn scenario(&self, seed: u64) -> Result<Scenario, ScenarioError> {
         match self {
@@ -205,6 +214,10 @@ impl OmniWheelConfig {
         config.reward.validate(&reward_path)?;
         config.realism.validate(&realism_path)?;
         validate_episode(&config.episode, path)?;
+        config
+            .scenario
+            .validate_robot(&config.robot.footprint, config.episode.target_radius)
+            .map_err(|e| ConfigError::from_scenario(&scenario_path, "", e))?;
         Ok(config)
     }
 
@@ -218,6 +231,10 @@ impl OmniWheelConfig {
         validate_episode(&self.episode, here)?;
         self.scenario
             .validate()
+            .and_then(|()| {
+                self.scenario
+                    .validate_robot(&self.robot.footprint, self.episode.target_radius)
+            })
             .map_err(|e| ConfigError::from_scenario(here, "scenario.", e))
     }
 }

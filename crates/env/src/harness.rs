@@ -71,6 +71,12 @@ pub trait Controller {
     fn act(&mut self, percept: &Percept) -> BodyTwist;
 }
 
+/// The version of what decides an episode's record: bumped with every change to the
+/// environment or the harness that can change a record for the same config and seed
+/// (2: contact in evaluation mode is resolved so the robot never goes deeper, and a step in
+/// contact fails the episode). Cached results carry it in their key.
+pub const SCORING_VERSION: u32 = 2;
+
 /// One episode's outcome.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeRecord {
@@ -86,6 +92,9 @@ pub struct EpisodeRecord {
     /// The episode ran out of steps (`max_steps`) before it ended otherwise.
     #[serde(default)]
     pub timed_out: bool,
+    /// Steps in contact with an obstacle or the wall; any makes the episode a failure.
+    #[serde(default)]
+    pub contact_steps: u32,
     /// Steps at which the robot stood still: linear speed under [`IDLE_LINEAR`] and
     /// yaw rate under [`IDLE_ANGULAR`].
     #[serde(default)]
@@ -246,6 +255,7 @@ pub fn evaluate(
             terms: RewardTerms::default(),
             path_length: 0.0,
             timed_out: false,
+            contact_steps: 0,
             idle_steps: 0,
             turning: 0.0,
             mean_linear_speed: 0.0,
@@ -327,7 +337,8 @@ pub fn evaluate(
         record.steps = last.step;
         record.collisions = last.collisions;
         record.targets_reached = last.targets_reached;
-        record.success = last.events.all_targets_reached && last.collisions == 0;
+        record.success = last.success();
+        record.contact_steps = last.contact_steps;
         record.reward = last.episode_return;
         record.mean_linear_speed = (speed_total / n) as f32;
         record.mean_heading_error = (heading_total / n) as f32;

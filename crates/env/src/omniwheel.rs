@@ -6,7 +6,9 @@ use crate::reward::{self, EventFlags, RewardTerms};
 use crate::{Env, EnvError, Snapshot, Step};
 use glam::Vec2;
 use omninav_kinematics::{BodyTwist, Pose, saturate, world_to_body};
-use omninav_world::{Lidar, LidarScan, Nearest, ObstacleId, Scenario, World, disc_clearance};
+use omninav_world::{
+    Lidar, LidarScan, Nearest, ObstacleId, SWEEP_MARGIN, Scenario, World, disc_clearance,
+};
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -70,8 +72,14 @@ pub struct StepInfo {
     pub step: u32,
     /// Targets reached so far.
     pub targets_reached: usize,
-    /// Collisions counted so far (evaluation mode can count several).
+    /// Collisions counted so far (evaluation mode can count several): contacts begun,
+    /// including one present at the start.
     pub collisions: u32,
+    /// Steps so far at which the robot touched an obstacle or the wall (or was refused a
+    /// move that would have).
+    pub contact_steps: u32,
+    /// Whether the robot is in contact now.
+    pub in_contact: bool,
     /// Clearance to the nearest obstacle (m) and which it is.
     pub clearance: f32,
     #[serde(skip)]
@@ -81,6 +89,14 @@ pub struct StepInfo {
     pub goal_bearing: f32,
     /// Sum of rewards so far in this episode.
     pub episode_return: f32,
+}
+
+impl StepInfo {
+    /// The episode's success so far: every target reached without a collision or a
+    /// step in contact. The one success rule of the project.
+    pub fn success(&self) -> bool {
+        self.events.all_targets_reached && self.collisions == 0 && self.contact_steps == 0
+    }
 }
 
 /// The OmniWheel environment: one robot, one scenario per episode.
@@ -103,6 +119,7 @@ pub struct OmniWheel {
     step: u32,
     in_contact: bool,
     collisions: u32,
+    contact_steps: u32,
     episode_return: f32,
     episode_seed: u64,
     done: bool,
@@ -133,6 +150,7 @@ impl OmniWheel {
             step: 0,
             in_contact: false,
             collisions: 0,
+            contact_steps: 0,
             episode_return: 0.0,
             episode_seed: 0,
             done: true,
@@ -236,6 +254,8 @@ impl OmniWheel {
             step: self.step,
             targets_reached: self.target,
             collisions: self.collisions,
+            contact_steps: self.contact_steps,
+            in_contact: self.in_contact,
             clearance: nearest.clearance,
             nearest: nearest.obstacle,
             goal_distance,
@@ -291,10 +311,17 @@ impl Env for OmniWheel {
         self.target = 0;
         self.step = 0;
         self.collisions = 0;
+        self.contact_steps = 0;
         self.episode_return = 0.0;
         self.done = false;
         let fp = self.config.robot.footprint;
         self.in_contact = self.world.collides(&fp, &self.pose);
+        if self.in_contact && self.config.episode.mode == EpisodeMode::Evaluation {
+            // Validation keeps hand-written starts clear; a start in contact anyway (a
+            // mover at t = 0, a scenario built in code) is a collision from the outset.
+            self.collisions = 1;
+            self.contact_steps = 1;
+        }
         self.world.scan(&self.lidar, &self.pose, &mut self.scan);
         let nearest = self.world.nearest(&fp, &self.pose);
         let info = self.info(
@@ -354,31 +381,53 @@ impl Env for OmniWheel {
         self.step += 1;
         self.world.set_time(self.step as f64 * dt as f64);
 
-        let at_moved = self.world.nearest(&fp, &moved);
-        let contact = at_moved.clearance <= 0.0;
-        let new_contact = contact && !self.in_contact;
+        let go = self.world.nearest_by_kind(&fp, &moved);
+        let at_moved = go.nearest();
         let training = cfg.episode.mode == EpisodeMode::Training;
         let mut nearest = at_moved;
         let failure;
+        let contact;
         if training {
+            contact = at_moved.clearance <= 0.0;
             self.pose = moved;
             self.velocity = v_next;
             failure = contact;
         } else {
-            if contact && !self.world.collides(&fp, &prev_pose) {
-                // The move caused the contact: undo it; the robot stops.
-                self.pose = prev_pose;
-                self.velocity = BodyTwist::ZERO;
-                nearest = self.world.nearest(&fp, &self.pose);
+            // A move may leave a contact but never enter one or go deeper. Fixed
+            // obstacles (walls included): from a clear pose the whole segment to the new
+            // pose must stay clear, so no step cuts a corner or crosses a thin wall; from
+            // a pose in contact (only a start built in code gets there) the move must
+            // increase the clearance. Movers: the new clearance must be positive or
+            // larger than if the robot stood still. Else the move is undone and the
+            // robot stops. A mover still drives into a standing robot: that is contact
+            // too.
+            let stay = self.world.nearest_by_kind(&fp, &prev_pose);
+            let fixed_ok = if stay.fixed.clearance > SWEEP_MARGIN {
+                self.world.fixed_path_clear(&fp, &prev_pose, &moved)
             } else {
+                go.fixed.clearance > stay.fixed.clearance
+            };
+            let movers_ok =
+                go.movers.clearance > 0.0 || go.movers.clearance > stay.movers.clearance;
+            if fixed_ok && movers_ok {
                 self.pose = moved;
                 self.velocity = v_next;
+            } else {
+                self.pose = prev_pose;
+                self.velocity = BodyTwist::ZERO;
+                nearest = stay.nearest();
             }
-            failure = new_contact && cfg.reward.collision_penalty_in_evaluation;
+            // A refused move into an obstacle is a bump: contact as much as standing in it.
+            contact = !fixed_ok || at_moved.clearance <= 0.0 || nearest.clearance <= 0.0;
+            failure = contact && !self.in_contact && cfg.reward.collision_penalty_in_evaluation;
         }
+        let new_contact = contact && !self.in_contact;
         let collision = if training { contact } else { new_contact };
         if collision {
             self.collisions += 1;
+        }
+        if contact {
+            self.contact_steps += 1;
         }
         self.in_contact = contact;
 
@@ -458,6 +507,9 @@ pub struct OmniWheelState {
     step: u32,
     in_contact: bool,
     collisions: u32,
+    /// Absent from states saved before it was counted: read as 0.
+    #[serde(default)]
+    contact_steps: u32,
     episode_return: f32,
     episode_seed: u64,
     done: bool,
@@ -477,6 +529,7 @@ impl Snapshot for OmniWheel {
             step: self.step,
             in_contact: self.in_contact,
             collisions: self.collisions,
+            contact_steps: self.contact_steps,
             episode_return: self.episode_return,
             episode_seed: self.episode_seed,
             done: self.done,
@@ -497,6 +550,7 @@ impl Snapshot for OmniWheel {
         self.step = s.step;
         self.in_contact = s.in_contact;
         self.collisions = s.collisions;
+        self.contact_steps = s.contact_steps;
         self.episode_return = s.episode_return;
         self.episode_seed = s.episode_seed;
         self.done = s.done;

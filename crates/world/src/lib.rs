@@ -27,7 +27,10 @@ pub use scenario::{
     StaticGen, StaticKind, TargetGen,
 };
 pub use shapes::{ConvexPart, Part, ShapeSpec};
-pub use world::{MoverState, Nearest, ObstacleId, World, disc_clearance, wall_clearance};
+pub use world::{
+    ByKind, MoverState, Nearest, ObstacleId, SWEEP_MARGIN, SWEEP_MAX_STEPS, World, disc_clearance,
+    wall_clearance,
+};
 
 use thiserror::Error;
 

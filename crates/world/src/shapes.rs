@@ -59,6 +59,19 @@ pub enum Part {
     Convex(ConvexPart),
 }
 
+impl Part {
+    /// Distance (m) from `q` to the part: 0 or less inside (minus the depth).
+    pub fn distance_to_point(&self, q: Vec2) -> f32 {
+        match self {
+            Part::Disc { center, radius } => (q - *center).length() - radius,
+            Part::Convex(c) => {
+                use parry2d::query::PointQuery;
+                c.polygon.distance_to_local_point(q, false)
+            }
+        }
+    }
+}
+
 /// A convex polygon with what the hot loops need: counter-clockwise vertices with
 /// outward edge normals for the ray test, and a bounding circle for culling. The
 /// parry2d polygon serves the distance queries.

@@ -22,11 +22,31 @@ pub enum ObstacleId {
 }
 
 /// The closest obstacle to the footprint and the clearance to it (m). Clearance is
-/// the gap between footprint and obstacle boundary; 0 or less means contact.
+/// the signed gap between footprint and obstacle boundary: 0 or less means contact, and
+/// below 0 it is minus the penetration depth.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Nearest {
     pub obstacle: ObstacleId,
     pub clearance: f32,
+}
+
+/// [`World::nearest_by_kind`]: the closest fixed obstacle (walls included) and the
+/// closest mover (clearance +∞ without movers).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ByKind {
+    pub fixed: Nearest,
+    pub movers: Nearest,
+}
+
+impl ByKind {
+    /// The closer of the two.
+    pub fn nearest(&self) -> Nearest {
+        if self.movers.clearance < self.fixed.clearance {
+            self.movers
+        } else {
+            self.fixed
+        }
+    }
 }
 
 /// A moving obstacle's state at the world's current time.
@@ -241,24 +261,35 @@ impl World {
             .collect()
     }
 
-    /// The obstacle closest to the footprint at `pose`, walls included.
+    /// The closest obstacle of all (walls, static parts, movers) and its clearance.
     pub fn nearest(&self, footprint: &Footprint, pose: &Pose) -> Nearest {
+        self.nearest_by_kind(footprint, pose).nearest()
+    }
+
+    /// The closest fixed obstacle (walls and static parts) and the closest mover, apart:
+    /// contact with a mover that drove into the robot must not let the robot move deeper
+    /// into a wall, and the other way round.
+    pub fn nearest_by_kind(&self, footprint: &Footprint, pose: &Pose) -> ByKind {
+        let mut movers = Nearest {
+            obstacle: ObstacleId::Wall,
+            clearance: f32::INFINITY,
+        };
+        for (i, m) in self.movers.iter().enumerate() {
+            let c = disc_clearance(footprint, pose, m.position, m.radius);
+            consider(&mut movers, ObstacleId::Mover(i), c);
+        }
+        ByKind {
+            fixed: self.nearest_fixed(footprint, pose),
+            movers,
+        }
+    }
+
+    /// The closest fixed obstacle: the walls and the static parts, which never move.
+    pub fn nearest_fixed(&self, footprint: &Footprint, pose: &Pose) -> Nearest {
         let mut best = Nearest {
             obstacle: ObstacleId::Wall,
             clearance: wall_clearance(footprint, pose, &self.bounds),
         };
-        let consider = |best: &mut Nearest, obstacle, clearance: f32| {
-            if clearance < best.clearance {
-                *best = Nearest {
-                    obstacle,
-                    clearance,
-                };
-            }
-        };
-        for (i, m) in self.movers.iter().enumerate() {
-            let c = disc_clearance(footprint, pose, m.position, m.radius);
-            consider(&mut best, ObstacleId::Mover(i), c);
-        }
         for d in &self.discs {
             let c = disc_clearance(footprint, pose, d.center, d.radius);
             consider(&mut best, ObstacleId::Static(d.owner), c);
@@ -277,11 +308,57 @@ impl World {
         best
     }
 
+    /// Whether the footprint, carried along the straight segment from `from` to `to`
+    /// (position and heading interpolated linearly, the heading the short way round),
+    /// stays clear of every fixed obstacle, the end pose included. A step checked only at
+    /// its ends could cut a corner or, fast enough, cross a thin wall.
+    ///
+    /// Conservative advancement, exact up to [`SWEEP_MARGIN`]: no point of the footprint
+    /// moves farther than `|Δp| + R·|Δθ|` over the whole segment (R the circumradius),
+    /// and a clearance cannot shrink faster than its points move, so from a pose with
+    /// clearance `c` the next `c / (|Δp| + R·|Δθ|)` of the segment is clear. A segment that
+    /// comes within the margin of an obstacle, or needs more than [`SWEEP_MAX_STEPS`]
+    /// advances, counts as blocked.
+    pub fn fixed_path_clear(&self, footprint: &Footprint, from: &Pose, to: &Pose) -> bool {
+        let dp = to.position() - from.position();
+        let dth = wrap_angle(to.theta - from.theta);
+        let reach = dp.length() + footprint.circumradius() * dth.abs();
+        let at = |s: f32| Pose::new(from.x + dp.x * s, from.y + dp.y * s, from.theta + dth * s);
+        let mut s = 0.0f32;
+        for _ in 0..SWEEP_MAX_STEPS {
+            let c = self.nearest_fixed(footprint, &at(s)).clearance;
+            if c <= SWEEP_MARGIN {
+                return false;
+            }
+            if s >= 1.0 || reach <= 0.0 {
+                return true;
+            }
+            s = (s + (c - SWEEP_MARGIN * 0.5) / reach).min(1.0);
+        }
+        false
+    }
+
     /// Whether the footprint at `pose` touches any obstacle or the map wall.
     pub fn collides(&self, footprint: &Footprint, pose: &Pose) -> bool {
         self.nearest(footprint, pose).clearance <= 0.0
     }
 }
+
+/// Keeps the closer of `best` and (`obstacle`, `clearance`).
+fn consider(best: &mut Nearest, obstacle: ObstacleId, clearance: f32) {
+    if clearance < best.clearance {
+        *best = Nearest {
+            obstacle,
+            clearance,
+        };
+    }
+}
+
+/// The gap (m) under which [`World::fixed_path_clear`] calls a swept footprint blocked.
+pub const SWEEP_MARGIN: f32 = 1e-4;
+/// The advances [`World::fixed_path_clear`] takes at most before it calls a sweep blocked
+/// (a sweep grazing an obstacle at just above the margin).
+pub const SWEEP_MAX_STEPS: usize = 64;
 
 /// Visits beam indices in the window, wrapping around N.
 #[inline]
@@ -334,12 +411,21 @@ pub fn wall_clearance(footprint: &Footprint, pose: &Pose, bounds: &Bounds) -> f3
         .fold(f32::INFINITY, f32::min)
 }
 
+/// Signed, as for discs and walls: the distance when apart, minus the penetration depth
+/// when overlapping (parry's distance query stops at 0, its contact query goes below).
 fn convex_clearance(footprint: &Footprint, pose: &Pose, part: &ConvexPart) -> f32 {
     let cuboid = Cuboid::new(footprint.half_extents());
     let fp_pose = PPose::new(pose.position(), pose.theta);
-    query::distance(&fp_pose, &cuboid, &PPose::identity(), &part.polygon)
+    let d = query::distance(&fp_pose, &cuboid, &PPose::identity(), &part.polygon)
         .map(|d| d.distance)
-        .unwrap_or(0.0)
+        .unwrap_or(0.0);
+    if d > 0.0 {
+        return d;
+    }
+    query::contact(&fp_pose, &cuboid, &PPose::identity(), &part.polygon, 0.0)
+        .ok()
+        .flatten()
+        .map_or(0.0, |c| c.dist.min(0.0))
 }
 
 #[cfg(test)]
@@ -414,6 +500,41 @@ mod tests {
         assert!((all[2].1 - (10.0 - 1.0 - 0.383)).abs() < 1e-4);
         assert!(!w.collides(&f, &pose));
         assert!(w.collides(&f, &Pose::new(2.2, 0.0, 0.0)));
+        // Overlapping, the clearance is minus the penetration depth: the front face at
+        // x + 0.383 is inside the box's face at 2.5 by 0.1.
+        let deep = w.nearest(&f, &Pose::new(2.217, 0.0, 0.0));
+        assert!((deep.clearance + 0.1).abs() < 1e-3, "{}", deep.clearance);
+        let deeper = w.nearest(&f, &Pose::new(2.317, 0.0, 0.0));
+        assert!(deeper.clearance < deep.clearance);
+    }
+
+    #[test]
+    fn by_kind_keeps_movers_and_fixed_obstacles_apart() {
+        let f = Footprint::default();
+        let mut s = empty(25.0);
+        s.static_obstacles.push(ShapeSpec::Box {
+            center: Vec2::new(3.0, 0.0),
+            half_extents: Vec2::new(0.5, 2.0),
+            angle: 0.0,
+        });
+        let w0 = World::new(&s).unwrap();
+        assert_eq!(
+            w0.nearest_by_kind(&f, &Pose::default()).movers.clearance,
+            f32::INFINITY
+        );
+        s.moving_obstacles.push(MoverSpec {
+            start: Vec2::new(-1.5, 0.0),
+            end: Vec2::new(-1.5, 1.0),
+            radius: 1.0,
+            speed: 0.0,
+            phase: 0.0,
+        });
+        let w = World::new(&s).unwrap();
+        let k = w.nearest_by_kind(&f, &Pose::default());
+        assert_eq!(k.movers.obstacle, ObstacleId::Mover(0));
+        assert!((k.movers.clearance - (1.5 - 0.383 - 1.0)).abs() < 1e-4);
+        assert_eq!(k.fixed.obstacle, ObstacleId::Static(0));
+        assert_eq!(w.nearest(&f, &Pose::default()), k.movers);
     }
 
     #[test]

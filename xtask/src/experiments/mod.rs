@@ -409,7 +409,12 @@ impl Ctx {
         env: &OmniWheelConfig,
         seeds: &[u64],
     ) -> anyhow::Result<Vec<EpisodeRecord>> {
-        let inputs = canonical(&json!({ "planner": planner, "env": env, "seeds": seeds }));
+        let inputs = canonical(&json!({
+            "planner": planner,
+            "env": env,
+            "seeds": seeds,
+            "scoring": omninav_env::harness::SCORING_VERSION,
+        }));
         self.cached(dir, key, &inputs, || {
             let bar = runner::episode_bar(seeds.len() as u64, key);
             let r = runner::run_episodes(planner, env, seeds, self.args.backend, self.jobs, &bar);
@@ -559,6 +564,7 @@ impl Ctx {
         canonical(&json!({
             "files": files,
             "version": env!("CARGO_PKG_VERSION"),
+            "scoring": omninav_env::harness::SCORING_VERSION,
             "profile": self.profile_name,
             "max_steps": self.profile.max_steps,
             "first_seed": self.profile.first_seed,
@@ -1217,6 +1223,7 @@ mod tests {
             terms: Default::default(),
             path_length: 1.0,
             timed_out: !success,
+            contact_steps: 0,
             idle_steps: 0,
             turning: 0.0,
             mean_linear_speed: 1.0,
