@@ -218,6 +218,16 @@ pub fn run_episodes(
         .collect())
 }
 
+/// `v` as one CSV field (RFC 4180): quoted when it holds a comma, a quote or a line
+/// break, as the arms' names of the protocol study do ("PPO-GRU, raw obs").
+pub fn csv_field(v: &str) -> std::borrow::Cow<'_, str> {
+    if v.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", v.replace('"', "\"\"")).into()
+    } else {
+        v.into()
+    }
+}
+
 /// Per-episode records as CSV, one row per episode, every reward term a column.
 pub fn records_csv(records: &[EpisodeRecord], extra: &[(&str, String)]) -> String {
     let mut s = String::new();
@@ -233,7 +243,7 @@ pub fn records_csv(records: &[EpisodeRecord], extra: &[(&str, String)]) -> Strin
     s.push_str(",error\n");
     for r in records {
         for (_, v) in extra {
-            write!(s, "{v},").unwrap();
+            write!(s, "{},", csv_field(v)).unwrap();
         }
         write!(
             s,
@@ -339,7 +349,7 @@ mod tests {
             max_plan_us: 2.0,
             error: Some("a, b".into()),
         };
-        let csv = records_csv(&[r.clone(), r], &[("speed", "1.5".into())]);
+        let csv = records_csv(&[r.clone(), r.clone()], &[("speed", "1.5".into())]);
         let lines: Vec<_> = csv.lines().collect();
         assert_eq!(lines.len(), 3);
         assert!(lines[0].starts_with("speed,seed,success"));
@@ -349,5 +359,15 @@ mod tests {
             lines[1].split(',').count(),
             "the comma in the error is escaped"
         );
+        // A label with a comma is one quoted field.
+        let csv = records_csv(&[r.clone()], &[("planner", "PPO, raw obs".into())]);
+        assert!(
+            csv.lines()
+                .nth(1)
+                .unwrap()
+                .starts_with("\"PPO, raw obs\",7,true")
+        );
+        assert_eq!(csv_field("a \"b\""), "\"a \"\"b\"\"\"");
+        assert_eq!(csv_field("plain"), "plain");
     }
 }

@@ -11,7 +11,7 @@
 use super::ablation::training_curve;
 use super::{Ctx, EpisodesCsv, Row, Spread, Trained, md_figure, md_table, shown};
 use crate::plot;
-use crate::runner::{Planner, PolicyRef};
+use crate::runner::{self, Planner, PolicyRef};
 use anyhow::Context;
 use omninav_agent::{ActionMode, TrainConfig};
 use omninav_env::OmniWheelConfig;
@@ -339,7 +339,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                 }
                 curve_csv.push_str(&format!(
                     "{},{},{},{:.4},{:.4},{:.4},{:.4},{:.2},{:.2}\n",
-                    arm.name,
+                    runner::csv_field(&arm.name),
                     r.train_seed,
                     s.steps,
                     training,
