@@ -360,7 +360,10 @@ mod tests {
             "the comma in the error is escaped"
         );
         // A label with a comma is one quoted field.
-        let csv = records_csv(&[r.clone()], &[("planner", "PPO, raw obs".into())]);
+        let csv = records_csv(
+            std::slice::from_ref(&r),
+            &[("planner", "PPO, raw obs".into())],
+        );
         assert!(
             csv.lines()
                 .nth(1)

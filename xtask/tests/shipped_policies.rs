@@ -1,0 +1,82 @@
+//! The paper profile's pretrained policies in docs/results/paper/policies/ still load and
+//! act, and still are the policies of the shipped training configs: a change to the model
+//! format, to a training config or to an environment file would otherwise orphan them
+//! silently (`reproduce --profile paper` would retrain for hours instead of reusing them).
+
+use omninav_agent::TrainConfig;
+use omninav_env::OmniWheelConfig;
+use std::path::Path;
+use std::process::Command;
+
+#[test]
+fn the_shipped_paper_policies_load_act_and_match_their_configs() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let shipped = root.join("docs/results/paper/policies");
+    let mut dirs: Vec<_> = std::fs::read_dir(&shipped)
+        .unwrap_or_else(|e| panic!("{}: {e}", shipped.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    assert!(!dirs.is_empty(), "no policy in {}", shipped.display());
+    for dir in dirs {
+        let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+        let (slug, seed) = name.rsplit_once("-seed").expect("<slug>-seed<k>");
+        let file = match slug {
+            "ppo-gru" => "ppo-gru.ron",
+            "ppo" => "ppo-mlp.ron",
+            other => panic!("{name}: unknown policy {other}"),
+        };
+        // What the paper profile would train for this seed (Ctx::policy).
+        let cfg_path = root.join("configs/train").join(file);
+        let mut config = TrainConfig::load(&cfg_path).unwrap();
+        config.seed += seed.parse::<u64>().unwrap();
+        let env = OmniWheelConfig::load(&config.env_path(&cfg_path)).unwrap();
+        let state: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("state.json")).unwrap()).unwrap();
+        let trained: TrainConfig = serde_json::from_value(state["config"].clone()).unwrap();
+        assert_eq!(
+            trained, config,
+            "{name} was trained with another config than configs/train/{file} gives now"
+        );
+        assert!(
+            state["steps"].as_u64().unwrap() >= config.total_steps,
+            "{name}: partial"
+        );
+        let shipped_env: OmniWheelConfig =
+            ron::from_str(&std::fs::read_to_string(dir.join("env.ron")).unwrap()).unwrap();
+        assert_eq!(shipped_env, env, "{name}: the training environment changed");
+        assert!(dir.join("metrics.csv").exists() && dir.join("config.ron").exists());
+
+        // The command docs/REPRODUCING.md gives, from the workspace root.
+        let out = tempfile::tempdir().unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+            .current_dir(&root)
+            .args([
+                "evaluate",
+                "--planner",
+                "policy",
+                "--episodes",
+                "2",
+                "--checkpoint",
+            ])
+            .arg(&dir)
+            .args(["--env", "configs/env/table6.ron", "--out"])
+            .arg(out.path())
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.path().join("summary.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(summary["episodes"], 2, "{name}");
+        // It acts: the robot moves (a policy that loaded as zeros would stand still).
+        let speed = summary["mean_linear_speed"]["mean"].as_f64().unwrap();
+        assert!(speed > 0.5, "{name}: mean speed {speed} m/s");
+    }
+}
