@@ -24,6 +24,7 @@ seeds=${SEEDS:-0 1 2}
 slugs=${*:-ppo-gru ppo}
 runs=results/policies/paper
 shipped=docs/results/paper/policies
+mkdir -p "$runs"
 for slug in $slugs; do
   case $slug in
     ppo-gru) config=configs/train/ppo-gru.ron; arm=${ARM_PPO_GRU:-ppo-gru-raw-obs} ;;

@@ -235,7 +235,7 @@ pub fn records_csv(records: &[EpisodeRecord], extra: &[(&str, String)]) -> Strin
         write!(s, "{k},").unwrap();
     }
     s.push_str(
-        "seed,success,collisions,contact_steps,targets_reached,targets,steps,timed_out,idle_steps,reward,path_length,turning,mean_linear_speed,mean_heading_error,mean_plan_us,max_plan_us",
+        "seed,success,collisions,contact_steps,mover_contact_steps,targets_reached,targets,steps,timed_out,idle_steps,reward,path_length,turning,mean_linear_speed,mean_heading_error,mean_plan_us,max_plan_us",
     );
     for n in RewardTerms::NAMES {
         write!(s, ",{n}").unwrap();
@@ -247,11 +247,12 @@ pub fn records_csv(records: &[EpisodeRecord], extra: &[(&str, String)]) -> Strin
         }
         write!(
             s,
-            "{},{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.4},{:.4},{:.2},{:.2}",
+            "{},{},{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.4},{:.4},{:.2},{:.2}",
             r.seed,
             r.success,
             r.collisions,
             r.contact_steps,
+            r.mover_contact_steps,
             r.targets_reached,
             r.targets,
             r.steps,
@@ -341,6 +342,7 @@ mod tests {
             path_length: 2.0,
             timed_out: false,
             contact_steps: 0,
+            mover_contact_steps: 0,
             idle_steps: 3,
             turning: 0.5,
             mean_linear_speed: 1.0,

@@ -7,7 +7,7 @@ use crate::reward::RewardTerms;
 use crate::{Env, EnvError};
 use glam::Vec2;
 use omninav_kinematics::{BodyTwist, Footprint, Pose, SpeedLimits};
-use omninav_world::{Bounds, LidarScan, ShapeSpec};
+use omninav_world::{Bounds, LidarScan, ObstacleId, ShapeSpec};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -74,8 +74,9 @@ pub trait Controller {
 /// The version of what decides an episode's record: bumped with every change to the
 /// environment or the harness that can change a record for the same config and seed
 /// (2: contact in evaluation mode is resolved so the robot never goes deeper, and a step in
-/// contact fails the episode). Cached results carry it in their key.
-pub const SCORING_VERSION: u32 = 2;
+/// contact fails the episode; 3: records count the contact steps with movers apart).
+/// Cached results carry it in their key.
+pub const SCORING_VERSION: u32 = 3;
 
 /// One episode's outcome.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -95,6 +96,10 @@ pub struct EpisodeRecord {
     /// Steps in contact with an obstacle or the wall; any makes the episode a failure.
     #[serde(default)]
     pub contact_steps: u32,
+    /// Of those, the steps whose nearest obstacle was a mover; the rest touched a wall or
+    /// a static obstacle.
+    #[serde(default)]
+    pub mover_contact_steps: u32,
     /// Steps at which the robot stood still: linear speed under [`IDLE_LINEAR`] and
     /// yaw rate under [`IDLE_ANGULAR`].
     #[serde(default)]
@@ -256,6 +261,7 @@ pub fn evaluate(
             path_length: 0.0,
             timed_out: false,
             contact_steps: 0,
+            mover_contact_steps: 0,
             idle_steps: 0,
             turning: 0.0,
             mean_linear_speed: 0.0,
@@ -304,6 +310,9 @@ pub fn evaluate(
             record.turning += omninav_kinematics::wrap_angle(i.pose.theta - prev.theta).abs();
             if i.velocity.linear().length() < IDLE_LINEAR && i.velocity.omega.abs() < IDLE_ANGULAR {
                 record.idle_steps += 1;
+            }
+            if i.in_contact && matches!(i.nearest, ObstacleId::Mover(_)) {
+                record.mover_contact_steps += 1;
             }
             speed_total += i.velocity.linear().length() as f64;
             heading_total += i.goal_bearing.abs() as f64;

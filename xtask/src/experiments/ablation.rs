@@ -2,8 +2,8 @@
 //! E1b the crossing-obstacle trajectories (Fig. 11), E1c Table 6.
 
 use super::{
-    Agent, Ctx, Episode, EpisodesCsv, Row, Run, Spread, Trained, Verdict, map_of, md_figure,
-    md_table, md_verdicts, success_bars,
+    Agent, Ctx, Episode, EpisodesCsv, FailureKinds, Row, Run, Spread, Trained, Verdict, map_of,
+    md_figure, md_table, md_verdicts, success_bars,
 };
 use crate::plot;
 use crate::runner::Planner;
@@ -423,6 +423,8 @@ fn report(
         "table6_success",
         "Success rate, ours and the paper's",
     ));
+    s.push_str("How the failed episodes failed (episodes pooled over training seeds; an episode can count in several columns):\n\n");
+    s.push_str(&FailureKinds::table(rows));
     s.push_str("## E1a — training curves (Fig. 10)\n\n");
     let fmt = |m: &serde_json::Map<String, serde_json::Value>, k: &str, scale: f64| {
         m.get(k)

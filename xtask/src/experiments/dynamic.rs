@@ -3,8 +3,8 @@
 //! snapshots (Fig. 16).
 
 use super::{
-    Agent, Ctx, Episode, EpisodesCsv, Row, Run, Trained, Verdict, map_of, md_figure, md_table,
-    md_verdicts,
+    Agent, Ctx, Episode, EpisodesCsv, FailureKinds, Row, Run, Trained, Verdict, map_of, md_figure,
+    md_table, md_verdicts,
 };
 use crate::plot;
 use serde_json::json;
@@ -182,6 +182,8 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
          averaged over episodes.\n\n",
         sec.episodes, sec.env
     ));
+    s.push_str("How the failed episodes failed (pooled over training seeds):\n\n");
+    s.push_str(&FailureKinds::table(std::slice::from_ref(&row)));
     s.push_str(&md_figure(
         "fig16_snapshots",
         "The episode, movers at four times",

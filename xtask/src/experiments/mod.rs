@@ -830,6 +830,75 @@ pub struct Row {
     pub mean_linear_speed: Spread,
     pub path_length: Spread,
     pub pooled: Summary,
+    /// How the failed episodes, pooled over training seeds, failed.
+    #[serde(default)]
+    pub failures: FailureKinds,
+}
+
+/// How a batch's failed episodes failed. The kinds overlap: an episode can touch a mover
+/// and later time out.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FailureKinds {
+    pub episodes: usize,
+    pub failed: usize,
+    /// Failed although every target was reached: a contact on the way.
+    pub all_targets_reached: usize,
+    /// Some step in contact with a mover.
+    pub touched_mover: usize,
+    /// Some step in contact with a wall or a static obstacle.
+    pub touched_fixed: usize,
+    /// Ran out of steps.
+    pub timed_out: usize,
+    /// The controller could not start.
+    pub errors: usize,
+}
+
+impl FailureKinds {
+    pub fn of(records: &[EpisodeRecord]) -> Self {
+        let failed: Vec<_> = records.iter().filter(|r| !r.success).collect();
+        let count = |f: &dyn Fn(&EpisodeRecord) -> bool| failed.iter().filter(|r| f(r)).count();
+        Self {
+            episodes: records.len(),
+            failed: failed.len(),
+            all_targets_reached: count(&|r| r.targets_reached == r.targets),
+            touched_mover: count(&|r| r.mover_contact_steps > 0),
+            touched_fixed: count(&|r| r.contact_steps > r.mover_contact_steps),
+            timed_out: count(&|r| r.timed_out),
+            errors: count(&|r| r.error.is_some()),
+        }
+    }
+
+    /// A markdown table of the rows' failure kinds, counts of pooled episodes.
+    pub fn table(rows: &[Row]) -> String {
+        let body: Vec<Vec<String>> = rows
+            .iter()
+            .map(|r| {
+                let f = &r.failures;
+                let mut cells = vec![r.planner.clone(), format!("{} of {}", f.failed, f.episodes)];
+                cells.extend(
+                    [
+                        f.all_targets_reached,
+                        f.touched_mover,
+                        f.touched_fixed,
+                        f.timed_out,
+                    ]
+                    .map(|n| n.to_string()),
+                );
+                cells
+            })
+            .collect();
+        md_table(
+            &[
+                "planner",
+                "failed",
+                "every target reached, but a contact",
+                "touched a mover",
+                "touched a wall or static obstacle",
+                "timed out",
+            ],
+            &body,
+        )
+    }
 }
 
 impl Row {
@@ -850,6 +919,7 @@ impl Row {
             mean_linear_speed: spread(&|s| s.mean_linear_speed.mean),
             path_length: spread(&|s| s.path_length.mean),
             pooled: Summary::of(planner, &all),
+            failures: FailureKinds::of(&all),
         }
     }
 
@@ -984,6 +1054,9 @@ impl Outputs {
             "command": command_line(ctx, experiment),
             "elapsed_s": self.elapsed_s(),
             "evaluation_s": ctx.work_s.get(),
+            // Learned policies' numbers are bit-identical only on the same kind of CPU
+            // (docs/RELIABILITY.md), so a result names the one it ran on.
+            "cpu": crate::runner::cpu_model(),
             "finished_unix_s": std::time::SystemTime::now()
                 .duration_since(std::time::UNIX_EPOCH)
                 .map_or(0, |d| d.as_secs()),
@@ -1106,11 +1179,12 @@ pub fn write_overview(
         let verdicts: Vec<Verdict> =
             serde_json::from_value(summary["results"]["verdicts"].clone()).unwrap_or_default();
         s.push_str(&format!(
-            "- [{exp}]({}): {} of {} claims hold (evaluations {:.0} s)\n",
+            "- [{exp}]({}): {} of {} claims hold (evaluations {:.0} s on {})\n",
             link(exp),
             verdicts.iter().filter(|v| v.holds).count(),
             verdicts.len(),
-            summary["evaluation_s"].as_f64().unwrap_or(f64::NAN)
+            summary["evaluation_s"].as_f64().unwrap_or(f64::NAN),
+            summary["cpu"].as_str().unwrap_or("an unrecorded CPU")
         ));
         rows.extend(verdicts.into_iter().map(|v| {
             vec![
@@ -1155,9 +1229,51 @@ pub fn publish(ctx: &Ctx, experiments: &[&str], dest: &Path) -> anyhow::Result<(
             })?;
         }
     }
-    write_overview(ctx, experiments, &dest.join("README.md"), |e| {
-        format!("{e}/report.md")
-    })
+    let readme = dest.join("README.md");
+    write_overview(ctx, experiments, &readme, |e| format!("{e}/report.md"))?;
+    let others = other_published(dest, experiments)?;
+    if !others.is_empty() {
+        let mut s = std::fs::read_to_string(&readme)?;
+        s.push_str("## Also in this folder\n\n");
+        s.push_str(&others);
+        write_atomic(&readme, s.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// What else a publish folder holds (studies published by their own commands, shipped
+/// policies): the overview links them, as publishing the four experiments leaves them be.
+fn other_published(dest: &Path, experiments: &[&str]) -> anyhow::Result<String> {
+    let mut dirs: Vec<_> = std::fs::read_dir(dest)?
+        .filter_map(Result::ok)
+        .filter(|e| e.path().is_dir())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|name| !experiments.contains(&name.as_str()))
+        .collect();
+    dirs.sort();
+    let mut s = String::new();
+    for name in dirs {
+        let dir = dest.join(&name);
+        if dir.join("report.md").exists() {
+            s.push_str(&format!("- [{name}]({name}/report.md)\n"));
+        } else {
+            let mut policies: Vec<_> = std::fs::read_dir(&dir)?
+                .filter_map(Result::ok)
+                .filter(|e| e.path().join("model.bpk").exists())
+                .map(|e| format!("`{}`", e.file_name().to_string_lossy()))
+                .collect();
+            if policies.is_empty() {
+                continue;
+            }
+            policies.sort();
+            s.push_str(&format!(
+                "- [{name}]({name}/): trained policies, reused by this profile instead of \
+                 training: {}\n",
+                policies.join(", ")
+            ));
+        }
+    }
+    Ok(s)
 }
 
 /// A markdown table.
@@ -1224,6 +1340,7 @@ mod tests {
             path_length: 1.0,
             timed_out: !success,
             contact_steps: 0,
+            mover_contact_steps: 0,
             idle_steps: 0,
             turning: 0.0,
             mean_linear_speed: 1.0,
