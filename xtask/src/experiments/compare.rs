@@ -88,10 +88,19 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let env = ctx.env(&sec.u_trap_env)?;
     let dt = env.episode.dt;
     let seed = ctx.profile.first_seed;
-    let e2a: Vec<Episode> = [&apf, &policy, &astar, &dwa]
-        .iter()
-        .map(|p| ctx.trajectory(p, &env, seed))
-        .collect::<anyhow::Result<_>>()?;
+    // Every training seed drives the U-trap: one seed's single episode is no verdict on
+    // the policy.
+    let mut e2a = vec![ctx.trajectory(&apf, &env, seed)?];
+    for t in &gru {
+        let mut e = ctx.trajectory(&t.planner(), &env, seed)?;
+        if gru.len() > 1 {
+            e.planner = format!("{} seed {}", e.planner, t.train_seed);
+        }
+        e2a.push(e);
+    }
+    for p in [&astar, &dwa] {
+        e2a.push(ctx.trajectory(p, &env, seed)?);
+    }
     let map = map_of(
         "E2a (Fig. 12): U-trap, start (2, 10), target (18, 10)",
         &e2a[0].scenario,
@@ -238,7 +247,8 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     s.push_str(&md_table(&EPISODE_HEADER, &episode_rows(&e2a, dt)));
     s.push_str(
         "Paper: APF is caught in the trap near x ≈ 6 (its attraction and the back wall's repulsion \
-         cancel); PPO-GRU goes round. A* and DWA are shown for completeness.\n\n",
+         cancel); PPO-GRU goes round. Each training seed of PPO-GRU drives the trap once (a policy's \
+         mean action is deterministic); A* and DWA are shown for completeness.\n\n",
     );
     s.push_str(&md_figure("fig12_u_trap", "U-trap trajectories"));
     s.push_str("## E2b — non-convex obstacles\n\n");
@@ -325,7 +335,8 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     out.finish(ctx, NAME, inputs, results, &s)
 }
 
-/// The paper's claims of E2a–E2d. `e2a` is APF, PPO-GRU, A*, DWA; `e2c` A*, DWA,
+/// The paper's claims of E2a–E2d. `e2a` is APF, PPO-GRU (one per training seed), A*,
+/// DWA; `e2c` A*, DWA,
 /// PPO-GRU; each speed's rows are DWA then PPO-GRU.
 fn verdicts(
     e2a: &[Episode],
@@ -343,6 +354,10 @@ fn verdicts(
         format!("{verb}, {c} collision{}", if c == 1 { "" } else { "s" })
     };
     let apf_end = e2a[0].steps.last().map_or(f32::NAN, |s| s.pose.x);
+    let gru_a: Vec<&Episode> = e2a
+        .iter()
+        .filter(|e| e.planner.starts_with("PPO-GRU"))
+        .collect();
     let find = |name: &str| e2b.iter().find(|r| r.planner == name);
     let rate = |r: Option<&Row>| r.map_or(f64::NAN, |r| r.success_rate.mean);
     let (apf_b, gru_b) = (rate(find("APF")), rate(find("PPO-GRU")));
@@ -373,10 +388,14 @@ fn verdicts(
         ),
         Verdict::new(
             "E2a",
-            "PPO-GRU gets round the U-trap",
+            "PPO-GRU gets round the U-trap (most training seeds)",
             "succeeds",
-            outcome(&e2a[1]),
-            e2a[1].record.success,
+            gru_a
+                .iter()
+                .map(|e| format!("{}: {}", e.planner, outcome(e)))
+                .collect::<Vec<_>>()
+                .join("; "),
+            2 * gru_a.iter().filter(|e| e.record.success).count() > gru_a.len(),
         ),
         Verdict::new(
             "E2b",
