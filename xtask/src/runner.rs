@@ -276,7 +276,8 @@ pub fn records_csv(records: &[EpisodeRecord], extra: &[(&str, String)]) -> Strin
 }
 
 /// The CPU's model name as the OS reports it (`/proc/cpuinfo` on Linux), with the
-/// instruction-set extensions that change which kernels the matrix products take.
+/// instruction-set extensions that change which kernels the matrix products take and
+/// the L1 data cache (size, associativity) that gemm sizes its blocks from.
 pub fn cpu_model() -> String {
     let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
     let field = |key: &str| {
@@ -291,10 +292,21 @@ pub fn cpu_model() -> String {
         .into_iter()
         .filter(|f| flags.split_whitespace().any(|x| x == *f))
         .collect();
-    if simd.is_empty() {
+    // gemm sizes its blocks from the L1d (docs/RELIABILITY.md), so a result names it.
+    let l1d = ["index0", "index1"].iter().find_map(|i| {
+        let dir = std::path::Path::new("/sys/devices/system/cpu/cpu0/cache").join(i);
+        let read = |f: &str| std::fs::read_to_string(dir.join(f)).ok();
+        if read("type")?.trim() != "Data" {
+            return None;
+        }
+        let ways = read("ways_of_associativity").unwrap_or_default();
+        Some(format!("L1d {} {}-way", read("size")?.trim(), ways.trim()))
+    });
+    let features: Vec<String> = simd.iter().map(|s| s.to_string()).chain(l1d).collect();
+    if features.is_empty() {
         name
     } else {
-        format!("{name} ({})", simd.join(", "))
+        format!("{name} ({})", features.join(", "))
     }
 }
 

@@ -38,32 +38,55 @@ pub fn matmul(
     }
     let (a_rs, a_cs) = if ta { (1, m as isize) } else { (k as isize, 1) };
     let (b_rs, b_cs) = if tb { (1, k as isize) } else { (n as isize, 1) };
-    // SAFETY: the asserts above bound every index the strides can reach: row i, column
-    // j of op(A) is at i·a_rs + j·a_cs < m·k, and the same for op(B) and C.
-    unsafe {
-        gemm::gemm(
-            m,
-            n,
-            k,
-            c.as_mut_ptr(),
-            1,
-            n as isize,
-            accumulate,
-            a.as_ptr(),
-            a_cs,
-            a_rs,
-            b.as_ptr(),
-            b_cs,
-            b_rs,
-            1.0f32,
-            1.0f32,
-            false,
-            false,
-            false,
-            gemm::Parallelism::None,
-        );
+    // The depth is cut into equal blocks of at most 512 here, as gemm itself does on a CPU
+    // with a 32 KiB 8-way L1d; left to gemm, the block depth follows the CPU's L1 size and
+    // associativity (gemm-common's `kernel_params`: 1,024 on a 48 KiB 12-way L1d), which
+    // changes the summation order, so training would differ in the last bits from one
+    // CPU model to the next (docs/RELIABILITY.md). Only the general kernel path blocks by
+    // the cache: products of at most 64 × 64 outputs, matrix-vector products and
+    // gemm's dot-product path for at most 256 outputs use fixed blocks and are left whole.
+    let general = k > DEPTH_BLOCK
+        && !(m <= 64 && n <= 64)
+        && m > 1
+        && n > 1
+        && !(m * n <= 256 && a_cs == 1 && b_rs == 1);
+    let blocks = if general { k.div_ceil(DEPTH_BLOCK) } else { 1 };
+    let depth = k.div_ceil(blocks);
+    let mut p0 = 0;
+    while p0 < k {
+        let kb = depth.min(k - p0);
+        // SAFETY: the asserts above bound every index the strides can reach: row i,
+        // column p0 + j of op(A) is at i·a_rs + (p0 + j)·a_cs < m·k, and the same for
+        // op(B) and C.
+        unsafe {
+            gemm::gemm(
+                m,
+                n,
+                kb,
+                c.as_mut_ptr(),
+                1,
+                n as isize,
+                accumulate || p0 > 0,
+                a.as_ptr().offset(p0 as isize * a_cs),
+                a_cs,
+                a_rs,
+                b.as_ptr().offset(p0 as isize * b_rs),
+                b_cs,
+                b_rs,
+                1.0f32,
+                1.0f32,
+                false,
+                false,
+                false,
+                gemm::Parallelism::None,
+            );
+        }
+        p0 += kb;
     }
 }
+
+/// The deepest block of a product's summation (see [`matmul`]).
+const DEPTH_BLOCK: usize = 512;
 
 /// Adds each row of `x` (`[rows, cols]`) into `out` (`[cols]`), rows in order.
 pub fn add_column_sums(out: &mut [f32], x: &[f32], cols: usize) {
@@ -175,7 +198,13 @@ mod tests {
 
     #[test]
     fn matmul_matches_the_definition_in_every_layout() {
-        let (m, k, n) = (5, 7, 3);
+        // A small product, and one deep enough to be cut into depth blocks.
+        for (m, k, n) in [(5, 7, 3), (70, 1100, 90)] {
+            matmul_matches_the_definition(m, k, n);
+        }
+    }
+
+    fn matmul_matches_the_definition(m: usize, k: usize, n: usize) {
         let a: Vec<f32> = (0..m * k).map(|i| (i as f32 * 0.37).sin()).collect();
         let b: Vec<f32> = (0..k * n).map(|i| (i as f32 * 0.11).cos()).collect();
         let want = naive(&a, &b, m, k, n);
@@ -186,12 +215,13 @@ mod tests {
             let bb = if tb { &bt } else { &b };
             let mut c = vec![1.0; m * n];
             matmul(&mut c, aa, bb, m, k, n, ta, tb, false);
+            let tol = 1e-5 * (k as f32).sqrt();
             for (x, y) in c.iter().zip(&want) {
-                assert!((x - y).abs() < 1e-5, "{ta} {tb}: {x} vs {y}");
+                assert!((x - y).abs() < tol, "{ta} {tb}: {x} vs {y}");
             }
             matmul(&mut c, aa, bb, m, k, n, ta, tb, true);
             for (x, y) in c.iter().zip(&want) {
-                assert!((x - 2.0 * y).abs() < 1e-5);
+                assert!((x - 2.0 * y).abs() < 2.0 * tol);
             }
         }
     }
