@@ -336,8 +336,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
 }
 
 /// The paper's claims of E2a–E2d. `e2a` is APF, PPO-GRU (one per training seed), A*,
-/// DWA; `e2c` A*, DWA,
-/// PPO-GRU; each speed's rows are DWA then PPO-GRU.
+/// DWA; `e2c` A*, DWA, PPO-GRU; each speed's rows are DWA then PPO-GRU.
 fn verdicts(
     e2a: &[Episode],
     e2b: &[Row],
