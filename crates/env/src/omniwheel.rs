@@ -403,7 +403,8 @@ impl Env for OmniWheel {
             // too.
             let stay = self.world.nearest_by_kind(&fp, &prev_pose);
             let fixed_ok = if stay.fixed.clearance > SWEEP_MARGIN {
-                self.world.fixed_path_clear(&fp, &prev_pose, &moved)
+                self.world
+                    .fixed_path_clear(&fp, &prev_pose, stay.fixed.clearance, &moved)
             } else {
                 go.fixed.clearance > stay.fixed.clearance
             };

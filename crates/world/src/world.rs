@@ -318,15 +318,26 @@ impl World {
     /// and a clearance cannot shrink faster than its points move, so from a pose with
     /// clearance `c` the next `c / (|Δp| + R·|Δθ|)` of the segment is clear. A segment that
     /// comes within the margin of an obstacle, or needs more than [`SWEEP_MAX_STEPS`]
-    /// advances, counts as blocked.
-    pub fn fixed_path_clear(&self, footprint: &Footprint, from: &Pose, to: &Pose) -> bool {
+    /// advances, counts as blocked. `from_clearance` is the clearance at `from` as
+    /// [`World::nearest_fixed`] gives it, which a caller deciding whether to sweep at all
+    /// already has.
+    pub fn fixed_path_clear(
+        &self,
+        footprint: &Footprint,
+        from: &Pose,
+        from_clearance: f32,
+        to: &Pose,
+    ) -> bool {
         let dp = to.position() - from.position();
         let dth = wrap_angle(to.theta - from.theta);
         let reach = dp.length() + footprint.circumradius() * dth.abs();
         let at = |s: f32| Pose::new(from.x + dp.x * s, from.y + dp.y * s, from.theta + dth * s);
         let mut s = 0.0f32;
-        for _ in 0..SWEEP_MAX_STEPS {
-            let c = self.nearest_fixed(footprint, &at(s)).clearance;
+        let mut c = from_clearance;
+        for step in 0..SWEEP_MAX_STEPS {
+            if step > 0 {
+                c = self.nearest_fixed(footprint, &at(s)).clearance;
+            }
             if c <= SWEEP_MARGIN {
                 return false;
             }
