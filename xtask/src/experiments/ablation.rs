@@ -2,13 +2,13 @@
 //! E1b the crossing-obstacle trajectories (Fig. 11), E1c Table 6.
 
 use super::{
-    Agent, Ctx, Episode, EpisodesCsv, FailureKinds, Row, Run, Spread, Trained, Verdict, map_of,
-    md_figure, md_table, md_verdicts, success_bars,
+    Agent, Ctx, Episode, EpisodesCsv, FailureKinds, Outputs, Row, Run, Spread, Trained, Verdict,
+    map_of, md_figure, md_table, md_verdicts, success_bars,
 };
 use crate::plot;
 use crate::runner::Planner;
 use anyhow::Context;
-use serde_json::json;
+use serde_json::{Map, Value, json};
 use std::path::Path;
 
 pub const NAME: &str = "ablation";
@@ -113,17 +113,57 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let Some((mut out, inputs)) = ctx.begin(NAME, sec, &all)? else {
         return Ok(());
     };
-    let dir = out.dir.clone();
     let groups: [(Agent, &[Trained]); 2] = [(Agent::Ppo, &ppo), (Agent::PpoGru, &gru)];
 
-    // E1a: the training curves.
+    let e1a = e1a_training_curves(&mut out, groups)?;
+    fig10_reward_curves(&mut out, &e1a)?;
+    e1a_success_curves(&mut out, &e1a)?;
+    let (episodes, dt) = fig11_crossing_trajectories(ctx, &mut out, [&ppo[0], &gru[0]])?;
+    let rows = table6(ctx, &mut out, groups)?;
+
+    let verdicts = verdicts(&rows, &e1a.plateaus, &episodes);
+    let elapsed = out.elapsed_s();
+    let mut report = super::report_header(ctx, NAME, "Ablation: PPO vs PPO-GRU (E1a–E1c)", elapsed);
+    report.push_str(&md_verdicts(&verdicts));
+    report.push_str(&table6_report(&rows));
+    report.push_str(&e1a_report(&e1a));
+    report.push_str(&e1b_report(&episodes, dt));
+    let e1b: Vec<_> = episodes.iter().map(Episode::json).collect();
+    let (plateaus, final_success, train_minutes) =
+        (&e1a.plateaus, &e1a.final_success, &e1a.train_minutes);
+    let results = json!({
+        "verdicts": verdicts,
+        "e1a": { "plateau_mean_reward": plateaus, "final_training_success": final_success,
+                 "training_minutes": train_minutes,
+                 "paper_plateau": PAPER_PLATEAU.iter().map(|(n, v)| json!({"policy": n, "reward": v})).collect::<Vec<_>>() },
+        "e1b": e1b,
+        "e1c": { "episodes": sec.table_episodes, "rows": rows,
+                 "paper": PAPER_TABLE6.iter().map(|(n, r, s, c)| json!({"policy": n, "reward": r, "success_rate": s, "collisions": c})).collect::<Vec<_>>() },
+    });
+    out.finish(ctx, NAME, inputs, results, &report)
+}
+
+/// E1a: every policy's training log and, per policy, the spread over training seeds of
+/// its reward plateau, final training success and training time.
+struct TrainingCurves {
+    /// The logs, PPO's seeds first.
+    logs: Vec<(Agent, u64, Vec<CurvePoint>)>,
+    plateaus: Map<String, Value>,
+    final_success: Map<String, Value>,
+    train_minutes: Map<String, Value>,
+}
+
+/// E1a: reads the training logs and writes them as one CSV.
+fn e1a_training_curves(
+    out: &mut Outputs,
+    groups: [(Agent, &[Trained]); 2],
+) -> anyhow::Result<TrainingCurves> {
     let mut csv =
         String::from("policy,train_seed,update,steps,episodes,mean_return,success_rate\n");
-    let mut reward_series = Vec::new();
-    let mut success_series = Vec::new();
-    let mut plateaus = serde_json::Map::new();
-    let mut final_success = serde_json::Map::new();
-    let mut train_minutes = serde_json::Map::new();
+    let mut logs = Vec::new();
+    let mut plateaus = Map::new();
+    let mut final_success = Map::new();
+    let mut train_minutes = Map::new();
     for (agent, trained) in groups {
         let mut tails = Vec::new();
         let mut finals = Vec::new();
@@ -145,29 +185,39 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             tails.push(plateau(&curve));
             minutes.push(training_seconds(&curve) / 60.0);
             finals.push(curve.last().map_or(f64::NAN, |c| c.success_rate));
-            let name = format!("{} seed {}", agent.label(), t.train_seed);
-            reward_series.push(plot::Series {
-                name: name.clone(),
-                points: curve
-                    .iter()
-                    .map(|c| (c.episodes as f64, c.mean_return))
-                    .collect(),
-                band: vec![],
-            });
-            success_series.push(plot::Series {
-                name,
-                points: curve
-                    .iter()
-                    .map(|c| (c.steps as f64, 100.0 * c.success_rate))
-                    .collect(),
-                band: vec![],
-            });
+            logs.push((agent, t.train_seed, curve));
         }
         plateaus.insert(agent.label().into(), json!(Spread::of(&tails)));
         final_success.insert(agent.label().into(), json!(Spread::of(&finals)));
         train_minutes.insert(agent.label().into(), json!(Spread::of(&minutes)));
     }
     out.text("e1a_training_curves.csv", &csv)?;
+    Ok(TrainingCurves {
+        logs,
+        plateaus,
+        final_success,
+        train_minutes,
+    })
+}
+
+/// One line per training log: `point` of each logged update.
+fn curve_series(
+    e1a: &TrainingCurves,
+    point: impl Fn(&CurvePoint) -> (f64, f64),
+) -> Vec<plot::Series> {
+    e1a.logs
+        .iter()
+        .map(|(agent, seed, curve)| plot::Series {
+            name: format!("{} seed {}", agent.label(), seed),
+            points: curve.iter().map(&point).collect(),
+            band: vec![],
+        })
+        .collect()
+}
+
+/// Fig. 10: the mean training reward against episodes, the paper's plateaus marked.
+fn fig10_reward_curves(out: &mut Outputs, e1a: &TrainingCurves) -> anyhow::Result<()> {
+    let reward_series = curve_series(e1a, |c| (c.episodes as f64, c.mean_return));
     out.figure("fig10_reward_curves", |stem| {
         plot::line_chart(
             stem,
@@ -183,7 +233,12 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                     .collect(),
             },
         )
-    })?;
+    })
+}
+
+/// E1a: the training success rate against steps.
+fn e1a_success_curves(out: &mut Outputs, e1a: &TrainingCurves) -> anyhow::Result<()> {
+    let success_series = curve_series(e1a, |c| (c.steps as f64, 100.0 * c.success_rate));
     out.figure("e1a_success_curves", |stem| {
         plot::line_chart(
             stem,
@@ -196,12 +251,19 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                 hlines: vec![],
             },
         )
-    })?;
+    })
+}
 
-    // E1b: one crossing obstacle.
-    let crossing_env = ctx.env(&sec.crossing_env)?;
+/// E1b (Fig. 11): training seed 0 of PPO and of PPO-GRU past one crossing obstacle.
+/// Also returns the environment's time step.
+fn fig11_crossing_trajectories(
+    ctx: &Ctx,
+    out: &mut Outputs,
+    seed0: [&Trained; 2],
+) -> anyhow::Result<(Vec<Episode>, f32)> {
+    let crossing_env = ctx.env(&ctx.profile.ablation.crossing_env)?;
     let seed = ctx.profile.first_seed;
-    let episodes: Vec<Episode> = [&ppo[0], &gru[0]]
+    let episodes: Vec<Episode> = seed0
         .iter()
         .map(|t| ctx.trajectory(&t.planner(), &crossing_env, seed))
         .collect::<anyhow::Result<_>>()?;
@@ -232,9 +294,17 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     out.figure("fig11_crossing_trajectories", |stem| {
         plot::map_chart(stem, &map)
     })?;
-    let e1b: Vec<_> = episodes.iter().map(Episode::json).collect();
+    Ok((episodes, dt))
+}
 
-    // E1c: Table 6.
+/// E1c (Table 6): the rows of PPO, PPO-GRU and the go-to-goal reference, their episodes
+/// and success bars.
+fn table6(
+    ctx: &Ctx,
+    out: &mut Outputs,
+    groups: [(Agent, &[Trained]); 2],
+) -> anyhow::Result<Vec<Row>> {
+    let sec = &ctx.profile.ablation;
     let env = ctx.env(&sec.table_env)?;
     let seeds = ctx.seeds(sec.table_episodes);
     let mut rows = Vec::new();
@@ -242,7 +312,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     for (agent, trained) in groups {
         let runs = Run::policies(trained, |s| format!("e1c-{}-seed{s}", agent.slug()));
         rows.push(
-            ctx.row(&dir, agent.label(), &runs, &env, &seeds, &mut csv)?
+            ctx.row(&out.dir, agent.label(), &runs, &env, &seeds, &mut csv)?
                 .0,
         );
     }
@@ -251,7 +321,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     };
     let runs = Run::planner(&reference, "e1c-go-to-goal".into());
     let label = "go-to-goal (reference)";
-    rows.push(ctx.row(&dir, label, &runs, &env, &seeds, &mut csv)?.0);
+    rows.push(ctx.row(&out.dir, label, &runs, &env, &seeds, &mut csv)?.0);
     out.text("e1c_episodes.csv", csv.text())?;
     let bars = success_bars(&rows, |name| {
         PAPER_TABLE6.iter().find(|p| p.0 == name).map(|p| p.2)
@@ -267,36 +337,11 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             },
         )
     })?;
-
-    let verdicts = verdicts(&rows, &plateaus, &episodes);
-    let elapsed = out.elapsed_s();
-    let mut report = report(
-        ctx,
-        &rows,
-        [&plateaus, &final_success, &train_minutes],
-        &episodes,
-        dt,
-        elapsed,
-    );
-    report.insert_str(report.find("## E1c").unwrap_or(0), &md_verdicts(&verdicts));
-    let results = json!({
-        "verdicts": verdicts,
-        "e1a": { "plateau_mean_reward": plateaus, "final_training_success": final_success,
-                 "training_minutes": train_minutes,
-                 "paper_plateau": PAPER_PLATEAU.iter().map(|(n, v)| json!({"policy": n, "reward": v})).collect::<Vec<_>>() },
-        "e1b": e1b,
-        "e1c": { "episodes": sec.table_episodes, "rows": rows,
-                 "paper": PAPER_TABLE6.iter().map(|(n, r, s, c)| json!({"policy": n, "reward": r, "success_rate": s, "collisions": c})).collect::<Vec<_>>() },
-    });
-    out.finish(ctx, NAME, inputs, results, &report)
+    Ok(rows)
 }
 
 /// The paper's claims of E1a–E1c against `rows` (PPO, PPO-GRU, the reference).
-fn verdicts(
-    rows: &[Row],
-    plateaus: &serde_json::Map<String, serde_json::Value>,
-    e1b: &[Episode],
-) -> Vec<Verdict> {
+fn verdicts(rows: &[Row], plateaus: &Map<String, Value>, e1b: &[Episode]) -> Vec<Verdict> {
     let plateau = |k: &str| {
         plateaus
             .get(k)
@@ -376,16 +421,9 @@ fn verdicts(
     ]
 }
 
-fn report(
-    ctx: &Ctx,
-    rows: &[Row],
-    [plateaus, final_success, minutes]: [&serde_json::Map<String, serde_json::Value>; 3],
-    e1b: &[Episode],
-    dt: f32,
-    elapsed: f64,
-) -> String {
-    let mut s = super::report_header(ctx, NAME, "Ablation: PPO vs PPO-GRU (E1a–E1c)", elapsed);
-    s.push_str("## E1c — Table 6\n\n");
+/// The report's Table 6 section, with how the failed episodes failed.
+fn table6_report(rows: &[Row]) -> String {
+    let mut s = String::from("## E1c — Table 6\n\n");
     let table: Vec<Vec<String>> = rows
         .iter()
         .map(|r| {
@@ -425,8 +463,15 @@ fn report(
     ));
     s.push_str("How the failed episodes failed (episodes pooled over training seeds; an episode can count in several columns):\n\n");
     s.push_str(&FailureKinds::table(rows));
-    s.push_str("## E1a — training curves (Fig. 10)\n\n");
-    let fmt = |m: &serde_json::Map<String, serde_json::Value>, k: &str, scale: f64| {
+    s
+}
+
+/// The report's E1a section: the plateaus, final training success and training times.
+fn e1a_report(e1a: &TrainingCurves) -> String {
+    let (plateaus, final_success, minutes) =
+        (&e1a.plateaus, &e1a.final_success, &e1a.train_minutes);
+    let mut s = String::from("## E1a — training curves (Fig. 10)\n\n");
+    let fmt = |m: &Map<String, Value>, k: &str, scale: f64| {
         m.get(k)
             .and_then(|v| serde_json::from_value::<Spread>(v.clone()).ok())
             .map_or("—".into(), |sp| {
@@ -467,7 +512,12 @@ fn report(
         "e1a_success_curves",
         "Training success rate against steps",
     ));
-    s.push_str("## E1b — a crossing obstacle (Fig. 11)\n\n");
+    s
+}
+
+/// The report's E1b section: the two episodes past the crossing obstacle.
+fn e1b_report(e1b: &[Episode], dt: f32) -> String {
+    let mut s = String::from("## E1b — a crossing obstacle (Fig. 11)\n\n");
     let rows_b: Vec<Vec<String>> = e1b
         .iter()
         .map(|e| {

@@ -2,14 +2,16 @@
 //! E2a the U-trap (Fig. 12), E2b maps of non-convex obstacles, E2c the 50 × 50 m
 //! three-target scene (Fig. 13), E2d success against obstacle speed (Fig. 15).
 
+use super::profile::CompareBaselines;
 use super::{
-    Agent, Ctx, Episode, EpisodesCsv, Row, Run, Trained, Verdict, map_of, md_figure, md_table,
-    md_verdicts, success_bars,
+    Agent, Ctx, Episode, EpisodesCsv, Outputs, Row, Run, Trained, Verdict, map_of, md_figure,
+    md_table, md_verdicts, success_bars,
 };
 use crate::plot;
+use crate::runner::Planner;
 use omninav_env::{OmniWheelConfig, ScenarioSource};
 use omninav_world::Span;
-use serde_json::json;
+use serde_json::{Value, json};
 
 pub const NAME: &str = "compare-baselines";
 
@@ -80,25 +82,63 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let Some((mut out, inputs)) = ctx.begin(NAME, sec, &used)? else {
         return Ok(());
     };
-    let dir = out.dir.clone();
     let (apf, astar, dwa) = (ctx.apf()?, ctx.astar()?, ctx.dwa()?);
     let policy = gru[0].planner();
 
-    // E2a: the U-trap.
+    let (e2a, dt) = fig12_u_trap(ctx, &mut out, &gru, [&apf, &astar, &dwa])?;
+    let e2b_rows = e2b_nonconvex(ctx, &mut out, &gru, [&apf, &astar, &dwa])?;
+    e2b_example_map(ctx, &mut out, &policy, dt)?;
+    let e2c = fig13_map50(ctx, &mut out, [&astar, &dwa, &policy], dt)?;
+    let per_speed = fig15_success_vs_speed(ctx, &mut out, &dwa, &gru)?;
+
+    let verdicts = verdicts(&e2a, &e2b_rows, &e2c, &speed_rows(&per_speed));
+    let elapsed = out.elapsed_s();
+    let mut s = super::report_header(
+        ctx,
+        NAME,
+        "PPO-GRU against APF, A* and DWA (E2a–E2d)",
+        elapsed,
+    );
+    s.push_str(&md_verdicts(&verdicts));
+    s.push_str(&e2a_report(&e2a, dt));
+    s.push_str(&e2b_report(sec, &e2b_rows));
+    s.push_str(&e2c_report(sec, &e2c, dt));
+    s.push_str(&e2d_report(sec, &per_speed));
+    let results = json!({
+        "verdicts": verdicts,
+        "e2a": e2a.iter().map(Episode::json).collect::<Vec<_>>(),
+        "e2b": { "episodes": sec.nonconvex_episodes, "rows": e2b_rows,
+                 "paper": PAPER_E2B.iter().map(|(n, v)| json!({"planner": n, "success_rate": v})).collect::<Vec<_>>() },
+        "e2c": { "seed": sec.map_seed, "episodes": e2c.iter().map(Episode::json).collect::<Vec<_>>() },
+        "e2d": { "episodes_per_speed": sec.speed_episodes, "speeds": per_speed },
+    });
+    out.finish(ctx, NAME, inputs, results, &s)
+}
+
+/// E2a (Fig. 12): APF, every training seed of PPO-GRU, A* and DWA in the U-trap. Also
+/// returns the U-trap's time step, which every map and episode table of E2 is drawn
+/// with (E2's environment files share it).
+fn fig12_u_trap(
+    ctx: &Ctx,
+    out: &mut Outputs,
+    gru: &[Trained],
+    [apf, astar, dwa]: [&Planner; 3],
+) -> anyhow::Result<(Vec<Episode>, f32)> {
+    let sec = &ctx.profile.compare_baselines;
     let env = ctx.env(&sec.u_trap_env)?;
     let dt = env.episode.dt;
     let seed = ctx.profile.first_seed;
     // Every training seed drives the U-trap: one seed's single episode is no verdict on
     // the policy.
-    let mut e2a = vec![ctx.trajectory(&apf, &env, seed)?];
-    for t in &gru {
+    let mut e2a = vec![ctx.trajectory(apf, &env, seed)?];
+    for t in gru {
         let mut e = ctx.trajectory(&t.planner(), &env, seed)?;
         if gru.len() > 1 {
             e.planner = format!("{} seed {}", e.planner, t.train_seed);
         }
         e2a.push(e);
     }
-    for p in [&astar, &dwa] {
+    for p in [astar, dwa] {
         e2a.push(ctx.trajectory(p, &env, seed)?);
     }
     let map = map_of(
@@ -109,18 +149,34 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         dt,
     );
     out.figure("fig12_u_trap", |stem| plot::map_chart(stem, &map))?;
+    Ok((e2a, dt))
+}
 
-    // E2b: non-convex obstacles.
+/// E2b: the rows of APF, A*, DWA and PPO-GRU on the non-convex maps, their episodes
+/// and success bars.
+fn e2b_nonconvex(
+    ctx: &Ctx,
+    out: &mut Outputs,
+    gru: &[Trained],
+    [apf, astar, dwa]: [&Planner; 3],
+) -> anyhow::Result<Vec<Row>> {
+    let sec = &ctx.profile.compare_baselines;
     let env = ctx.env(&sec.nonconvex_env)?;
     let seeds = ctx.seeds(sec.nonconvex_episodes);
     let mut e2b_rows = Vec::new();
     let mut csv = EpisodesCsv::default();
-    for (p, key) in [(&apf, "apf"), (&astar, "astar"), (&dwa, "dwa")] {
+    for (p, key) in [(apf, "apf"), (astar, "astar"), (dwa, "dwa")] {
         let runs = Run::planner(p, format!("e2b-{key}"));
-        e2b_rows.push(ctx.row(&dir, &p.name(), &runs, &env, &seeds, &mut csv)?.0);
+        e2b_rows.push(
+            ctx.row(&out.dir, &p.name(), &runs, &env, &seeds, &mut csv)?
+                .0,
+        );
     }
-    let runs = Run::policies(&gru, |s| format!("e2b-ppo-gru-seed{s}"));
-    e2b_rows.push(ctx.row(&dir, "PPO-GRU", &runs, &env, &seeds, &mut csv)?.0);
+    let runs = Run::policies(gru, |s| format!("e2b-ppo-gru-seed{s}"));
+    e2b_rows.push(
+        ctx.row(&out.dir, "PPO-GRU", &runs, &env, &seeds, &mut csv)?
+            .0,
+    );
     out.text("e2b_episodes.csv", csv.text())?;
     let bars = success_bars(&e2b_rows, |name| {
         PAPER_E2B.iter().find(|p| p.0 == name).map(|p| p.1)
@@ -136,7 +192,15 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             },
         )
     })?;
-    let e2b_map = ctx.trajectory(&policy, &env, seeds[0])?;
+    Ok(e2b_rows)
+}
+
+/// E2b: PPO-GRU's path on the first non-convex map.
+fn e2b_example_map(ctx: &Ctx, out: &mut Outputs, policy: &Planner, dt: f32) -> anyhow::Result<()> {
+    let sec = &ctx.profile.compare_baselines;
+    let env = ctx.env(&sec.nonconvex_env)?;
+    let seeds = ctx.seeds(sec.nonconvex_episodes);
+    let e2b_map = ctx.trajectory(policy, &env, seeds[0])?;
     let map = map_of(
         "E2b: one of the non-convex maps (PPO-GRU)",
         &e2b_map.scenario,
@@ -144,11 +208,20 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         &[],
         dt,
     );
-    out.figure("e2b_example_map", |stem| plot::map_chart(stem, &map))?;
+    out.figure("e2b_example_map", |stem| plot::map_chart(stem, &map))
+}
 
-    // E2c: the 50 x 50 m scene of Fig. 13.
+/// E2c (Fig. 13): A*, DWA and PPO-GRU in the 50 × 50 m three-target scene, the movers
+/// drawn at three times of PPO-GRU's run.
+fn fig13_map50(
+    ctx: &Ctx,
+    out: &mut Outputs,
+    planners: [&Planner; 3],
+    dt: f32,
+) -> anyhow::Result<Vec<Episode>> {
+    let sec = &ctx.profile.compare_baselines;
     let env = ctx.env(&sec.map_env)?;
-    let e2c: Vec<Episode> = [&astar, &dwa, &policy]
+    let e2c: Vec<Episode> = planners
         .iter()
         .map(|p| ctx.trajectory(p, &env, sec.map_seed))
         .collect::<anyhow::Result<_>>()?;
@@ -172,8 +245,18 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         dt,
     );
     out.figure("fig13_map50", |stem| plot::map_chart(stem, &map))?;
+    Ok(e2c)
+}
 
-    // E2d: success against obstacle speed.
+/// E2d (Fig. 15): DWA's and PPO-GRU's rows at each obstacle speed, as
+/// `{ "speed", "rows": [DWA, PPO-GRU] }`.
+fn fig15_success_vs_speed(
+    ctx: &Ctx,
+    out: &mut Outputs,
+    dwa: &Planner,
+    gru: &[Trained],
+) -> anyhow::Result<Vec<Value>> {
+    let sec = &ctx.profile.compare_baselines;
     let env = ctx.env(&sec.speed_env)?;
     let seeds = ctx.seeds(sec.speed_episodes);
     let speeds = sec.speeds.values();
@@ -183,10 +266,12 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     for &v in &speeds {
         let env_v = with_mover_speed(&env, v);
         csv.extra = vec![("speed", format!("{v}"))];
-        let runs = Run::planner(&dwa, format!("e2d-dwa-{v:.2}"));
-        let dwa_row = ctx.row(&dir, "DWA", &runs, &env_v, &seeds, &mut csv)?.0;
-        let runs = Run::policies(&gru, |s| format!("e2d-ppo-gru-seed{s}-{v:.2}"));
-        let gru_row = ctx.row(&dir, "PPO-GRU", &runs, &env_v, &seeds, &mut csv)?.0;
+        let runs = Run::planner(dwa, format!("e2d-dwa-{v:.2}"));
+        let dwa_row = ctx.row(&out.dir, "DWA", &runs, &env_v, &seeds, &mut csv)?.0;
+        let runs = Run::policies(gru, |s| format!("e2d-ppo-gru-seed{s}-{v:.2}"));
+        let gru_row = ctx
+            .row(&out.dir, "PPO-GRU", &runs, &env_v, &seeds, &mut csv)?
+            .0;
         let x = v as f64;
         for (row, pts, band) in [
             (&dwa_row, &mut dwa_pts, &mut dwa_band),
@@ -224,8 +309,13 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             },
         )
     })?;
+    Ok(per_speed)
+}
 
-    let speed_rows: Vec<(f32, Vec<Row>)> = per_speed
+/// Each speed with its rows (DWA, PPO-GRU), read back from E2d's records: the verdicts
+/// judge the numbers summary.json publishes.
+fn speed_rows(per_speed: &[Value]) -> Vec<(f32, Vec<Row>)> {
+    per_speed
         .iter()
         .map(|p| {
             (
@@ -233,25 +323,23 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                 serde_json::from_value(p["rows"].clone()).unwrap_or_default(),
             )
         })
-        .collect();
-    let verdicts = verdicts(&e2a, &e2b_rows, &e2c, &speed_rows);
-    let elapsed = out.elapsed_s();
-    let mut s = super::report_header(
-        ctx,
-        NAME,
-        "PPO-GRU against APF, A* and DWA (E2a–E2d)",
-        elapsed,
-    );
-    s.push_str(&md_verdicts(&verdicts));
-    s.push_str("## E2a — U-trap (Fig. 12)\n\n");
-    s.push_str(&md_table(&EPISODE_HEADER, &episode_rows(&e2a, dt)));
+        .collect()
+}
+
+fn e2a_report(e2a: &[Episode], dt: f32) -> String {
+    let mut s = String::from("## E2a — U-trap (Fig. 12)\n\n");
+    s.push_str(&md_table(&EPISODE_HEADER, &episode_rows(e2a, dt)));
     s.push_str(
         "Paper: APF is caught in the trap near x ≈ 6 (its attraction and the back wall's repulsion \
          cancel); PPO-GRU goes round. Each training seed of PPO-GRU drives the trap once (a policy's \
          mean action is deterministic); A* and DWA are shown for completeness.\n\n",
     );
     s.push_str(&md_figure("fig12_u_trap", "U-trap trajectories"));
-    s.push_str("## E2b — non-convex obstacles\n\n");
+    s
+}
+
+fn e2b_report(sec: &CompareBaselines, e2b_rows: &[Row]) -> String {
+    let mut s = String::from("## E2b — non-convex obstacles\n\n");
     let rows: Vec<Vec<String>> = e2b_rows
         .iter()
         .map(|r| {
@@ -291,8 +379,12 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         "e2b_example_map",
         "The first map, PPO-GRU's path",
     ));
-    s.push_str("## E2c — the 50 × 50 m scene (Fig. 13)\n\n");
-    s.push_str(&md_table(&EPISODE_HEADER, &episode_rows(&e2c, dt)));
+    s
+}
+
+fn e2c_report(sec: &CompareBaselines, e2c: &[Episode], dt: f32) -> String {
+    let mut s = String::from("## E2c — the 50 × 50 m scene (Fig. 13)\n\n");
+    s.push_str(&md_table(&EPISODE_HEADER, &episode_rows(e2c, dt)));
     s.push_str(&format!(
         "Paper: A* collides (it plans once on the static map and cannot see the movers); DWA succeeds \
          with a Z-shaped swerve; PPO-GRU succeeds smoothly. Our seed {} is our generator's scene, not \
@@ -303,7 +395,11 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         "fig13_map50",
         "Trajectories; movers drawn at three times of PPO-GRU's run",
     ));
-    s.push_str("## E2d — success against obstacle speed (Fig. 15)\n\n");
+    s
+}
+
+fn e2d_report(sec: &CompareBaselines, per_speed: &[Value]) -> String {
+    let mut s = String::from("## E2d — success against obstacle speed (Fig. 15)\n\n");
     let rows: Vec<Vec<String>> = per_speed
         .iter()
         .map(|p| {
@@ -323,16 +419,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         "fig15_success_vs_speed",
         "Success against obstacle speed",
     ));
-
-    let results = json!({
-        "verdicts": verdicts,
-        "e2a": e2a.iter().map(Episode::json).collect::<Vec<_>>(),
-        "e2b": { "episodes": sec.nonconvex_episodes, "rows": e2b_rows,
-                 "paper": PAPER_E2B.iter().map(|(n, v)| json!({"planner": n, "success_rate": v})).collect::<Vec<_>>() },
-        "e2c": { "seed": sec.map_seed, "episodes": e2c.iter().map(Episode::json).collect::<Vec<_>>() },
-        "e2d": { "episodes_per_speed": sec.speed_episodes, "speeds": per_speed },
-    });
-    out.finish(ctx, NAME, inputs, results, &s)
+    s
 }
 
 /// The paper's claims of E2a–E2d. `e2a` is APF, PPO-GRU (one per training seed), A*,

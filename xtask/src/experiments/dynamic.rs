@@ -2,11 +2,14 @@
 //! the velocity and heading-error curves of one episode (Fig. 17–18) and its
 //! snapshots (Fig. 16).
 
+use super::profile::DynamicTest;
 use super::{
-    Agent, Ctx, Episode, EpisodesCsv, FailureKinds, Row, Run, Trained, Verdict, map_of, md_figure,
-    md_table, md_verdicts,
+    Agent, Ctx, Episode, EpisodesCsv, FailureKinds, Outputs, Row, Run, Trained, Verdict, map_of,
+    md_figure, md_table, md_verdicts,
 };
 use crate::plot;
+use omninav_env::OmniWheelConfig;
+use omninav_env::harness::{EpisodeRecord, TrajectoryStep};
 use serde_json::json;
 
 pub const NAME: &str = "dynamic-test";
@@ -31,69 +34,140 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let Some((mut out, inputs)) = ctx.begin(NAME, sec, &used)? else {
         return Ok(());
     };
-    let dir = out.dir.clone();
     let env = ctx.env(&sec.env)?;
     let v_max = env.robot.limits.linear as f64;
-    let dt = env.episode.dt;
+    let (row, runs) = table7(ctx, &mut out, &gru, &env)?;
+    let (shown, e) = shown_episode(ctx, &gru, &runs, &env)?;
+    fig17_velocity(&mut out, &e, shown, &env)?;
+    fig18_heading_error(&mut out, &e, shown, &env)?;
+    fig16_snapshots(&mut out, &e, shown, &env)?;
+
+    let share = row.mean_linear_speed.mean / v_max;
+    let in_band = share_in(&e, 0.3, 0.8);
+    let verdicts = verdicts(&row, share, in_band);
+    let elapsed = out.elapsed_s();
+    let mut s = super::report_header(ctx, NAME, "PPO-GRU among moving obstacles (E3)", elapsed);
+    s.push_str(&md_verdicts(&verdicts));
+    s.push_str(&table7_report(sec, &row, share, shown, in_band));
+    let results = json!({
+        "verdicts": verdicts,
+        "e3": {
+            "episodes": sec.episodes,
+            "row": row,
+            "share_of_v_max": share,
+            "v_max": v_max,
+            "shown_episode": e.json(),
+            "heading_error_share_0_3_to_0_8": in_band,
+            "paper": { "success_rate": PAPER_TABLE7.0, "mean_linear_speed": PAPER_TABLE7.1, "share_of_v_max": PAPER_TABLE7.2 },
+        }
+    });
+    out.finish(ctx, NAME, inputs, results, &s)
+}
+
+/// Table 7: PPO-GRU's row on `env`, with the records of each training seed.
+fn table7(
+    ctx: &Ctx,
+    out: &mut Outputs,
+    gru: &[Trained],
+    env: &OmniWheelConfig,
+) -> anyhow::Result<(Row, Vec<Vec<EpisodeRecord>>)> {
+    let sec = &ctx.profile.dynamic_test;
     let seeds = ctx.seeds(sec.episodes);
     let mut csv = EpisodesCsv::default();
-    let policy_runs = Run::policies(&gru, |s| format!("e3-ppo-gru-seed{s}"));
-    let (row, runs) = ctx.row(&dir, "PPO-GRU", &policy_runs, &env, &seeds, &mut csv)?;
+    let policy_runs = Run::policies(gru, |s| format!("e3-ppo-gru-seed{s}"));
+    let (row, runs) = ctx.row(&out.dir, "PPO-GRU", &policy_runs, env, &seeds, &mut csv)?;
     out.text("e3_episodes.csv", csv.text())?;
+    Ok((row, runs))
+}
 
-    // The episode of the figures: the first success of training seed 0, as the paper
-    // shows a successful run; the first episode if there is none.
+/// The episode of the figures, and its seed: the first success of training seed 0, as
+/// the paper shows a successful run; the first episode if there is none.
+fn shown_episode(
+    ctx: &Ctx,
+    gru: &[Trained],
+    runs: &[Vec<EpisodeRecord>],
+    env: &OmniWheelConfig,
+) -> anyhow::Result<(u64, Episode)> {
     let shown = runs[0]
         .iter()
         .find(|r| r.success)
         .unwrap_or(&runs[0][0])
         .seed;
-    let e = ctx.trajectory(&gru[0].planner(), &env, shown)?;
-    let time: Vec<f64> = e
-        .steps
-        .iter()
-        .map(|s| (s.step as f32 * dt) as f64)
-        .collect();
-    let series =
-        |name: &str, f: &dyn Fn(&omninav_env::harness::TrajectoryStep) -> f32| plot::Series {
-            name: name.into(),
-            points: time
-                .iter()
-                .zip(&e.steps)
-                .map(|(t, s)| (*t, f(s) as f64))
-                .collect(),
-            band: vec![],
-        };
+    Ok((shown, ctx.trajectory(&gru[0].planner(), env, shown)?))
+}
+
+/// `f` of each step of `e` against time.
+fn series(e: &Episode, dt: f32, name: &str, f: &dyn Fn(&TrajectoryStep) -> f32) -> plot::Series {
+    plot::Series {
+        name: name.into(),
+        points: e
+            .steps
+            .iter()
+            .map(|s| ((s.step as f32 * dt) as f64, f(s) as f64))
+            .collect(),
+        band: vec![],
+    }
+}
+
+/// Fig. 17: the episode's body velocity.
+fn fig17_velocity(
+    out: &mut Outputs,
+    e: &Episode,
+    shown: u64,
+    env: &OmniWheelConfig,
+) -> anyhow::Result<()> {
+    let dt = env.episode.dt;
     let vel = plot::LineChart {
         title: format!("E3 (Fig. 17): body velocity, episode seed {shown}"),
         x_label: "time (s)".into(),
         y_label: "m/s, rad/s".into(),
         series: vec![
-            series("v_x", &|s| s.velocity.vx),
-            series("v_y", &|s| s.velocity.vy),
-            series("omega", &|s| s.velocity.omega),
-            series("|v|", &|s| s.velocity.linear().length()),
+            series(e, dt, "v_x", &|s| s.velocity.vx),
+            series(e, dt, "v_y", &|s| s.velocity.vy),
+            series(e, dt, "omega", &|s| s.velocity.omega),
+            series(e, dt, "|v|", &|s| s.velocity.linear().length()),
         ],
         y_range: None,
-        hlines: vec![("v_max".into(), v_max)],
+        hlines: vec![("v_max".into(), env.robot.limits.linear as f64)],
     };
-    out.figure("fig17_velocity", |stem| plot::line_chart(stem, &vel))?;
+    out.figure("fig17_velocity", |stem| plot::line_chart(stem, &vel))
+}
+
+/// Fig. 18: the episode's heading error.
+fn fig18_heading_error(
+    out: &mut Outputs,
+    e: &Episode,
+    shown: u64,
+    env: &OmniWheelConfig,
+) -> anyhow::Result<()> {
     let heading = plot::LineChart {
         title: format!("E3 (Fig. 18): heading error, episode seed {shown}"),
         x_label: "time (s)".into(),
         y_label: "|bearing of the current target| (rad)".into(),
-        series: vec![series("heading error", &|s| s.heading_error.abs())],
+        series: vec![series(e, env.episode.dt, "heading error", &|s| {
+            s.heading_error.abs()
+        })],
         y_range: None,
         hlines: vec![("0.3 rad".into(), 0.3), ("0.8 rad".into(), 0.8)],
     };
     out.figure("fig18_heading_error", |stem| {
         plot::line_chart(stem, &heading)
-    })?;
+    })
+}
+
+/// Fig. 16: the episode's path, the movers at four times.
+fn fig16_snapshots(
+    out: &mut Outputs,
+    e: &Episode,
+    shown: u64,
+    env: &OmniWheelConfig,
+) -> anyhow::Result<()> {
+    let dt = env.episode.dt;
     let n = e.steps.len();
     let snaps: Vec<(&Episode, usize)> = (1..=4)
         .map(|k| k * n / 5)
         .filter(|&i| i < n)
-        .map(|i| (&e, i))
+        .map(|i| (e, i))
         .collect();
     let map = map_of(
         &format!("E3 (Fig. 16): PPO-GRU among moving obstacles, episode seed {shown}"),
@@ -106,12 +180,14 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         &snaps,
         dt,
     );
-    out.figure("fig16_snapshots", |stem| plot::map_chart(stem, &map))?;
+    out.figure("fig16_snapshots", |stem| plot::map_chart(stem, &map))
+}
 
-    let share = row.mean_linear_speed.mean / v_max;
-    let in_band = share_in(&e, 0.3, 0.8);
+/// The paper's claims of E3: `share` is the mean linear speed over v_max, `in_band` the
+/// shown episode's share of steps with a heading error in 0.3–0.8 rad.
+fn verdicts(row: &Row, share: f64, in_band: f64) -> Vec<Verdict> {
     let ci = row.pooled.success_rate.ci95;
-    let verdicts = vec![
+    vec![
         Verdict::new(
             "E3",
             "PPO-GRU's success rate is the paper's (96% inside our 95% interval)",
@@ -142,11 +218,12 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             format!("{:.1}% of the shown episode's steps", 100.0 * in_band),
             in_band > 0.5,
         ),
-    ];
-    let elapsed = out.elapsed_s();
-    let mut s = super::report_header(ctx, NAME, "PPO-GRU among moving obstacles (E3)", elapsed);
-    s.push_str(&md_verdicts(&verdicts));
-    s.push_str("## Table 7\n\n");
+    ]
+}
+
+/// The report's Table 7 section, with the failures and the three figures.
+fn table7_report(sec: &DynamicTest, row: &Row, share: f64, shown: u64, in_band: f64) -> String {
+    let mut s = String::from("## Table 7\n\n");
     s.push_str(&md_table(
         &["", "ours", "paper"],
         &[
@@ -183,7 +260,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         sec.episodes, sec.env
     ));
     s.push_str("How the failed episodes failed (pooled over training seeds):\n\n");
-    s.push_str(&FailureKinds::table(std::slice::from_ref(&row)));
+    s.push_str(&FailureKinds::table(std::slice::from_ref(row)));
     s.push_str(&md_figure(
         "fig16_snapshots",
         "The episode, movers at four times",
@@ -196,17 +273,5 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         "fig18_heading_error",
         "Heading error during the episode",
     ));
-    let results = json!({
-        "verdicts": verdicts,
-        "e3": {
-            "episodes": sec.episodes,
-            "row": row,
-            "share_of_v_max": share,
-            "v_max": v_max,
-            "shown_episode": e.json(),
-            "heading_error_share_0_3_to_0_8": in_band,
-            "paper": { "success_rate": PAPER_TABLE7.0, "mean_linear_speed": PAPER_TABLE7.1, "share_of_v_max": PAPER_TABLE7.2 },
-        }
-    });
-    out.finish(ctx, NAME, inputs, results, &s)
+    s
 }

@@ -9,7 +9,9 @@
 //! Chunks resume exactly, so the last snapshot is the policy of one uninterrupted run.
 
 use super::ablation::training_curve;
-use super::{Ctx, EpisodesCsv, Row, Spread, Trained, md_figure, md_table, shown};
+use super::{
+    Ctx, EpisodesCsv, Failures, Outputs, Row, Spread, Trained, md_figure, md_table, shown,
+};
 use crate::plot;
 use crate::runner::{self, Planner, PolicyRef};
 use anyhow::Context;
@@ -197,46 +199,6 @@ fn train_seed(ctx: &Ctx, sec: &ProtocolStudy, arm: &Arm, k: usize) -> anyhow::Re
     })
 }
 
-/// What the failing episodes of a batch did.
-#[derive(Clone, Debug, Serialize)]
-struct Failures {
-    episodes: usize,
-    failed: usize,
-    /// Shares of the failed episodes.
-    timed_out: f64,
-    collided: f64,
-    /// Mean over failed episodes of: idle steps / steps, targets reached / targets,
-    /// mean linear speed (m/s), turning per metre of path (rad/m).
-    idle_share: f64,
-    targets_share: f64,
-    speed: f64,
-    turning_per_m: f64,
-}
-
-impl Failures {
-    fn of(records: &[EpisodeRecord]) -> Self {
-        let f: Vec<&EpisodeRecord> = records.iter().filter(|r| !r.success).collect();
-        let n = f.len().max(1) as f64;
-        let mean = |g: &dyn Fn(&EpisodeRecord) -> f64| {
-            if f.is_empty() {
-                f64::NAN
-            } else {
-                f.iter().map(|r| g(r)).sum::<f64>() / n
-            }
-        };
-        Self {
-            episodes: records.len(),
-            failed: f.len(),
-            timed_out: mean(&|r| f64::from(u8::from(r.timed_out))),
-            collided: mean(&|r| f64::from(u8::from(r.collisions > 0))),
-            idle_share: mean(&|r| r.idle_steps as f64 / r.steps.max(1) as f64),
-            targets_share: mean(&|r| r.targets_reached as f64 / r.targets.max(1) as f64),
-            speed: mean(&|r| r.mean_linear_speed as f64),
-            turning_per_m: mean(&|r| r.turning as f64 / r.path_length.max(0.1) as f64),
-        }
-    }
-}
-
 /// The observation normaliser's running mean and std, summarised by observation group
 /// (Eq. 3's order: goal distance, goal bearing, the LiDAR sectors, v_x, v_y, ω).
 fn normaliser_groups(state: &Value, sectors: usize) -> Option<Value> {
@@ -299,24 +261,71 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let Some((mut out, inputs)) = ctx.begin(NAME, &sec, &used_refs)? else {
         return Ok(());
     };
-    let dir = out.dir.clone();
     let curve_env = ctx.env(&sec.curve_env)?;
-    let curve_seeds = ctx.seeds(sec.curve_episodes);
-    let final_seeds = ctx.seeds(sec.final_episodes);
-    let scored = |s: &Snapshot, m: ActionMode| Planner::Policy(s.policy.clone().with_actions(m));
+    let curves = score_along_training(ctx, &mut out, &sec, &runs, &curve_env)?;
+    fig_success_along_training(&mut out, &sec, &curves)?;
+    fig_sigma(&mut out, &sec, &curves)?;
+    let finals = score_last_snapshots(ctx, &mut out, &sec, &runs)?;
+    fig_final_success(&mut out, &finals.bars)?;
+    let sectors = curve_env.lidar.sectors;
+    let (norm_rows, norm_json) = normaliser_table(&sec, &runs, sectors)?;
 
-    // Along the run: the training rate (sampled actions, on-policy, the last 50 training
-    // episodes) beside the scored mean and sampled action on the curve environment.
+    let mut report = super::report_header(
+        ctx,
+        NAME,
+        "Study: observation normalisation, action noise and the evaluation protocol",
+        out.elapsed_s(),
+    );
+    report.push_str(&format!(
+        "Each arm is trained with {} seed(s) in {} chunks of {} steps; a snapshot of the policy is kept \
+         after each chunk. Every table here scores **both** protocols, whatever the profile's \
+         `policy_actions`: the *mean action* (deterministic) and *sampled actions* (one draw of \
+         the policy's Gaussian per step, seeded by the episode's seed, as in training). \
+         docs/AGENT.md gives the decision taken from these numbers.\n\n",
+        ctx.profile.seeds, sec.snapshots, sec.snapshot_steps
+    ));
+    report.push_str(&curves_report());
+    report.push_str(&finals_report(&sec, &finals));
+    if !norm_rows.is_empty() {
+        report.push_str(&normaliser_report(
+            &norm_rows,
+            runs[0][0].train_seed,
+            sectors,
+        ));
+    }
+    let results = json!({
+        "curves": curves_json(&sec, &curves),
+        "finals": finals.json,
+        "normaliser": norm_json,
+    });
+    out.finish(ctx, NAME, inputs, results, &report)
+}
+
+fn scored(s: &Snapshot, m: ActionMode) -> Planner {
+    Planner::Policy(s.policy.clone().with_actions(m))
+}
+
+/// One arm's snapshots scored along training: `[snapshot][training seed]`.
+type Curve = Vec<Vec<Point>>;
+
+/// Along the run: the training rate (sampled actions, on-policy, the last 50 training
+/// episodes) beside the scored mean and sampled action on the curve environment, one
+/// [`Curve`] per arm; writes them as curves.csv.
+fn score_along_training(
+    ctx: &Ctx,
+    out: &mut Outputs,
+    sec: &ProtocolStudy,
+    runs: &[Vec<SeedRun>],
+    curve_env: &OmniWheelConfig,
+) -> anyhow::Result<Vec<Curve>> {
+    let curve_seeds = ctx.seeds(sec.curve_episodes);
     let mut curve_csv = String::from(
         "arm,train_seed,steps,training_success,log_std_mean,mean_success,sampled_success,mean_reward,sampled_reward\n",
     );
-    let mut success_panels = Vec::new();
-    let mut sigma_series = Vec::new();
-    let mut curve_json = Vec::new();
-    for (arm, seeds) in sec.arms.iter().zip(&runs) {
+    let mut curves = Vec::new();
+    for (arm, seeds) in sec.arms.iter().zip(runs) {
         let slug = &arm.slug;
-        // [snapshot][seed].
-        let mut table: Vec<Vec<Point>> = vec![Vec::new(); sec.snapshots];
+        let mut table: Curve = vec![Vec::new(); sec.snapshots];
         for r in seeds {
             let curve = training_curve(&r.dir)?;
             for (j, s) in r.snapshots.iter().enumerate() {
@@ -332,7 +341,8 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                         s.steps,
                         mode_slug(m)
                     );
-                    let recs = ctx.episodes(&dir, &key, &scored(s, m), &curve_env, &curve_seeds)?;
+                    let recs =
+                        ctx.episodes(&out.dir, &key, &scored(s, m), curve_env, &curve_seeds)?;
                     let sum = omninav_env::harness::Summary::of(&arm.name, &recs);
                     rates[i] = sum.success_rate.mean;
                     rewards[i] = sum.reward.mean;
@@ -358,55 +368,55 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                 });
             }
         }
-        let line = |name: &str, f: &dyn Fn(&Point) -> f64, scale: f64| {
-            let mut points = Vec::new();
-            let mut band = Vec::new();
-            for row in &table {
-                let x = row.iter().map(|p| p.steps).sum::<f64>() / row.len().max(1) as f64;
-                let ys: Vec<f64> = row.iter().map(|p| scale * f(p)).collect();
-                let sp = Spread::of(&ys);
-                points.push((x, sp.mean));
-                let lo = ys.iter().copied().fold(f64::INFINITY, f64::min);
-                let hi = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                band.push((x, lo, hi));
-            }
-            plot::Series {
-                name: name.into(),
-                points,
-                band,
-            }
-        };
-        success_panels.push(plot::LineChart {
+        curves.push(table);
+    }
+    out.text("curves.csv", &curve_csv)?;
+    Ok(curves)
+}
+
+/// `f` (times `scale`) along an arm's curve: the mean over seeds, banded min to max.
+fn line(table: &Curve, name: &str, f: &dyn Fn(&Point) -> f64, scale: f64) -> plot::Series {
+    let mut points = Vec::new();
+    let mut band = Vec::new();
+    for row in table {
+        let x = row.iter().map(|p| p.steps).sum::<f64>() / row.len().max(1) as f64;
+        let ys: Vec<f64> = row.iter().map(|p| scale * f(p)).collect();
+        let sp = Spread::of(&ys);
+        points.push((x, sp.mean));
+        let lo = ys.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        band.push((x, lo, hi));
+    }
+    plot::Series {
+        name: name.into(),
+        points,
+        band,
+    }
+}
+
+/// Each arm's training rate and scored success of both protocols along training.
+fn fig_success_along_training(
+    out: &mut Outputs,
+    sec: &ProtocolStudy,
+    curves: &[Curve],
+) -> anyhow::Result<()> {
+    let success_panels: Vec<plot::LineChart> = sec
+        .arms
+        .iter()
+        .zip(curves)
+        .map(|(arm, table)| plot::LineChart {
             title: arm.name.clone(),
             x_label: "environment steps".into(),
             y_label: "success (%)".into(),
             series: vec![
-                line("training (sampled, last 50)", &|p| p.training, 100.0),
-                line("scored: mean action", &|p| p.mean, 100.0),
-                line("scored: sampled actions", &|p| p.sampled, 100.0),
+                line(table, "training (sampled, last 50)", &|p| p.training, 100.0),
+                line(table, "scored: mean action", &|p| p.mean, 100.0),
+                line(table, "scored: sampled actions", &|p| p.sampled, 100.0),
             ],
             y_range: Some((0.0, 100.0)),
             hlines: vec![],
-        });
-        let mut s = line(&arm.name, &|p| p.log_std.exp(), 1.0);
-        s.name = arm.name.clone();
-        sigma_series.push(s);
-        let spreads = |f: &dyn Fn(&Point) -> f64| {
-            table
-                .iter()
-                .map(|row| Spread::of(&row.iter().map(f).collect::<Vec<_>>()))
-                .collect::<Vec<_>>()
-        };
-        curve_json.push(json!({
-            "arm": arm.name,
-            "steps": table.iter().map(|row| row.first().map_or(0.0, |p| p.steps)).collect::<Vec<_>>(),
-            "training_success": spreads(&|p| p.training),
-            "mean_success": spreads(&|p| p.mean),
-            "sampled_success": spreads(&|p| p.sampled),
-            "sigma": spreads(&|p| p.log_std.exp()),
-        }));
-    }
-    out.text("curves.csv", &curve_csv)?;
+        })
+        .collect();
     let curve_title = format!(
         "Success along training: lines are the mean over seeds, bands min to max ({} episodes per point on {})",
         sec.curve_episodes,
@@ -414,7 +424,17 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     );
     out.figure("fig_success_along_training", |stem| {
         plot::stacked_line_charts(stem, &curve_title, &success_panels)
-    })?;
+    })
+}
+
+/// Each arm's action σ along training.
+fn fig_sigma(out: &mut Outputs, sec: &ProtocolStudy, curves: &[Curve]) -> anyhow::Result<()> {
+    let sigma_series: Vec<plot::Series> = sec
+        .arms
+        .iter()
+        .zip(curves)
+        .map(|(arm, table)| line(table, &arm.name, &|p| p.log_std.exp(), 1.0))
+        .collect();
     out.figure("fig_sigma", |stem| {
         plot::line_chart(
             stem,
@@ -428,9 +448,51 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                 hlines: vec![],
             },
         )
-    })?;
+    })
+}
 
-    // The last snapshot, scored both ways on every final environment.
+/// The curves as summary.json records them: per arm and snapshot, spreads over seeds.
+fn curves_json(sec: &ProtocolStudy, curves: &[Curve]) -> Vec<Value> {
+    sec.arms
+        .iter()
+        .zip(curves)
+        .map(|(arm, table)| {
+            let spreads = |f: &dyn Fn(&Point) -> f64| {
+                table
+                    .iter()
+                    .map(|row| Spread::of(&row.iter().map(f).collect::<Vec<_>>()))
+                    .collect::<Vec<_>>()
+            };
+            json!({
+                "arm": arm.name,
+                "steps": table.iter().map(|row| row.first().map_or(0.0, |p| p.steps)).collect::<Vec<_>>(),
+                "training_success": spreads(&|p| p.training),
+                "mean_success": spreads(&|p| p.mean),
+                "sampled_success": spreads(&|p| p.sampled),
+                "sigma": spreads(&|p| p.log_std.exp()),
+            })
+        })
+        .collect()
+}
+
+/// The last snapshots scored both ways on every final environment: the report's two
+/// tables, the bars of their figure and summary.json's records.
+struct Finals {
+    rows: Vec<Vec<String>>,
+    failure_rows: Vec<Vec<String>>,
+    bars: Vec<plot::Bar>,
+    json: Vec<Value>,
+}
+
+/// Scores the last snapshot of every arm and seed both ways on every final environment;
+/// writes their episodes as final_episodes.csv.
+fn score_last_snapshots(
+    ctx: &Ctx,
+    out: &mut Outputs,
+    sec: &ProtocolStudy,
+    runs: &[Vec<SeedRun>],
+) -> anyhow::Result<Finals> {
+    let final_seeds = ctx.seeds(sec.final_episodes);
     let mut csv = EpisodesCsv::default();
     let mut final_rows = Vec::new();
     let mut bars = Vec::new();
@@ -439,7 +501,7 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     for env_rel in &sec.final_envs {
         let env = ctx.env(env_rel)?;
         let env_name = file_stem(Path::new(env_rel));
-        for (arm, seeds) in sec.arms.iter().zip(&runs) {
+        for (arm, seeds) in sec.arms.iter().zip(runs) {
             let slug = &arm.slug;
             let mut rows = Vec::new();
             for m in MODES {
@@ -452,13 +514,14 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                         r.train_seed,
                         mode_slug(m)
                     );
-                    let recs = ctx.episodes(&dir, &key, &scored(last, m), &env, &final_seeds)?;
+                    let recs =
+                        ctx.episodes(&out.dir, &key, &scored(last, m), &env, &final_seeds)?;
                     csv.push(&arm.name, Some(r.train_seed), &recs);
                     per_seed.push(recs);
                 }
                 let row = Row::of(&arm.name, &per_seed);
                 let all: Vec<EpisodeRecord> = per_seed.iter().flatten().cloned().collect();
-                let fails = Failures::of(&all);
+                let fails = Failures::of(&all).shares;
                 failure_rows.push(vec![
                     env_name.clone(),
                     arm.name.clone(),
@@ -499,23 +562,39 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         }
     }
     out.text("final_episodes.csv", csv.text())?;
+    Ok(Finals {
+        rows: final_rows,
+        failure_rows,
+        bars,
+        json: finals_json,
+    })
+}
+
+/// The last snapshots' success, both protocols.
+fn fig_final_success(out: &mut Outputs, bars: &[plot::Bar]) -> anyhow::Result<()> {
     out.figure("fig_final_success", |stem| {
         plot::bar_chart(
             stem,
             &plot::BarChart {
                 title: "Success of the last snapshot: mean over seeds, pooled 95% interval".into(),
                 y_label: "success (%)".into(),
-                bars,
+                bars: bars.to_vec(),
                 y_range: Some((0.0, 100.0)),
             },
         )
-    })?;
+    })
+}
 
-    // What the running statistics do: the normaliser's state early and late.
-    let sectors = curve_env.lidar.sectors;
+/// What the running statistics do: the normaliser's state early and late, for training
+/// seed 0 of every arm that normalises; the report's rows and summary.json's records.
+fn normaliser_table(
+    sec: &ProtocolStudy,
+    runs: &[Vec<SeedRun>],
+    sectors: usize,
+) -> anyhow::Result<(Vec<Vec<String>>, Vec<Value>)> {
     let mut norm_rows = Vec::new();
     let mut norm_json = Vec::new();
-    for (arm, seeds) in sec.arms.iter().zip(&runs) {
+    for (arm, seeds) in sec.arms.iter().zip(runs) {
         for s in [seeds[0].snapshots.first(), seeds[0].snapshots.last()]
             .into_iter()
             .flatten()
@@ -548,33 +627,26 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             norm_json.push(json!({ "arm": arm.name, "train_seed": seeds[0].train_seed, "steps": s.steps, "groups": g }));
         }
     }
+    Ok((norm_rows, norm_json))
+}
 
-    let mut report = super::report_header(
-        ctx,
-        NAME,
-        "Study: observation normalisation, action noise and the evaluation protocol",
-        out.elapsed_s(),
-    );
-    report.push_str(&format!(
-        "Each arm is trained with {} seed(s) in {} chunks of {} steps; a snapshot of the policy is kept \
-         after each chunk. Every table here scores **both** protocols, whatever the profile's \
-         `policy_actions`: the *mean action* (deterministic) and *sampled actions* (one draw of \
-         the policy's Gaussian per step, seeded by the episode's seed, as in training). \
-         docs/AGENT.md gives the decision taken from these numbers.\n\n",
-        ctx.profile.seeds, sec.snapshots, sec.snapshot_steps
-    ));
-    report.push_str("## Success along training\n\n");
-    report.push_str(&md_figure(
+fn curves_report() -> String {
+    let mut s = String::from("## Success along training\n\n");
+    s.push_str(&md_figure(
         "fig_success_along_training",
         "training rate (sampled actions, the last 50 training episodes) and scored success of each snapshot, both protocols",
     ));
-    report.push_str(&md_figure("fig_sigma", "action σ along training"));
-    report.push_str(&format!(
+    s.push_str(&md_figure("fig_sigma", "action σ along training"));
+    s
+}
+
+fn finals_report(sec: &ProtocolStudy, finals: &Finals) -> String {
+    let mut s = format!(
         "\n## The last snapshot\n\n{} episodes per seed; success is the mean over seeds ± their std, \
          then the pooled episodes' 95% interval.\n\n",
         sec.final_episodes
-    ));
-    report.push_str(&md_table(
+    );
+    s.push_str(&md_table(
         &[
             "env",
             "arm",
@@ -583,18 +655,18 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             "reward (mean / sampled)",
             "collisions (mean / sampled)",
         ],
-        &final_rows,
+        &finals.rows,
     ));
-    report.push_str(&md_figure(
+    s.push_str(&md_figure(
         "fig_final_success",
         "success of the last snapshot",
     ));
-    report.push_str(
+    s.push_str(
         "\n## What the failing episodes did\n\nOver the failed episodes of all seeds: the share that ran out \
          of steps, that had a collision; the mean share of idle steps (linear speed under 0.05 m/s and \
          yaw rate under 0.05 rad/s), of targets reached; mean speed; turning per metre of path.\n\n",
     );
-    report.push_str(&md_table(
+    s.push_str(&md_table(
         &[
             "env",
             "arm",
@@ -607,38 +679,35 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             "speed (m/s)",
             "turning (rad/m)",
         ],
-        &failure_rows,
+        &finals.failure_rows,
     ));
-    if !norm_rows.is_empty() {
-        report.push_str(&format!(
-            "\n## The running statistics\n\nThe observation normaliser of training seed {} at its first and last \
-             snapshot: mean ± std of each group (the LiDAR's averaged over its {sectors} sectors, and its \
-             smallest std), in the environment's own units (Eq. 3: distance over the map's diagonal, \
-             bearing over π, ranges over the LiDAR range, velocities over their limits). An input is \
-             fed to the network as (x − mean)/std, clipped to ±10; the raw-obs arms get x itself.\n\n",
-            runs[0][0].train_seed
-        ));
-        report.push_str(&md_table(
-            &[
-                "arm",
-                "steps",
-                "goal distance",
-                "bearing",
-                "LiDAR",
-                "LiDAR's smallest std",
-                "v_x",
-                "v_y",
-                "ω",
-            ],
-            &norm_rows,
-        ));
-    }
-    let results = json!({
-        "curves": curve_json,
-        "finals": finals_json,
-        "normaliser": norm_json,
-    });
-    out.finish(ctx, NAME, inputs, results, &report)
+    s
+}
+
+fn normaliser_report(norm_rows: &[Vec<String>], train_seed: u64, sectors: usize) -> String {
+    let mut s = format!(
+        "\n## The running statistics\n\nThe observation normaliser of training seed {} at its first and last \
+         snapshot: mean ± std of each group (the LiDAR's averaged over its {sectors} sectors, and its \
+         smallest std), in the environment's own units (Eq. 3: distance over the map's diagonal, \
+         bearing over π, ranges over the LiDAR range, velocities over their limits). An input is \
+         fed to the network as (x − mean)/std, clipped to ±10; the raw-obs arms get x itself.\n\n",
+        train_seed
+    );
+    s.push_str(&md_table(
+        &[
+            "arm",
+            "steps",
+            "goal distance",
+            "bearing",
+            "LiDAR",
+            "LiDAR's smallest std",
+            "v_x",
+            "v_y",
+            "ω",
+        ],
+        norm_rows,
+    ));
+    s
 }
 
 fn pct(x: f64) -> String {

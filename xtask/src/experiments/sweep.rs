@@ -2,12 +2,15 @@
 //! through the realism filters (§4.5). E4a success over τ × μ (Fig. 19), E4b one
 //! episode on a slippery floor with commanded against actual velocity (Fig. 20–23).
 
+use super::profile::SweepFrictionInertia;
 use super::{
-    Agent, Ctx, EpisodesCsv, Run, Trained, Verdict, map_of, md_figure, md_table, md_verdicts,
+    Agent, Ctx, Episode, EpisodesCsv, Outputs, Run, Trained, Verdict, map_of, md_figure, md_table,
+    md_verdicts,
 };
 use crate::plot;
 use omninav_env::OmniWheelConfig;
-use serde_json::json;
+use omninav_env::harness::TrajectoryStep;
+use serde_json::{Value, json};
 
 pub const NAME: &str = "sweep-friction-inertia";
 
@@ -37,9 +40,132 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let Some((mut out, inputs)) = ctx.begin(NAME, sec, &used)? else {
         return Ok(());
     };
-    let dir = out.dir.clone();
+    let grid = e4a_grid(ctx, &mut out, &gru)?;
+    fig19_success_heatmap(&mut out, sec, &grid)?;
+    let slippery = e4b_slippery_episode(ctx, &gru)?;
+    fig21_23_commanded_vs_actual(&mut out, &slippery)?;
+    fig20_slippery_trajectory(&mut out, &slippery)?;
 
-    // E4a: the grid.
+    let claims = grid.claims();
+    let verdicts = verdicts(&grid, &claims, &slippery);
+    let elapsed = out.elapsed_s();
+    let mut s = super::report_header(
+        ctx,
+        NAME,
+        "Friction and inertia: PPO-GRU under the realism filters (E4a–E4b)",
+        elapsed,
+    );
+    s.push_str(&md_verdicts(&verdicts));
+    s.push_str(&e4a_report(sec, &grid, &claims));
+    s.push_str(&e4b_report(&slippery));
+    let (taus, mus, values, cells) = (&grid.taus, &grid.mus, &grid.values, &grid.cells);
+    let (e, tenv, lag) = (&slippery.episode, &slippery.env, &slippery.lag);
+    let results = json!({
+        "verdicts": verdicts,
+        "e4a": { "taus": taus, "mus": mus, "episodes_per_cell": sec.episodes,
+                 "success_rate": values, "cells": cells,
+                 "paper": { "good_region": [0.77, 0.84], "over_tau": [0.84, 0.75], "worst": { "success_rate": 0.63, "mu": 0.2, "tau": 0.45 } } },
+        "e4b": { "episode": e.json(), "tracking_error": lag, "mu": tenv.realism.mu, "tau": tenv.realism.tau_linear },
+    });
+    out.finish(ctx, NAME, inputs, results, &s)
+}
+
+/// E4a's grid: PPO-GRU's success in every cell of τ × μ.
+struct SuccessGrid {
+    /// The environment before the filters are set.
+    env: OmniWheelConfig,
+    taus: Vec<f32>,
+    mus: Vec<f32>,
+    /// `values[iy][ix]`: the mean over training seeds at `mus[iy]`, `taus[ix]`.
+    values: Vec<Vec<f64>>,
+    cells: Vec<Value>,
+}
+
+/// The paper's three claims about the grid, read off ours.
+struct Claims {
+    /// The cells with μ ≥ 0.4 and τ ≤ 0.35, and the range of their success.
+    good: Vec<f64>,
+    good_lo: f64,
+    good_hi: f64,
+    /// The mean over μ at the first and at the last τ.
+    first_tau: f64,
+    last_tau: f64,
+    worst_iy: usize,
+    worst_ix: usize,
+    worst: f64,
+}
+
+impl SuccessGrid {
+    fn claims(&self) -> Claims {
+        let (taus, mus, values) = (&self.taus, &self.mus, &self.values);
+        let pick = |f: &dyn Fn(f32, f32) -> bool| -> Vec<f64> {
+            mus.iter()
+                .enumerate()
+                .flat_map(|(iy, &mu)| {
+                    taus.iter()
+                        .enumerate()
+                        .filter(move |(_, tau)| f(**tau, mu))
+                        .map(move |(ix, _)| values[iy][ix])
+                })
+                .collect()
+        };
+        let range = |xs: &[f64]| {
+            let lo = xs.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi = xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            (lo, hi)
+        };
+        let good = pick(&|tau, mu| mu >= 0.4 - 1e-4 && tau <= 0.35 + 1e-4);
+        let (good_lo, good_hi) = range(&good);
+        let col_mean = |ix: usize| values.iter().map(|r| r[ix]).sum::<f64>() / mus.len() as f64;
+        let (first_tau, last_tau) = (col_mean(0), col_mean(taus.len() - 1));
+        let (worst_iy, worst_ix, worst) = values
+            .iter()
+            .enumerate()
+            .flat_map(|(iy, r)| r.iter().enumerate().map(move |(ix, v)| (iy, ix, *v)))
+            .fold((0, 0, f64::INFINITY), |a, b| if b.2 < a.2 { b } else { a });
+        Claims {
+            good,
+            good_lo,
+            good_hi,
+            first_tau,
+            last_tau,
+            worst_iy,
+            worst_ix,
+            worst,
+        }
+    }
+}
+
+impl Claims {
+    fn good_text(&self) -> String {
+        if self.good.is_empty() {
+            "no such cell in this grid".into()
+        } else {
+            format!("{}–{}", pct(self.good_lo), pct(self.good_hi))
+        }
+    }
+
+    fn over_tau_text(&self) -> String {
+        format!("{} → {}", pct(self.first_tau), pct(self.last_tau))
+    }
+
+    fn worst_text(&self, grid: &SuccessGrid) -> String {
+        format!(
+            "{} at μ = {}, τ = {}",
+            pct(self.worst),
+            grid.mus[self.worst_iy],
+            grid.taus[self.worst_ix]
+        )
+    }
+}
+
+fn pct(v: f64) -> String {
+    format!("{:.0}%", 100.0 * v)
+}
+
+/// E4a: PPO-GRU's success in every cell of τ × μ; writes the cells' episodes.
+fn e4a_grid(ctx: &Ctx, out: &mut Outputs, gru: &[Trained]) -> anyhow::Result<SuccessGrid> {
+    let sec = &ctx.profile.sweep_friction_inertia;
     let env = ctx.env(&sec.env)?;
     let seeds = ctx.seeds(sec.episodes);
     let (taus, mus) = (sec.taus.values(), sec.mus.values());
@@ -50,17 +176,32 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         for (ix, &tau) in taus.iter().enumerate() {
             let cell_env = with_realism(&env, tau, mu);
             csv.extra = vec![("tau", format!("{tau}")), ("mu", format!("{mu}"))];
-            let runs = Run::policies(&gru, |s| {
+            let runs = Run::policies(gru, |s| {
                 format!("e4a-ppo-gru-seed{s}-tau{tau:.3}-mu{mu:.3}")
             });
             let row = ctx
-                .row(&dir, "PPO-GRU", &runs, &cell_env, &seeds, &mut csv)?
+                .row(&out.dir, "PPO-GRU", &runs, &cell_env, &seeds, &mut csv)?
                 .0;
             values[iy][ix] = row.success_rate.mean;
             cells.push(json!({ "tau": tau, "mu": mu, "row": row }));
         }
     }
     out.text("e4a_episodes.csv", csv.text())?;
+    Ok(SuccessGrid {
+        env,
+        taus,
+        mus,
+        values,
+        cells,
+    })
+}
+
+/// Fig. 19: the grid as a heatmap.
+fn fig19_success_heatmap(
+    out: &mut Outputs,
+    sec: &SweepFrictionInertia,
+    grid: &SuccessGrid,
+) -> anyhow::Result<()> {
     let heat = plot::Heatmap {
         title: format!(
             "E4a (Fig. 19): PPO-GRU success, {} episodes per cell and seed",
@@ -68,57 +209,54 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         ),
         x_label: "inertia lag tau (s)".into(),
         y_label: "friction coefficient mu".into(),
-        x_values: taus.iter().map(|&v| v as f64).collect(),
-        y_values: mus.iter().map(|&v| v as f64).collect(),
-        values: values.clone(),
+        x_values: grid.taus.iter().map(|&v| v as f64).collect(),
+        y_values: grid.mus.iter().map(|&v| v as f64).collect(),
+        values: grid.values.clone(),
         value_range: (0.0, 1.0),
         cell_text: |v| format!("{:.0}%", 100.0 * v),
         colorbar_label: "success rate".into(),
     };
-    out.figure("fig19_success_heatmap", |stem| plot::heatmap(stem, &heat))?;
+    out.figure("fig19_success_heatmap", |stem| plot::heatmap(stem, &heat))
+}
 
-    // The paper's three claims, read off our grid.
-    let pick = |f: &dyn Fn(f32, f32) -> bool| -> Vec<f64> {
-        mus.iter()
-            .enumerate()
-            .flat_map(|(iy, &mu)| {
-                let values = &values;
-                taus.iter()
-                    .enumerate()
-                    .filter(move |(_, tau)| f(**tau, mu))
-                    .map(move |(ix, _)| values[iy][ix])
-            })
-            .collect()
-    };
-    let range = |xs: &[f64]| {
-        let lo = xs.iter().cloned().fold(f64::INFINITY, f64::min);
-        let hi = xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        (lo, hi)
-    };
-    let good = pick(&|tau, mu| mu >= 0.4 - 1e-4 && tau <= 0.35 + 1e-4);
-    let (good_lo, good_hi) = range(&good);
-    let col_mean = |ix: usize| values.iter().map(|r| r[ix]).sum::<f64>() / mus.len() as f64;
-    let (first_tau, last_tau) = (col_mean(0), col_mean(taus.len() - 1));
-    let (worst_iy, worst_ix, worst) = values
-        .iter()
-        .enumerate()
-        .flat_map(|(iy, r)| r.iter().enumerate().map(move |(ix, v)| (iy, ix, *v)))
-        .fold((0, 0, f64::INFINITY), |a, b| if b.2 < a.2 { b } else { a });
+/// E4b's episode on the slippery floor, and how far the actual velocity stayed from
+/// the command.
+struct Slippery {
+    env: OmniWheelConfig,
+    episode: Episode,
+    /// RMS of command − actual: `rms_vx`, `rms_vy`, `rms_omega`.
+    lag: Value,
+}
 
-    // E4b: one episode on the slippery floor.
-    let tenv = ctx.env(&sec.trajectory_env)?;
+/// E4b: training seed 0 of PPO-GRU on the slippery floor.
+fn e4b_slippery_episode(ctx: &Ctx, gru: &[Trained]) -> anyhow::Result<Slippery> {
+    let sec = &ctx.profile.sweep_friction_inertia;
+    let env = ctx.env(&sec.trajectory_env)?;
+    let e = ctx.trajectory(&gru[0].planner(), &env, sec.trajectory_seed)?;
+    let lag = json!({
+        "rms_vx": rms(e.steps.iter().map(|s| s.command.vx - s.velocity.vx)),
+        "rms_vy": rms(e.steps.iter().map(|s| s.command.vy - s.velocity.vy)),
+        "rms_omega": rms(e.steps.iter().map(|s| s.command.omega - s.velocity.omega)),
+    });
+    Ok(Slippery {
+        env,
+        episode: e,
+        lag,
+    })
+}
+
+/// Fig. 21–23: commanded against actual v_x, v_y and ω during the E4b episode.
+fn fig21_23_commanded_vs_actual(out: &mut Outputs, slippery: &Slippery) -> anyhow::Result<()> {
+    let (e, tenv) = (&slippery.episode, &slippery.env);
     let dt = tenv.episode.dt;
-    let e = ctx.trajectory(&gru[0].planner(), &tenv, sec.trajectory_seed)?;
     let time: Vec<f64> = e
         .steps
         .iter()
         .map(|s| (s.step as f32 * dt) as f64)
         .collect();
-    let pair = |name: &str,
-                cmd: &dyn Fn(&omninav_env::harness::TrajectoryStep) -> f32,
-                act: &dyn Fn(&omninav_env::harness::TrajectoryStep) -> f32| {
-        let line =
-            |label: &str, f: &dyn Fn(&omninav_env::harness::TrajectoryStep) -> f32| plot::Series {
+    let pair =
+        |name: &str, cmd: &dyn Fn(&TrajectoryStep) -> f32, act: &dyn Fn(&TrajectoryStep) -> f32| {
+            let line = |label: &str, f: &dyn Fn(&TrajectoryStep) -> f32| plot::Series {
                 name: format!("{name} {label}"),
                 points: time
                     .iter()
@@ -127,15 +265,15 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                     .collect(),
                 band: vec![],
             };
-        plot::LineChart {
-            title: name.to_string(),
-            x_label: "time (s)".into(),
-            y_label: if name == "omega" { "rad/s" } else { "m/s" }.into(),
-            series: vec![line("commanded", cmd), line("actual", act)],
-            y_range: None,
-            hlines: vec![],
-        }
-    };
+            plot::LineChart {
+                title: name.to_string(),
+                x_label: "time (s)".into(),
+                y_label: if name == "omega" { "rad/s" } else { "m/s" }.into(),
+                series: vec![line("commanded", cmd), line("actual", act)],
+                y_range: None,
+                hlines: vec![],
+            }
+        };
     let panels = [
         pair("v_x", &|s| s.command.vx, &|s| s.velocity.vx),
         pair("v_y", &|s| s.command.vy, &|s| s.velocity.vy),
@@ -150,7 +288,13 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             ),
             &panels,
         )
-    })?;
+    })
+}
+
+/// Fig. 20: the E4b episode's path.
+fn fig20_slippery_trajectory(out: &mut Outputs, slippery: &Slippery) -> anyhow::Result<()> {
+    let (e, tenv) = (&slippery.episode, &slippery.env);
+    let dt = tenv.episode.dt;
     let map = map_of(
         &format!(
             "E4b (Fig. 20): PPO-GRU on a slippery floor (mu {}, tau {} s)",
@@ -167,49 +311,48 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     );
     out.figure("fig20_slippery_trajectory", |stem| {
         plot::map_chart(stem, &map)
-    })?;
-    let lag = json!({
-        "rms_vx": rms(e.steps.iter().map(|s| s.command.vx - s.velocity.vx)),
-        "rms_vy": rms(e.steps.iter().map(|s| s.command.vy - s.velocity.vy)),
-        "rms_omega": rms(e.steps.iter().map(|s| s.command.omega - s.velocity.omega)),
-    });
+    })
+}
 
-    let pct = |v: f64| format!("{:.0}%", 100.0 * v);
+/// The paper's claims of E4a–E4b.
+fn verdicts(grid: &SuccessGrid, claims: &Claims, slippery: &Slippery) -> Vec<Verdict> {
+    let (taus, e, lag) = (&grid.taus, &slippery.episode, &slippery.lag);
     let median_tau = taus[taus.len() / 2];
     let rms_total = ["rms_vx", "rms_vy", "rms_omega"]
         .iter()
         .map(|k| lag[*k].as_f64().unwrap_or(0.0))
         .sum::<f64>();
-    let verdicts = vec![
+    let Claims {
+        good,
+        good_lo,
+        good_hi,
+        first_tau,
+        last_tau,
+        worst_iy,
+        worst_ix,
+        ..
+    } = claims;
+    vec![
         Verdict::new(
             "E4a",
             "success stays in 77–84% wherever μ ≥ 0.4 and τ ≤ 0.35",
             "77–84%",
-            if good.is_empty() {
-                "no such cell in this grid".into()
-            } else {
-                format!("{}–{}", pct(good_lo), pct(good_hi))
-            },
-            !good.is_empty() && good_lo >= 0.77 - 1e-9 && good_hi <= 0.84 + 1e-9,
+            claims.good_text(),
+            !good.is_empty() && *good_lo >= 0.77 - 1e-9 && *good_hi <= 0.84 + 1e-9,
         ),
         Verdict::new(
             "E4a",
             "success falls as the lag τ grows",
             "84% → 75%",
-            format!("{} → {}", pct(first_tau), pct(last_tau)),
+            claims.over_tau_text(),
             last_tau < first_tau,
         ),
         Verdict::new(
             "E4a",
             "the worst cell has the least friction and a long lag",
             "63% at μ = 0.2, τ = 0.45",
-            format!(
-                "{} at μ = {}, τ = {}",
-                pct(worst),
-                mus[worst_iy],
-                taus[worst_ix]
-            ),
-            worst_iy == 0 && taus[worst_ix] >= median_tau,
+            claims.worst_text(grid),
+            *worst_iy == 0 && taus[*worst_ix] >= median_tau,
         ),
         Verdict::new(
             "E4b",
@@ -226,26 +369,19 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             ),
             e.record.success && rms_total > 0.0,
         ),
-    ];
-    let elapsed = out.elapsed_s();
-    let mut s = super::report_header(
-        ctx,
-        NAME,
-        "Friction and inertia: PPO-GRU under the realism filters (E4a–E4b)",
-        elapsed,
-    );
-    s.push_str(&md_verdicts(&verdicts));
-    s.push_str("## E4a — success over τ × μ (Fig. 19)\n\n");
+    ]
+}
+
+/// The report's E4a section: the claims, the grid, Fig. 19.
+fn e4a_report(sec: &SweepFrictionInertia, grid: &SuccessGrid, claims: &Claims) -> String {
+    let (taus, mus, values) = (&grid.taus, &grid.mus, &grid.values);
+    let mut s = String::from("## E4a — success over τ × μ (Fig. 19)\n\n");
     s.push_str(&md_table(
         &["claim", "ours", "paper"],
         &[
             vec![
                 "cells with μ ≥ 0.4, τ ≤ 0.35".into(),
-                if good.is_empty() {
-                    "no such cell in this grid".into()
-                } else {
-                    format!("{}–{}", pct(good_lo), pct(good_hi))
-                },
+                claims.good_text(),
                 "77–84%".into(),
             ],
             vec![
@@ -254,17 +390,12 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
                     taus[0],
                     taus[taus.len() - 1]
                 ),
-                format!("{} → {}", pct(first_tau), pct(last_tau)),
+                claims.over_tau_text(),
                 "84% → 75%".into(),
             ],
             vec![
                 "worst cell".into(),
-                format!(
-                    "{} at μ = {}, τ = {}",
-                    pct(worst),
-                    mus[worst_iy],
-                    taus[worst_ix]
-                ),
+                claims.worst_text(grid),
                 "63% at μ = 0.2, τ = 0.45".into(),
             ],
         ],
@@ -283,10 +414,16 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     s.push_str(&format!(
         "{} episodes of `{}` per cell and training seed (mean over seeds shown); the policy never saw \
          the filters in training. Slip noise σ = {:?}.\n\n",
-        sec.episodes, sec.env, env.realism.slip_sigma
+        sec.episodes, sec.env, grid.env.realism.slip_sigma
     ));
     s.push_str(&md_figure("fig19_success_heatmap", "Success over τ × μ"));
-    s.push_str("## E4b — a slippery floor (Fig. 20–23)\n\n");
+    s
+}
+
+/// The report's E4b section: the episode and its figures.
+fn e4b_report(slippery: &Slippery) -> String {
+    let (e, lag) = (&slippery.episode, &slippery.lag);
+    let mut s = String::from("## E4b — a slippery floor (Fig. 20–23)\n\n");
     s.push_str(&md_table(
         &[
             "success",
@@ -317,12 +454,5 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
         "fig21_23_commanded_vs_actual",
         "Commanded against actual v_x, v_y and ω",
     ));
-    let results = json!({
-        "verdicts": verdicts,
-        "e4a": { "taus": taus, "mus": mus, "episodes_per_cell": sec.episodes,
-                 "success_rate": values, "cells": cells,
-                 "paper": { "good_region": [0.77, 0.84], "over_tau": [0.84, 0.75], "worst": { "success_rate": 0.63, "mu": 0.2, "tau": 0.45 } } },
-        "e4b": { "episode": e.json(), "tracking_error": lag, "mu": tenv.realism.mu, "tau": tenv.realism.tau_linear },
-    });
-    out.finish(ctx, NAME, inputs, results, &s)
+    s
 }
