@@ -21,7 +21,7 @@ fn rollout(
         .map(|_| OmniWheel::new(cfg.clone()).unwrap())
         .collect();
     let mut v = VecEnv::new(envs, 7).unwrap().with_parallel(parallel);
-    let ctl = GoToGoal::new(v.env(0).layout());
+    let ctl = GoToGoal::new(v.env(0).config().robot.limits);
     let d = v.observation_dim();
     let mut out = Vec::new();
     for t in 0..steps {
@@ -30,7 +30,7 @@ fn rollout(
             .chunks(d)
             .enumerate()
             .flat_map(|(i, o)| {
-                let mut a = ctl.act(o);
+                let mut a = ctl.action(o);
                 a[1] += 0.3 * ((t + i) as f32 * 0.1).sin();
                 a
             })
@@ -118,14 +118,14 @@ fn a_restored_snapshot_continues_identically() {
         VecEnv::new(envs, 21).unwrap()
     };
     let drive = |v: &mut VecEnv<OmniWheel>, steps: usize| {
-        let ctl = GoToGoal::new(v.env(0).layout());
+        let ctl = GoToGoal::new(v.env(0).config().robot.limits);
         let d = v.observation_dim();
         let mut seen = Vec::new();
         for _ in 0..steps {
             let a: Vec<f32> = v
                 .observations()
                 .chunks(d)
-                .flat_map(|o| ctl.act(o))
+                .flat_map(|o| ctl.action(o))
                 .collect();
             v.step(&a).unwrap();
             seen.push((v.observations().to_vec(), v.rewards()));

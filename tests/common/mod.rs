@@ -37,11 +37,11 @@ pub fn env_for(s: Scenario) -> OmniWheel {
 
 /// Runs the scripted controller until the episode ends; returns every step's info.
 pub fn drive_to_goal(env: &mut OmniWheel, seed: u64) -> Vec<(StepInfo, bool, bool)> {
-    let ctl = GoToGoal::new(env.layout());
+    let ctl = GoToGoal::new(env.config().robot.limits);
     let (mut obs, _) = env.reset(Some(seed)).unwrap();
     let mut out = Vec::new();
     loop {
-        let s = env.step(&ctl.act(&obs)).unwrap();
+        let s = env.step(&ctl.action(&obs)).unwrap();
         out.push((s.info, s.terminated, s.truncated));
         if s.terminated || s.truncated {
             return out;

@@ -1,7 +1,11 @@
-//! `cargo xtask demo`: one episode of OmniWheel with the scripted controller.
+//! `cargo xtask demo`: one episode of OmniWheel with the scripted go-to-goal controller,
+//! run and scored through the harness like every experiment.
 
 use anyhow::Context;
+use glam::Vec2;
+use omninav_env::harness::evaluate;
 use omninav_env::{Env, GoToGoal, OmniWheel, OmniWheelConfig, RewardTerms};
+use omninav_kinematics::{BodyTwist, Pose};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -37,33 +41,52 @@ struct Summary {
     terminated: bool,
     truncated: bool,
     episode_return: f32,
-    reward_terms: RewardTermSums,
+    reward_terms: RewardTerms,
     path_length_m: f32,
     mean_linear_speed_m_s: f32,
 }
 
-#[derive(Serialize, Default)]
-struct RewardTermSums {
-    attraction: f32,
-    repulsion: f32,
-    dynamic: f32,
-    heading: f32,
-    smoothness: f32,
-    yaw: f32,
-    time: f32,
-    event: f32,
+/// One row of `trajectory.csv`: the state after a step (or at the reset).
+struct Row<'a> {
+    step: u32,
+    pose: Pose,
+    velocity: BodyTwist,
+    command: BodyTwist,
+    reward: f32,
+    terms: &'a RewardTerms,
+    clearance: f32,
+    target: usize,
+    movers: &'a mut dyn Iterator<Item = Vec2>,
 }
 
-impl RewardTermSums {
-    fn add(&mut self, t: &RewardTerms) {
-        self.attraction += t.attraction;
-        self.repulsion += t.repulsion;
-        self.dynamic += t.dynamic;
-        self.heading += t.heading;
-        self.smoothness += t.smoothness;
-        self.yaw += t.yaw;
-        self.time += t.time;
-        self.event += t.event;
+impl Row<'_> {
+    fn write(self, csv: &mut String, dt: f32) -> std::fmt::Result {
+        let (p, v, c) = (self.pose, self.velocity, self.command);
+        write!(
+            csv,
+            "{},{:.2},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
+            self.step,
+            self.step as f32 * dt,
+            p.x,
+            p.y,
+            p.theta,
+            v.vx,
+            v.vy,
+            v.omega,
+            c.vx,
+            c.vy,
+            c.omega,
+            self.reward
+        )?;
+        for t in self.terms.values() {
+            write!(csv, ",{t:.4}")?;
+        }
+        write!(csv, ",{:.4},{}", self.clearance, self.target)?;
+        for m in self.movers {
+            write!(csv, ",{:.4},{:.4}", m.x, m.y)?;
+        }
+        csv.push('\n');
+        Ok(())
     }
 }
 
@@ -77,88 +100,67 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| crate::experiments::repo_root().join("results/demo"));
     let config = OmniWheelConfig::load(&config_path)?;
-    let mut env = OmniWheel::new(config)?;
-    let ctl = GoToGoal::new(env.layout());
-    let (mut obs, info) = env.reset(Some(args.seed))?;
-    let movers = env.scenario().moving_obstacles.len();
+    let dt = config.episode.dt;
+    let mut ctl = GoToGoal::new(config.robot.limits);
+    // The episode runs through the harness, scored as every experiment scores; a local
+    // environment only provides the reset state (the trajectory's first row) and the
+    // scenario to write out.
+    let mut env = OmniWheel::new(config.clone())?;
+    let (_, start) = env.reset(Some(args.seed))?;
+    let scenario = env.scenario().clone();
+    let eval = evaluate(&mut ctl, &config, &[args.seed], true)?;
+    let (record, trajectory) = (&eval.records[0], &eval.trajectories[0]);
 
     let mut csv = String::from("step,time_s,x,y,theta,vx,vy,omega,cmd_vx,cmd_vy,cmd_omega,reward");
     for name in RewardTerms::NAMES {
         write!(csv, ",{name}")?;
     }
     csv.push_str(",clearance,target");
-    for i in 0..movers {
+    for i in 0..scenario.moving_obstacles.len() {
         write!(csv, ",mover{i}_x,mover{i}_y")?;
     }
     csv.push('\n');
-    let dt = env.config().episode.dt;
-    let row = |csv: &mut String,
-               info: &omninav_env::StepInfo,
-               reward: f32,
-               env: &OmniWheel|
-     -> std::fmt::Result {
-        let p = info.pose;
-        let v = info.velocity;
-        let c = info.command;
-        write!(
-            csv,
-            "{},{:.2},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
-            info.step,
-            info.step as f32 * dt,
-            p.x,
-            p.y,
-            p.theta,
-            v.vx,
-            v.vy,
-            v.omega,
-            c.vx,
-            c.vy,
-            c.omega,
-            reward
-        )?;
-        for t in info.terms.values() {
-            write!(csv, ",{t:.4}")?;
+    Row {
+        step: start.step,
+        pose: start.pose,
+        velocity: start.velocity,
+        command: start.command,
+        reward: 0.0,
+        terms: &start.terms,
+        clearance: start.clearance,
+        target: env.current_target(),
+        movers: &mut env.world().movers().iter().map(|m| m.position),
+    }
+    .write(&mut csv, dt)?;
+    for s in trajectory {
+        Row {
+            step: s.step,
+            pose: s.pose,
+            velocity: s.velocity,
+            command: s.command,
+            reward: s.reward,
+            terms: &s.terms,
+            clearance: s.clearance,
+            target: s.target_index,
+            movers: &mut s.movers.iter().copied(),
         }
-        write!(csv, ",{:.4},{}", info.clearance, env.current_target())?;
-        for m in env.world().movers() {
-            write!(csv, ",{:.4},{:.4}", m.position.x, m.position.y)?;
-        }
-        csv.push('\n');
-        Ok(())
-    };
-    row(&mut csv, &info, 0.0, &env)?;
-
-    let mut sums = RewardTermSums::default();
-    let mut path = 0.0f32;
-    let mut prev = info.pose.position();
-    let last = loop {
-        let s = env.step(&ctl.act(&obs))?;
-        sums.add(&s.info.terms);
-        path += (s.info.pose.position() - prev).length();
-        prev = s.info.pose.position();
-        row(&mut csv, &s.info, s.reward, &env)?;
-        if s.terminated || s.truncated {
-            break s;
-        }
-        obs = s.observation;
-    };
-    let info = last.info;
-    let targets = env.scenario().targets.len();
+        .write(&mut csv, dt)?;
+    }
     let summary = Summary {
         config: crate::experiments::shown(&config_path),
         seed: args.seed,
-        scenario: env.scenario().name.clone(),
-        steps: info.step,
-        success: info.success(),
-        targets_reached: info.targets_reached,
-        targets,
-        collisions: info.collisions,
-        terminated: last.terminated,
-        truncated: last.truncated,
-        episode_return: info.episode_return,
-        reward_terms: sums,
-        path_length_m: path,
-        mean_linear_speed_m_s: path / (info.step as f32 * dt),
+        scenario: scenario.name.clone(),
+        steps: record.steps,
+        success: record.success,
+        targets_reached: record.targets_reached,
+        targets: record.targets,
+        collisions: record.collisions,
+        terminated: !record.timed_out,
+        truncated: record.timed_out,
+        episode_return: record.reward,
+        reward_terms: record.terms,
+        path_length_m: record.path_length,
+        mean_linear_speed_m_s: record.path_length / (record.steps as f32 * dt),
     };
 
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
@@ -168,7 +170,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let pretty = ron::ser::PrettyConfig::default();
     std::fs::write(
         &scenario_path,
-        ron::ser::to_string_pretty(env.scenario(), pretty)?,
+        ron::ser::to_string_pretty(&scenario, pretty)?,
     )?;
     let summary_path = out.join("summary.json");
     std::fs::write(&summary_path, serde_json::to_string_pretty(&summary)?)?;
@@ -201,19 +203,10 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         t.attraction, t.repulsion, t.dynamic, t.heading, t.smoothness, t.yaw, t.time, t.event
     );
     if args.episodes > 1 {
-        let (mut wins, mut collided) = (0u64, 0u64);
-        for k in 0..args.episodes {
-            let (mut obs, _) = env.reset(Some(args.seed + k))?;
-            loop {
-                let s = env.step(&ctl.act(&obs))?;
-                if s.terminated || s.truncated {
-                    wins += u64::from(s.info.success());
-                    collided += u64::from(s.info.collisions > 0);
-                    break;
-                }
-                obs = s.observation;
-            }
-        }
+        let seeds: Vec<u64> = (args.seed..args.seed + args.episodes).collect();
+        let records = evaluate(&mut ctl, &config, &seeds, false)?.records;
+        let wins = records.iter().filter(|r| r.success).count();
+        let collided = records.iter().filter(|r| r.collisions > 0).count();
         println!(
             "  over {} episodes (seeds {}..{}): success {:.1}%, episodes with a collision {:.1}%",
             args.episodes,

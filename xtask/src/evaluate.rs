@@ -61,7 +61,7 @@ fn planner(args: &EvaluateArgs) -> anyhow::Result<Planner> {
             .unwrap_or_else(|| crate::experiments::repo_root().join(default))
     };
     Ok(match args.planner {
-        PlannerArg::GoToGoal => Planner::GoToGoal { speed: 3.26 },
+        PlannerArg::GoToGoal => Planner::GoToGoal,
         PlannerArg::Apf => Planner::Apf(load_ron(&params("configs/baselines/apf.ron"))?),
         PlannerArg::Astar => Planner::AStar(load_ron(&params("configs/baselines/astar.ron"))?),
         PlannerArg::Dwa => Planner::Dwa(load_ron(&params("configs/baselines/dwa.ron"))?),

@@ -8,8 +8,8 @@ use omninav_agent::{
     ActionMode, Backend, GruActorCritic, MlpActorCritic, PolicyController, PolicyKind,
 };
 use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig};
-use omninav_env::harness::{Controller, EpisodeRecord, GoToGoalController, evaluate};
-use omninav_env::{OmniWheelConfig, RewardTerms};
+use omninav_env::harness::{Controller, EpisodeRecord, evaluate};
+use omninav_env::{ACTION_DIM, GoToGoal, ObservationLayout, OmniWheelConfig, RewardTerms};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -57,7 +57,7 @@ fn is_mean(a: &ActionMode) -> bool {
 impl PolicyRef {
     /// Opens the checkpoint folder `dir` (or its previous copy if a save was cut short).
     pub fn open(dir: &Path, name: Option<&str>) -> anyhow::Result<Self> {
-        let dir = omninav_agent::train::checkpoint_to_read(dir);
+        let dir = omninav_agent::checkpoint::checkpoint_to_read(dir);
         let state_path = dir.join("state.json");
         let state = std::fs::read(&state_path)
             .with_context(|| format!("reading {}", state_path.display()))?;
@@ -101,7 +101,8 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
 /// serialisable into the key of a cached result.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Planner {
-    GoToGoal { speed: f32 },
+    /// The scripted reference (SPEC §9), at the episode's speed limits.
+    GoToGoal,
     Apf(ApfConfig),
     AStar(AStarConfig),
     Dwa(DwaConfig),
@@ -111,7 +112,7 @@ pub enum Planner {
 impl Planner {
     pub fn name(&self) -> String {
         match self {
-            Planner::GoToGoal { .. } => "go-to-goal".into(),
+            Planner::GoToGoal => "go-to-goal".into(),
             Planner::Apf(_) => "APF".into(),
             Planner::AStar(_) => "A*".into(),
             Planner::Dwa(_) => "DWA".into(),
@@ -119,11 +120,16 @@ impl Planner {
         }
     }
 
-    /// A fresh controller. Each worker thread builds its own: burn models and planner
-    /// scratch space are not shared.
-    pub fn build(&self, backend: Backend, obs_dim: usize) -> anyhow::Result<Box<dyn Controller>> {
+    /// A fresh controller for episodes of `env`. Each worker thread builds its own: burn
+    /// models and planner scratch space are not shared.
+    pub fn build(
+        &self,
+        backend: Backend,
+        env: &OmniWheelConfig,
+    ) -> anyhow::Result<Box<dyn Controller>> {
+        let obs_dim = ObservationLayout::of(env).dim();
         Ok(match self {
-            Planner::GoToGoal { speed } => Box::new(GoToGoalController { speed: *speed }),
+            Planner::GoToGoal => Box::new(GoToGoal::new(env.robot.limits)),
             Planner::Apf(c) => Box::new(Apf::new(*c)),
             Planner::AStar(c) => Box::new(AStar::new(*c)),
             Planner::Dwa(c) => Box::new(Dwa::new(*c)),
@@ -131,25 +137,29 @@ impl Planner {
                 let dev = backend.device();
                 match p.kind {
                     PolicyKind::Mlp => Box::new(
-                        PolicyController::<MlpActorCritic>::load(&p.checkpoint, obs_dim, 3, dev)?
-                            .with_name(p.name.clone())
-                            .with_actions(p.actions),
+                        PolicyController::<MlpActorCritic>::load(
+                            &p.checkpoint,
+                            obs_dim,
+                            ACTION_DIM,
+                            dev,
+                        )?
+                        .with_name(p.name.clone())
+                        .with_actions(p.actions),
                     ),
                     PolicyKind::Gru => Box::new(
-                        PolicyController::<GruActorCritic>::load(&p.checkpoint, obs_dim, 3, dev)?
-                            .with_name(p.name.clone())
-                            .with_actions(p.actions),
+                        PolicyController::<GruActorCritic>::load(
+                            &p.checkpoint,
+                            obs_dim,
+                            ACTION_DIM,
+                            dev,
+                        )?
+                        .with_name(p.name.clone())
+                        .with_actions(p.actions),
                     ),
                 }
             }
         })
     }
-}
-
-/// The observation length of an environment config (Eq. 3: goal distance and bearing,
-/// the LiDAR sectors, the body velocity).
-pub fn obs_dim(env: &OmniWheelConfig) -> usize {
-    2 + env.lidar.sectors + 3
 }
 
 /// The episode-count progress bar every command shows.
@@ -186,7 +196,7 @@ pub fn run_episodes(
             .map(|w| {
                 let (wins, done) = (&wins, &done);
                 s.spawn(move || -> anyhow::Result<Vec<(usize, EpisodeRecord)>> {
-                    let mut ctl = planner.build(backend, obs_dim(env))?;
+                    let mut ctl = planner.build(backend, env)?;
                     let mut out = Vec::new();
                     for (i, &seed) in seeds.iter().enumerate().skip(w).step_by(jobs) {
                         let e = evaluate(ctl.as_mut(), env, &[seed], false)?;

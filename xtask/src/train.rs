@@ -120,7 +120,7 @@ fn run_with<P: BuildPolicy>(
     };
     let device = backend.device();
     let resuming = resume
-        && omninav_agent::train::checkpoint_to_read(&checkpoint)
+        && omninav_agent::checkpoint::checkpoint_to_read(&checkpoint)
             .join("state.json")
             .exists();
     let mut trainer = if resuming {

@@ -6,12 +6,13 @@
 //! produced the rollouts the policy was trained on, and a few times faster than burn's
 //! per-op path at batch 1.
 
+use crate::checkpoint::{MODEL_FILE, STATE_FILE, TrainError};
 use crate::config::{PolicyConfig, TrainConfig};
 use crate::host::HostNet;
 use crate::normalize::ObsNormalizer;
-use crate::policy::ActorCritic;
-use crate::train::{BuildPolicy, TrainError};
+use crate::policy::{ActorCritic, BuildPolicy};
 use burn::tensor::Device;
+use omninav_kinematics::SpeedLimits;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -56,7 +57,7 @@ pub struct PolicyController<P: ActorCritic> {
     hidden: Vec<f32>,
     /// Linear and angular limits, to turn normalised actions into a body twist when
     /// driven by the harness.
-    limits: (f32, f32),
+    limits: SpeedLimits,
     name: String,
     actions: ActionMode,
     rng: ChaCha8Rng,
@@ -74,7 +75,7 @@ impl<P: ActorCritic> PolicyController<P> {
             params,
             obs_norm,
             hidden,
-            limits: (3.26, 2.0),
+            limits: SpeedLimits::default(),
             name: "PPO policy".into(),
             actions: ActionMode::Mean,
             rng: ChaCha8Rng::seed_from_u64(0),
@@ -164,7 +165,7 @@ impl<P: BuildPolicy> PolicyController<P> {
         act_dim: usize,
         device: Device,
     ) -> Result<Self, TrainError> {
-        let state_path = dir.join("state.json");
+        let state_path = dir.join(STATE_FILE);
         let err = |e: &dyn std::fmt::Display| TrainError::Checkpoint {
             path: state_path.clone(),
             message: e.to_string(),
@@ -177,7 +178,7 @@ impl<P: BuildPolicy> PolicyController<P> {
         }
         let head: Head = serde_json::from_slice(&text).map_err(|e| err(&e))?;
         let policy: &PolicyConfig = &head.config.policy;
-        let model_path = dir.join("model.bpk");
+        let model_path = dir.join(MODEL_FILE);
         let model = P::build(policy, obs_dim, act_dim, 0, &device)
             .try_load_file(&model_path)
             .map_err(|e| TrainError::Checkpoint {
@@ -196,7 +197,7 @@ impl<P: ActorCritic> omninav_env::harness::Controller for PolicyController<P> {
     }
 
     fn reset(&mut self, brief: &omninav_env::harness::EpisodeBrief) -> Result<(), String> {
-        self.limits = (brief.limits.linear, brief.limits.angular);
+        self.limits = brief.limits;
         PolicyController::reset(self);
         self.seed_sampling(brief.seed);
         Ok(())
@@ -204,7 +205,7 @@ impl<P: ActorCritic> omninav_env::harness::Controller for PolicyController<P> {
 
     fn act(&mut self, percept: &omninav_env::harness::Percept) -> omninav_kinematics::BodyTwist {
         let a = PolicyController::act(self, percept.observation);
-        let (lin, ang) = self.limits;
+        let (lin, ang) = (self.limits.linear, self.limits.angular);
         // The environment clips actions to [−1, 1]; clip here so the twist means the same.
         let c = |x: f32| x.clamp(-1.0, 1.0);
         omninav_kinematics::BodyTwist::new(c(a[0]) * lin, c(a[1]) * lin, c(a[2]) * ang)

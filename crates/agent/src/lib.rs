@@ -7,7 +7,8 @@
 //! - rollouts from a [`omninav_env::VecEnv`], GAE that bootstraps truncated episodes
 //!   ([`gae`]), the PPO update in the paper's order ([`ppo`]), observation
 //!   normalisation and reward scaling ([`normalize`]);
-//! - the training loop with metrics, checkpoints and exact resume ([`train`]);
+//! - the training loop with metrics and exact resume ([`train`]), and the checkpoint
+//!   folder it writes and the controller reads ([`checkpoint`]);
 //! - a trained policy as a deterministic controller ([`controller`]);
 //! - configuration with Table 4's defaults ([`config`]) and the backend choice
 //!   ([`backend`]); small diagnostic tasks ([`tasks`]).
@@ -17,6 +18,7 @@
 //! backend outside [`backend`].
 
 pub mod backend;
+pub mod checkpoint;
 pub mod config;
 pub mod controller;
 pub mod gae;
@@ -28,7 +30,8 @@ pub mod tasks;
 pub mod train;
 
 pub use backend::Backend;
+pub use checkpoint::TrainError;
 pub use config::{Activation, PolicyConfig, PolicyKind, PpoConfig, TrainConfig};
 pub use controller::{ActionMode, PolicyController};
-pub use policy::{ActorCritic, GruActorCritic, MlpActorCritic};
-pub use train::{BuildPolicy, EpisodeOutcome, TrainError, Trainer, UpdateMetrics};
+pub use policy::{ActorCritic, BuildPolicy, GruActorCritic, MlpActorCritic};
+pub use train::{EpisodeOutcome, Trainer, UpdateMetrics};

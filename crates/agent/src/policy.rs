@@ -9,7 +9,8 @@ use burn::nn::Linear;
 use burn::nn::gru::{Gru, GruConfig};
 use burn::tensor::activation::{relu, sigmoid, tanh};
 use burn::tensor::{Device, Tensor, TensorData};
-use rand::Rng;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 /// What PPO needs from a policy network.
@@ -516,6 +517,54 @@ impl ActorCritic for GruActorCritic {
         let a = self.log_std.dims()[0];
         self.log_std = set_param(self.log_std, &p[s..s + a]);
         self
+    }
+}
+
+/// A policy type that the trainer can build from config.
+pub trait BuildPolicy: ActorCritic + Sized {
+    /// A fresh network whose initial weights depend only on `seed`.
+    fn build(
+        cfg: &PolicyConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Self;
+}
+
+impl BuildPolicy for MlpActorCritic {
+    fn build(
+        cfg: &PolicyConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Self {
+        MlpActorCritic::new(
+            cfg,
+            obs_dim,
+            act_dim,
+            &mut ChaCha8Rng::seed_from_u64(seed),
+            device,
+        )
+    }
+}
+
+impl BuildPolicy for GruActorCritic {
+    fn build(
+        cfg: &PolicyConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Self {
+        GruActorCritic::new(
+            cfg,
+            obs_dim,
+            act_dim,
+            &mut ChaCha8Rng::seed_from_u64(seed),
+            device,
+        )
     }
 }
 

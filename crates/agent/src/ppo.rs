@@ -15,89 +15,6 @@ use rand::Rng;
 use rand::seq::SliceRandom;
 use serde::{Deserialize, Serialize};
 
-const LN_2PI: f32 = 1.837_877_1;
-
-/// log N(a | μ, σ) summed over action dimensions: `[B, A]` → `[B]`.
-pub fn gaussian_log_prob(mean: Tensor<2>, log_std: Tensor<1>, actions: Tensor<2>) -> Tensor<1> {
-    let [_, a] = mean.dims();
-    let log_std = log_std.unsqueeze_dim::<2>(0);
-    let z = (actions - mean) / log_std.clone().exp();
-    let quad = z
-        .powi_scalar(2)
-        .sum_dim(1)
-        .squeeze_dim::<1>(1)
-        .mul_scalar(-0.5);
-    quad - log_std.sum() - 0.5 * a as f32 * LN_2PI
-}
-
-/// Entropy of the diagonal Gaussian (independent of the state): `Σ log σ + A(1 + ln 2π)/2`.
-pub fn gaussian_entropy(log_std: Tensor<1>) -> Tensor<1> {
-    let a = log_std.dims()[0];
-    log_std.sum().add_scalar(0.5 * a as f32 * (1.0 + LN_2PI))
-}
-
-/// The terms of Eq. 19 for one minibatch, each a one-element tensor.
-pub struct Loss {
-    /// `−L_CLIP + c1·L_VF − c2·S`.
-    pub total: Tensor<1>,
-    /// `−L_CLIP`: the negated clipped surrogate (Eq. 14–15).
-    pub policy: Tensor<1>,
-    /// `L_VF`: mean squared error of the value (Eq. 17).
-    pub value: Tensor<1>,
-    /// `S`: the policy entropy (Eq. 18).
-    pub entropy: Tensor<1>,
-    /// `mean((r − 1) − log r)`, an estimate of KL(old ‖ new).
-    pub approx_kl: Tensor<1>,
-    /// Fraction of samples whose ratio left `[1 − ε, 1 + ε]`.
-    pub clip_fraction: Tensor<1>,
-}
-
-/// PPO's loss for one minibatch. Advantages are normalised within the minibatch.
-pub fn ppo_loss(
-    new_log_prob: Tensor<1>,
-    old_log_prob: Tensor<1>,
-    advantages: Tensor<1>,
-    values: Tensor<1>,
-    returns: Tensor<1>,
-    entropy: Tensor<1>,
-    cfg: &PpoConfig,
-) -> Loss {
-    let n = advantages.dims()[0];
-    let adv_mean = advantages.clone().mean();
-    let centred = advantages - adv_mean.unsqueeze();
-    let adv_std = if n > 1 {
-        (centred.clone().powi_scalar(2).sum() / (n as f32 - 1.0)).sqrt()
-    } else {
-        Tensor::ones([1], &centred.device())
-    };
-    let adv = centred / adv_std.add_scalar(1e-8).unsqueeze();
-    let log_ratio = new_log_prob - old_log_prob;
-    let ratio = log_ratio.clone().exp();
-    let eps = cfg.clip_epsilon;
-    let unclipped = ratio.clone() * adv.clone();
-    let clipped = ratio.clone().clamp(1.0 - eps, 1.0 + eps) * adv;
-    let policy = unclipped.min_pair(clipped).mean().neg();
-    let value = (values - returns).powi_scalar(2).mean();
-    let total = policy.clone() + value.clone().mul_scalar(cfg.value_coef)
-        - entropy.clone().mul_scalar(cfg.entropy_coef);
-    let approx_kl = (ratio.clone().sub_scalar(1.0) - log_ratio).mean().detach();
-    let clip_fraction = ratio
-        .sub_scalar(1.0)
-        .abs()
-        .greater_elem(eps)
-        .float()
-        .mean()
-        .detach();
-    Loss {
-        total,
-        policy,
-        value,
-        entropy,
-        approx_kl,
-        clip_fraction,
-    }
-}
-
 /// A rollout ready for the update, time-major (`index = t·N + i`).
 #[derive(Clone, Debug, Default)]
 pub struct Batch {
@@ -133,272 +50,30 @@ pub struct UpdateStats {
     pub minibatches: usize,
 }
 
-fn tensor3(data: Vec<f32>, shape: [usize; 3], device: &Device) -> Tensor<3> {
-    Tensor::from_data(TensorData::new(data, shape), device)
-}
-
-pub(crate) fn tensor2(data: Vec<f32>, shape: [usize; 2], device: &Device) -> Tensor<2> {
-    Tensor::from_data(TensorData::new(data, shape), device)
-}
-
-fn tensor1(data: Vec<f32>, device: &Device) -> Tensor<1> {
-    let n = data.len();
-    Tensor::from_data(TensorData::new(data, [n]), device)
-}
-
-/// One minibatch as sequences: which `(env, t_start, len)` windows it holds.
-pub struct Minibatch {
-    /// `(env, first step)` of each sequence; all sequences have length `len`.
-    pub sequences: Vec<(usize, usize)>,
-    pub len: usize,
-    /// Whether each sequence replays from the stored initial hidden state.
-    pub from_rollout_start: bool,
-}
-
-/// Minibatches for one epoch. A recurrent policy gets whole env sequences (so the
-/// hidden state can be replayed from the rollout start); a feed-forward one gets
-/// random single transitions.
-fn minibatches(
-    batch: &Batch,
-    cfg: &PpoConfig,
-    recurrent: bool,
-    rng: &mut impl Rng,
-) -> Vec<Minibatch> {
-    if recurrent {
-        let mut envs: Vec<usize> = (0..batch.envs).collect();
-        envs.shuffle(rng);
-        let per = (cfg.minibatch_size / batch.steps).clamp(1, batch.envs);
-        envs.chunks(per)
-            .map(|c| Minibatch {
-                sequences: c.iter().map(|e| (*e, 0)).collect(),
-                len: batch.steps,
-                from_rollout_start: true,
-            })
-            .collect()
-    } else {
-        let mut idx: Vec<usize> = (0..batch.steps * batch.envs).collect();
-        idx.shuffle(rng);
-        idx.chunks(cfg.minibatch_size.min(idx.len()))
-            .map(|c| Minibatch {
-                sequences: c.iter().map(|k| (k % batch.envs, k / batch.envs)).collect(),
-                len: 1,
-                from_rollout_start: false,
-            })
-            .collect()
-    }
-}
-
-/// The minibatch's data as tensors on `device`, sequence-major `[B, T, ·]`.
-struct MinibatchTensors {
-    obs: Tensor<3>,
-    starts: Tensor<2>,
-    h0: Option<Tensor<2>>,
-    actions: Tensor<2>,
-    old_log_prob: Tensor<1>,
-    advantages: Tensor<1>,
-    returns: Tensor<1>,
-}
-
-fn gather(batch: &Batch, mb: &Minibatch, device: &Device) -> MinibatchTensors {
-    let (n, d, a) = (batch.envs, batch.obs_dim, batch.act_dim);
-    let b = mb.sequences.len();
-    let len = mb.len;
-    let mut obs = Vec::with_capacity(b * len * d);
-    let mut starts = Vec::with_capacity(b * len);
-    let mut actions = Vec::with_capacity(b * len * a);
-    let mut old = Vec::with_capacity(b * len);
-    let mut adv = Vec::with_capacity(b * len);
-    let mut ret = Vec::with_capacity(b * len);
-    for &(e, t0) in &mb.sequences {
-        for t in t0..t0 + len {
-            let k = t * n + e;
-            obs.extend_from_slice(&batch.observations[k * d..(k + 1) * d]);
-            starts.push(batch.starts[k]);
-            actions.extend_from_slice(&batch.actions[k * a..(k + 1) * a]);
-            old.push(batch.log_probs[k]);
-            adv.push(batch.advantages[k]);
-            ret.push(batch.returns[k]);
-        }
-    }
-    let h0 = (mb.from_rollout_start && batch.hidden > 0).then(|| {
-        let h = batch.hidden;
-        let mut v = Vec::with_capacity(b * h);
-        for &(e, _) in &mb.sequences {
-            v.extend_from_slice(&batch.initial_hidden[e * h..(e + 1) * h]);
-        }
-        tensor2(v, [b, h], device)
-    });
-    MinibatchTensors {
-        obs: tensor3(obs, [b, len, d], device),
-        starts: tensor2(starts, [b, len], device),
-        h0,
-        actions: tensor2(actions, [b * len, a], device),
-        old_log_prob: tensor1(old, device),
-        advantages: tensor1(adv, device),
-        returns: tensor1(ret, device),
-    }
-}
-
-/// Log-probs and values of a minibatch under `model`, flattened to `[B·T]`.
-fn evaluate<P: ActorCritic>(model: &P, t: &MinibatchTensors) -> (Tensor<1>, Tensor<1>, Tensor<1>) {
-    let (mean, value) = model.sequence(t.obs.clone(), t.starts.clone(), t.h0.clone());
-    let [b, len, a] = mean.dims();
-    let mean = mean.reshape([b * len, a]);
-    let log_std = model.log_std();
-    let logp = gaussian_log_prob(mean, log_std.clone(), t.actions.clone());
-    (logp, value.reshape([b * len]), gaussian_entropy(log_std))
-}
-
-/// The whole rollout as one minibatch: every env's sequence (recurrent) or every
-/// transition in rollout order (feed-forward).
-fn whole(batch: &Batch, recurrent: bool) -> Minibatch {
-    if recurrent {
-        Minibatch {
-            sequences: (0..batch.envs).map(|e| (e, 0)).collect(),
-            len: batch.steps,
-            from_rollout_start: true,
-        }
-    } else {
-        Minibatch {
-            sequences: (0..batch.steps * batch.envs)
-                .map(|k| (k % batch.envs, k / batch.envs))
-                .collect(),
-            len: 1,
-            from_rollout_start: false,
-        }
-    }
-}
-
-/// Replays a whole rollout through the training path (the engine, as the update runs
-/// it): the log-probs and values the minibatches would see, in rollout order. For tests
-/// and diagnostics.
-pub fn replay<P: ActorCritic>(model: &P, batch: &Batch) -> (Vec<f32>, Vec<f32>) {
-    let net = model.host_net();
-    let params = model.host_params();
-    let ls = net.log_std_range();
-    let mb = whole(batch, model.hidden_size().is_some());
-    let shard = gather_shard(batch, &mb.sequences, mb.len, mb.from_rollout_start);
-    let (mean, value) = net.evaluate(&params, &shard);
-    let a = batch.act_dim;
-    let b = mb.sequences.len();
-    let mut lp = vec![0.0; value.len()];
-    let mut v = vec![0.0; value.len()];
-    // Shard rows are time-major within the minibatch: row = s·B + j.
-    for s in 0..mb.len {
-        for (j, &(e, t0)) in mb.sequences.iter().enumerate() {
-            let row = s * b + j;
-            let k = (t0 + s) * batch.envs + e;
-            lp[k] = crate::host::loss::gaussian_log_prob(
-                &mean[row * a..(row + 1) * a],
-                &params[ls.clone()],
-                &batch.actions[k * a..(k + 1) * a],
-            );
-            v[k] = value[row];
-        }
-    }
-    (lp, v)
-}
-
-/// PPO's loss of one minibatch computed on burn tensors by burn's own ops, with
-/// `model` on `device` (an autodiff device for gradients): the reference the training
-/// engine is tested against.
-pub fn reference_loss<P: ActorCritic>(
-    model: &P,
-    batch: &Batch,
-    mb: &Minibatch,
-    cfg: &PpoConfig,
-    device: &Device,
-) -> Loss {
-    let t = gather(batch, mb, device);
-    let (logp, value, entropy) = evaluate(model, &t);
-    ppo_loss(
-        logp,
-        t.old_log_prob,
-        t.advantages,
-        value,
-        t.returns,
-        entropy,
-        cfg,
-    )
-}
-
-fn explained_variance(values: &[f32], returns: &[f32]) -> f32 {
-    let n = returns.len() as f64;
-    let mean = returns.iter().map(|r| *r as f64).sum::<f64>() / n;
-    let var_r = returns
-        .iter()
-        .map(|r| (*r as f64 - mean).powi(2))
-        .sum::<f64>()
-        / n;
-    let res: Vec<f64> = returns
-        .iter()
-        .zip(values)
-        .map(|(r, v)| (*r - *v) as f64)
-        .collect();
-    let mean_res = res.iter().sum::<f64>() / n;
-    let var_res = res.iter().map(|x| (x - mean_res).powi(2)).sum::<f64>() / n;
-    if var_r == 0.0 {
-        f32::NAN
-    } else {
-        (1.0 - var_res / var_r) as f32
-    }
-}
-
-/// One minibatch's rows as the engine's shards: a recurrent minibatch's sequences, or a
-/// feed-forward one's transitions, cut into `shards` contiguous groups (empty ones
-/// dropped), each time-major.
-pub fn shard_data(batch: &Batch, mb: &Minibatch, shards: usize) -> Vec<ShardData> {
-    let per = mb.sequences.len().div_ceil(shards.max(1)).max(1);
-    mb.sequences
-        .chunks(per)
-        .map(|seqs| gather_shard(batch, seqs, mb.len, mb.from_rollout_start))
-        .collect()
-}
-
-fn gather_shard(batch: &Batch, seqs: &[(usize, usize)], len: usize, from_start: bool) -> ShardData {
-    let (n, d, a) = (batch.envs, batch.obs_dim, batch.act_dim);
-    let b = seqs.len();
-    let rows = b * len;
-    let mut s = ShardData {
-        steps: len,
-        batch: b,
-        obs: Vec::with_capacity(rows * d),
-        starts: Vec::with_capacity(rows),
-        h0: Vec::new(),
-        actions: Vec::with_capacity(rows * a),
-        old_log_prob: Vec::with_capacity(rows),
-        advantages: Vec::with_capacity(rows),
-        returns: Vec::with_capacity(rows),
-    };
-    for step in 0..len {
-        for &(e, t0) in seqs {
-            let k = (t0 + step) * n + e;
-            s.obs
-                .extend_from_slice(&batch.observations[k * d..(k + 1) * d]);
-            s.starts.push(batch.starts[k]);
-            s.actions
-                .extend_from_slice(&batch.actions[k * a..(k + 1) * a]);
-            s.old_log_prob.push(batch.log_probs[k]);
-            s.advantages.push(batch.advantages[k]);
-            s.returns.push(batch.returns[k]);
-        }
-    }
-    let h = batch.hidden;
-    if h > 0 {
-        s.h0 = vec![0.0; b * h];
-        if from_start {
-            for (j, &(e, _)) in seqs.iter().enumerate() {
-                s.h0[j * h..(j + 1) * h].copy_from_slice(&batch.initial_hidden[e * h..(e + 1) * h]);
-            }
-        }
-    }
-    s
+/// A NaN or infinity met during an update, and where.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NumericalFault {
+    /// Which quantity went bad: "loss", "gradient norm" or "parameters".
+    pub quantity: &'static str,
+    pub value: f32,
+    /// The minibatch step (counted from 1 within the update) where it was seen.
+    pub minibatch: usize,
 }
 
 /// Runs `cfg.epochs` epochs of minibatch updates on `batch` with the training engine,
 /// updating `params` (in `net`'s layout) and `adam` in place. `lr_scale` multiplies both
 /// learning rates (annealing). On a fault the caller must discard `params` and `adam`:
 /// they may be part-way through the update.
+///
+/// Per minibatch, with advantages `Â` normalised within it (the engine computes these
+/// in [`HostNet::minibatch_gradient`], [`ppo_loss`] states them on burn tensors):
+/// - ratio `r = exp(log π_θ(a|s) − log π_old(a|s))` (Eq. 14);
+/// - `L_CLIP = mean(min(r·Â, clip(r, 1 − ε, 1 + ε)·Â))` (Eq. 15–16);
+/// - `L_VF = mean((V_θ(s) − R)²)` (Eq. 17), `S` the Gaussian's entropy (Eq. 18);
+/// - loss `L = −L_CLIP + c1·L_VF − c2·S` (Eq. 19), its gradient clipped to a global L2
+///   norm of `max_grad_norm`, then one Adam step (actor and critic rates apart).
+///
+/// An epoch loop stops early once the minibatch's approximate KL exceeds `target_kl`.
 pub fn update(
     net: &HostNet,
     params: &mut [f32],
@@ -479,14 +154,355 @@ pub fn update(
     Ok(stats)
 }
 
-/// A NaN or infinity met during an update, and where.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct NumericalFault {
-    /// Which quantity went bad: "loss", "gradient norm" or "parameters".
-    pub quantity: &'static str,
-    pub value: f32,
-    /// The minibatch step (counted from 1 within the update) where it was seen.
-    pub minibatch: usize,
+/// One minibatch as sequences: which `(env, t_start, len)` windows it holds.
+pub struct Minibatch {
+    /// `(env, first step)` of each sequence; all sequences have length `len`.
+    pub sequences: Vec<(usize, usize)>,
+    pub len: usize,
+    /// Whether each sequence replays from the stored initial hidden state.
+    pub from_rollout_start: bool,
+}
+
+/// Minibatches for one epoch. A recurrent policy gets whole env sequences (so the
+/// hidden state can be replayed from the rollout start); a feed-forward one gets
+/// random single transitions.
+fn minibatches(
+    batch: &Batch,
+    cfg: &PpoConfig,
+    recurrent: bool,
+    rng: &mut impl Rng,
+) -> Vec<Minibatch> {
+    if recurrent {
+        let mut envs: Vec<usize> = (0..batch.envs).collect();
+        envs.shuffle(rng);
+        let per = (cfg.minibatch_size / batch.steps).clamp(1, batch.envs);
+        envs.chunks(per)
+            .map(|c| Minibatch {
+                sequences: c.iter().map(|e| (*e, 0)).collect(),
+                len: batch.steps,
+                from_rollout_start: true,
+            })
+            .collect()
+    } else {
+        let mut idx: Vec<usize> = (0..batch.steps * batch.envs).collect();
+        idx.shuffle(rng);
+        idx.chunks(cfg.minibatch_size.min(idx.len()))
+            .map(|c| Minibatch {
+                sequences: c.iter().map(|k| (k % batch.envs, k / batch.envs)).collect(),
+                len: 1,
+                from_rollout_start: false,
+            })
+            .collect()
+    }
+}
+
+/// One minibatch's rows as the engine's shards: a recurrent minibatch's sequences, or a
+/// feed-forward one's transitions, cut into `shards` contiguous groups (empty ones
+/// dropped), each time-major.
+pub fn shard_data(batch: &Batch, mb: &Minibatch, shards: usize) -> Vec<ShardData> {
+    let per = mb.sequences.len().div_ceil(shards.max(1)).max(1);
+    mb.sequences
+        .chunks(per)
+        .map(|seqs| gather_shard(batch, seqs, mb.len, mb.from_rollout_start))
+        .collect()
+}
+
+fn gather_shard(batch: &Batch, seqs: &[(usize, usize)], len: usize, from_start: bool) -> ShardData {
+    let (n, d, a) = (batch.envs, batch.obs_dim, batch.act_dim);
+    let b = seqs.len();
+    let rows = b * len;
+    let mut s = ShardData {
+        steps: len,
+        batch: b,
+        obs: Vec::with_capacity(rows * d),
+        starts: Vec::with_capacity(rows),
+        h0: Vec::new(),
+        actions: Vec::with_capacity(rows * a),
+        old_log_prob: Vec::with_capacity(rows),
+        advantages: Vec::with_capacity(rows),
+        returns: Vec::with_capacity(rows),
+    };
+    for step in 0..len {
+        for &(e, t0) in seqs {
+            let k = (t0 + step) * n + e;
+            s.obs
+                .extend_from_slice(&batch.observations[k * d..(k + 1) * d]);
+            s.starts.push(batch.starts[k]);
+            s.actions
+                .extend_from_slice(&batch.actions[k * a..(k + 1) * a]);
+            s.old_log_prob.push(batch.log_probs[k]);
+            s.advantages.push(batch.advantages[k]);
+            s.returns.push(batch.returns[k]);
+        }
+    }
+    let h = batch.hidden;
+    if h > 0 {
+        s.h0 = vec![0.0; b * h];
+        if from_start {
+            for (j, &(e, _)) in seqs.iter().enumerate() {
+                s.h0[j * h..(j + 1) * h].copy_from_slice(&batch.initial_hidden[e * h..(e + 1) * h]);
+            }
+        }
+    }
+    s
+}
+
+/// `1 − Var(R − V) / Var(R)` over the rollout: how much of the returns' variance the
+/// value function explained before the update (NaN when the returns are constant).
+fn explained_variance(values: &[f32], returns: &[f32]) -> f32 {
+    let n = returns.len() as f64;
+    let mean = returns.iter().map(|r| *r as f64).sum::<f64>() / n;
+    let var_r = returns
+        .iter()
+        .map(|r| (*r as f64 - mean).powi(2))
+        .sum::<f64>()
+        / n;
+    let res: Vec<f64> = returns
+        .iter()
+        .zip(values)
+        .map(|(r, v)| (*r - *v) as f64)
+        .collect();
+    let mean_res = res.iter().sum::<f64>() / n;
+    let var_res = res.iter().map(|x| (x - mean_res).powi(2)).sum::<f64>() / n;
+    if var_r == 0.0 {
+        f32::NAN
+    } else {
+        (1.0 - var_res / var_r) as f32
+    }
+}
+
+// The burn reference: the same loss and forward pass by burn's own ops, which the
+// engine's tests compare the update against. Not on the training path.
+
+const LN_2PI: f32 = 1.837_877_1;
+
+/// log N(a | μ, σ) summed over action dimensions: `[B, A]` → `[B]`.
+pub fn gaussian_log_prob(mean: Tensor<2>, log_std: Tensor<1>, actions: Tensor<2>) -> Tensor<1> {
+    let [_, a] = mean.dims();
+    let log_std = log_std.unsqueeze_dim::<2>(0);
+    let z = (actions - mean) / log_std.clone().exp();
+    let quad = z
+        .powi_scalar(2)
+        .sum_dim(1)
+        .squeeze_dim::<1>(1)
+        .mul_scalar(-0.5);
+    quad - log_std.sum() - 0.5 * a as f32 * LN_2PI
+}
+
+/// Entropy of the diagonal Gaussian (independent of the state): `Σ log σ + A(1 + ln 2π)/2`.
+pub fn gaussian_entropy(log_std: Tensor<1>) -> Tensor<1> {
+    let a = log_std.dims()[0];
+    log_std.sum().add_scalar(0.5 * a as f32 * (1.0 + LN_2PI))
+}
+
+/// The terms of Eq. 19 for one minibatch, each a one-element tensor.
+pub struct Loss {
+    /// `−L_CLIP + c1·L_VF − c2·S`.
+    pub total: Tensor<1>,
+    /// `−L_CLIP`: the negated clipped surrogate (Eq. 14–15).
+    pub policy: Tensor<1>,
+    /// `L_VF`: mean squared error of the value (Eq. 17).
+    pub value: Tensor<1>,
+    /// `S`: the policy entropy (Eq. 18).
+    pub entropy: Tensor<1>,
+    /// `mean((r − 1) − log r)`, an estimate of KL(old ‖ new).
+    pub approx_kl: Tensor<1>,
+    /// Fraction of samples whose ratio left `[1 − ε, 1 + ε]`.
+    pub clip_fraction: Tensor<1>,
+}
+
+/// PPO's loss for one minibatch (Eq. 14–19, as listed at [`update`]). Advantages are
+/// normalised within the minibatch: `Â = (A − mean A) / (std A + 1e−8)`.
+pub fn ppo_loss(
+    new_log_prob: Tensor<1>,
+    old_log_prob: Tensor<1>,
+    advantages: Tensor<1>,
+    values: Tensor<1>,
+    returns: Tensor<1>,
+    entropy: Tensor<1>,
+    cfg: &PpoConfig,
+) -> Loss {
+    let n = advantages.dims()[0];
+    let adv_mean = advantages.clone().mean();
+    let centred = advantages - adv_mean.unsqueeze();
+    let adv_std = if n > 1 {
+        (centred.clone().powi_scalar(2).sum() / (n as f32 - 1.0)).sqrt()
+    } else {
+        Tensor::ones([1], &centred.device())
+    };
+    let adv = centred / adv_std.add_scalar(1e-8).unsqueeze();
+    let log_ratio = new_log_prob - old_log_prob;
+    let ratio = log_ratio.clone().exp();
+    let eps = cfg.clip_epsilon;
+    let unclipped = ratio.clone() * adv.clone();
+    let clipped = ratio.clone().clamp(1.0 - eps, 1.0 + eps) * adv;
+    let policy = unclipped.min_pair(clipped).mean().neg();
+    let value = (values - returns).powi_scalar(2).mean();
+    let total = policy.clone() + value.clone().mul_scalar(cfg.value_coef)
+        - entropy.clone().mul_scalar(cfg.entropy_coef);
+    let approx_kl = (ratio.clone().sub_scalar(1.0) - log_ratio).mean().detach();
+    let clip_fraction = ratio
+        .sub_scalar(1.0)
+        .abs()
+        .greater_elem(eps)
+        .float()
+        .mean()
+        .detach();
+    Loss {
+        total,
+        policy,
+        value,
+        entropy,
+        approx_kl,
+        clip_fraction,
+    }
+}
+
+/// PPO's loss of one minibatch computed on burn tensors by burn's own ops, with
+/// `model` on `device` (an autodiff device for gradients): the reference the training
+/// engine is tested against.
+pub fn reference_loss<P: ActorCritic>(
+    model: &P,
+    batch: &Batch,
+    mb: &Minibatch,
+    cfg: &PpoConfig,
+    device: &Device,
+) -> Loss {
+    let t = gather(batch, mb, device);
+    let (logp, value, entropy) = evaluate(model, &t);
+    ppo_loss(
+        logp,
+        t.old_log_prob,
+        t.advantages,
+        value,
+        t.returns,
+        entropy,
+        cfg,
+    )
+}
+
+/// Replays a whole rollout through the training path (the engine, as the update runs
+/// it): the log-probs and values the minibatches would see, in rollout order. For tests
+/// and diagnostics.
+pub fn replay<P: ActorCritic>(model: &P, batch: &Batch) -> (Vec<f32>, Vec<f32>) {
+    let net = model.host_net();
+    let params = model.host_params();
+    let ls = net.log_std_range();
+    let mb = whole(batch, model.hidden_size().is_some());
+    let shard = gather_shard(batch, &mb.sequences, mb.len, mb.from_rollout_start);
+    let (mean, value) = net.evaluate(&params, &shard);
+    let a = batch.act_dim;
+    let b = mb.sequences.len();
+    let mut lp = vec![0.0; value.len()];
+    let mut v = vec![0.0; value.len()];
+    // Shard rows are time-major within the minibatch: row = s·B + j.
+    for s in 0..mb.len {
+        for (j, &(e, t0)) in mb.sequences.iter().enumerate() {
+            let row = s * b + j;
+            let k = (t0 + s) * batch.envs + e;
+            lp[k] = crate::host::loss::gaussian_log_prob(
+                &mean[row * a..(row + 1) * a],
+                &params[ls.clone()],
+                &batch.actions[k * a..(k + 1) * a],
+            );
+            v[k] = value[row];
+        }
+    }
+    (lp, v)
+}
+
+/// The whole rollout as one minibatch: every env's sequence (recurrent) or every
+/// transition in rollout order (feed-forward).
+fn whole(batch: &Batch, recurrent: bool) -> Minibatch {
+    if recurrent {
+        Minibatch {
+            sequences: (0..batch.envs).map(|e| (e, 0)).collect(),
+            len: batch.steps,
+            from_rollout_start: true,
+        }
+    } else {
+        Minibatch {
+            sequences: (0..batch.steps * batch.envs)
+                .map(|k| (k % batch.envs, k / batch.envs))
+                .collect(),
+            len: 1,
+            from_rollout_start: false,
+        }
+    }
+}
+
+/// The minibatch's data as tensors on `device`, sequence-major `[B, T, ·]`.
+struct MinibatchTensors {
+    obs: Tensor<3>,
+    starts: Tensor<2>,
+    h0: Option<Tensor<2>>,
+    actions: Tensor<2>,
+    old_log_prob: Tensor<1>,
+    advantages: Tensor<1>,
+    returns: Tensor<1>,
+}
+
+fn gather(batch: &Batch, mb: &Minibatch, device: &Device) -> MinibatchTensors {
+    let (n, d, a) = (batch.envs, batch.obs_dim, batch.act_dim);
+    let b = mb.sequences.len();
+    let len = mb.len;
+    let mut obs = Vec::with_capacity(b * len * d);
+    let mut starts = Vec::with_capacity(b * len);
+    let mut actions = Vec::with_capacity(b * len * a);
+    let mut old = Vec::with_capacity(b * len);
+    let mut adv = Vec::with_capacity(b * len);
+    let mut ret = Vec::with_capacity(b * len);
+    for &(e, t0) in &mb.sequences {
+        for t in t0..t0 + len {
+            let k = t * n + e;
+            obs.extend_from_slice(&batch.observations[k * d..(k + 1) * d]);
+            starts.push(batch.starts[k]);
+            actions.extend_from_slice(&batch.actions[k * a..(k + 1) * a]);
+            old.push(batch.log_probs[k]);
+            adv.push(batch.advantages[k]);
+            ret.push(batch.returns[k]);
+        }
+    }
+    let h0 = (mb.from_rollout_start && batch.hidden > 0).then(|| {
+        let h = batch.hidden;
+        let mut v = Vec::with_capacity(b * h);
+        for &(e, _) in &mb.sequences {
+            v.extend_from_slice(&batch.initial_hidden[e * h..(e + 1) * h]);
+        }
+        tensor2(v, [b, h], device)
+    });
+    MinibatchTensors {
+        obs: tensor3(obs, [b, len, d], device),
+        starts: tensor2(starts, [b, len], device),
+        h0,
+        actions: tensor2(actions, [b * len, a], device),
+        old_log_prob: tensor1(old, device),
+        advantages: tensor1(adv, device),
+        returns: tensor1(ret, device),
+    }
+}
+
+/// Log-probs and values of a minibatch under `model`, flattened to `[B·T]`.
+fn evaluate<P: ActorCritic>(model: &P, t: &MinibatchTensors) -> (Tensor<1>, Tensor<1>, Tensor<1>) {
+    let (mean, value) = model.sequence(t.obs.clone(), t.starts.clone(), t.h0.clone());
+    let [b, len, a] = mean.dims();
+    let mean = mean.reshape([b * len, a]);
+    let log_std = model.log_std();
+    let logp = gaussian_log_prob(mean, log_std.clone(), t.actions.clone());
+    (logp, value.reshape([b * len]), gaussian_entropy(log_std))
+}
+
+fn tensor3(data: Vec<f32>, shape: [usize; 3], device: &Device) -> Tensor<3> {
+    Tensor::from_data(TensorData::new(data, shape), device)
+}
+
+pub(crate) fn tensor2(data: Vec<f32>, shape: [usize; 2], device: &Device) -> Tensor<2> {
+    Tensor::from_data(TensorData::new(data, shape), device)
+}
+
+fn tensor1(data: Vec<f32>, device: &Device) -> Tensor<1> {
+    let n = data.len();
+    Tensor::from_data(TensorData::new(data, [n]), device)
 }
 
 /// L2 norm over every parameter of `model`.

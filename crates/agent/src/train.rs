@@ -1,24 +1,23 @@
 //! The training loop: rollouts from the vectorised environment, GAE, PPO updates,
 //! metrics, checkpoints and exact resume.
 
-use crate::config::{PolicyConfig, TrainConfig};
+use crate::checkpoint::{
+    ADAM_FILE, MODEL_FILE, STATE_FILE, TrainError, checkpoint_to_read, ck_err,
+};
+use crate::config::TrainConfig;
 use crate::gae::{self, GaeInput};
 use crate::host::{Adam, HostNet};
 use crate::normalize::{ObsNormalizer, RewardScaler};
-use crate::policy::{ActorCritic, GruActorCritic, MlpActorCritic};
+use crate::policy::BuildPolicy;
 use crate::ppo::{self, Batch, UpdateStats};
 use burn::tensor::Device;
-use omninav_env::{Env, EnvError, Snapshot, VecEnv, VecEnvState};
+use omninav_env::{Env, Snapshot, VecEnv, VecEnvState};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
-use std::path::{Path, PathBuf};
-use thiserror::Error;
-
-/// The optimiser's state in a checkpoint folder.
-const ADAM_FILE: &str = "adam.bin";
+use std::path::Path;
 
 /// Whether a finished episode counts as a success, read from its last step's info.
 pub trait EpisodeOutcome {
@@ -28,100 +27,6 @@ pub trait EpisodeOutcome {
 impl EpisodeOutcome for omninav_env::StepInfo {
     fn success(&self) -> bool {
         omninav_env::StepInfo::success(self)
-    }
-}
-
-/// A policy type that the trainer can build from config.
-pub trait BuildPolicy: ActorCritic + Sized {
-    /// A fresh network whose initial weights depend only on `seed`.
-    fn build(
-        cfg: &PolicyConfig,
-        obs_dim: usize,
-        act_dim: usize,
-        seed: u64,
-        device: &Device,
-    ) -> Self;
-}
-
-impl BuildPolicy for MlpActorCritic {
-    fn build(
-        cfg: &PolicyConfig,
-        obs_dim: usize,
-        act_dim: usize,
-        seed: u64,
-        device: &Device,
-    ) -> Self {
-        MlpActorCritic::new(
-            cfg,
-            obs_dim,
-            act_dim,
-            &mut ChaCha8Rng::seed_from_u64(seed),
-            device,
-        )
-    }
-}
-
-impl BuildPolicy for GruActorCritic {
-    fn build(
-        cfg: &PolicyConfig,
-        obs_dim: usize,
-        act_dim: usize,
-        seed: u64,
-        device: &Device,
-    ) -> Self {
-        GruActorCritic::new(
-            cfg,
-            obs_dim,
-            act_dim,
-            &mut ChaCha8Rng::seed_from_u64(seed),
-            device,
-        )
-    }
-}
-
-#[derive(Debug, Error)]
-pub enum TrainError {
-    #[error(transparent)]
-    Env(#[from] EnvError),
-    #[error("{path}: {message}")]
-    Checkpoint { path: PathBuf, message: String },
-    #[error("{0}")]
-    Io(#[from] std::io::Error),
-    /// The update was abandoned; the trainer kept its parameters and optimiser state
-    /// from before it (and the last checkpoint is untouched).
-    #[error(
-        "update {update}: {quantity} became {value} at minibatch {minibatch}; kept the parameters from before the update"
-    )]
-    Numerical {
-        update: usize,
-        quantity: &'static str,
-        value: f32,
-        minibatch: usize,
-    },
-}
-
-fn ck_err(path: &Path, e: impl std::fmt::Display) -> TrainError {
-    TrainError::Checkpoint {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
-}
-
-/// The folder holding the newest complete checkpoint saved as `dir`: `dir` itself, or
-/// the previous checkpoint if a save was interrupted between its two renames.
-pub fn checkpoint_to_read(dir: &Path) -> PathBuf {
-    if dir.join("state.json").exists() {
-        return dir.to_path_buf();
-    }
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let previous = dir.with_file_name(format!(".{name}.previous"));
-    if previous.join("state.json").exists() {
-        previous
-    } else {
-        dir.to_path_buf()
     }
 }
 
@@ -450,7 +355,7 @@ where
             std::fs::remove_dir_all(&staging)?;
         }
         std::fs::create_dir_all(&staging)?;
-        let model_path = staging.join("model.bpk");
+        let model_path = staging.join(MODEL_FILE);
         self.model
             .clone()
             .save_file(&model_path)
@@ -473,7 +378,7 @@ where
             recent: self.recent.clone(),
             envs: self.envs.snapshot(),
         };
-        let state_path = staging.join("state.json");
+        let state_path = staging.join(STATE_FILE);
         std::fs::write(
             &state_path,
             serde_json::to_vec(&state).map_err(|e| ck_err(&state_path, e))?,
@@ -495,12 +400,12 @@ where
     /// environment config; their state is overwritten by the checkpoint's.
     pub fn resume(dir: &Path, envs: Vec<E>, device: Device) -> Result<Self, TrainError> {
         let dir = &checkpoint_to_read(dir);
-        let state_path = dir.join("state.json");
+        let state_path = dir.join(STATE_FILE);
         let text = std::fs::read(&state_path).map_err(|e| ck_err(&state_path, e))?;
         let state: TrainerState<E::State> =
             serde_json::from_slice(&text).map_err(|e| ck_err(&state_path, e))?;
         let mut t = Self::new(state.config.clone(), envs, device)?;
-        let model_path = dir.join("model.bpk");
+        let model_path = dir.join(MODEL_FILE);
         t.model = t
             .model
             .clone()

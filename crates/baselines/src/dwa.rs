@@ -2,7 +2,7 @@
 
 use glam::Vec2;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
-use omninav_kinematics::{BodyTwist, Pose, wrap_angle};
+use omninav_kinematics::{BodyTwist, Pose, SpeedLimits, wrap_angle};
 use serde::{Deserialize, Serialize};
 
 /// DWA parameters. Defaults: the paper's prediction 2.0 s at 0.1 s, 7 samples per
@@ -37,7 +37,7 @@ impl Default for DwaConfig {
             horizon: 2.0,
             step: 0.1,
             samples: 7,
-            v_max: 3.26,
+            v_max: SpeedLimits::default().linear,
             sensing_range: 20.0,
             max_accel: 6.0,
             max_angular_accel: 6.0,

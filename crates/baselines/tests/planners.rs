@@ -4,7 +4,8 @@ use glam::Vec2;
 use omninav_baselines::{
     AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig, Grid, PlanError, plan,
 };
-use omninav_env::harness::{Controller, EpisodeBrief, GoToGoalController, Percept, evaluate};
+use omninav_env::GoToGoal;
+use omninav_env::harness::{Controller, EpisodeBrief, Percept, evaluate};
 use omninav_env::{EpisodeMode, OmniWheelConfig, ScenarioSource};
 use omninav_kinematics::{BodyTwist, Pose};
 use omninav_world::{Bounds, MoverSpec, Scenario, ShapeSpec};
@@ -86,14 +87,9 @@ fn dwa_avoids_a_disc_in_its_way_and_a_slow_crossing_mover() {
         .records[0];
     assert!(r.success, "static disc: {r:?}");
     // Go-to-goal, for contrast, hits it.
-    let g = &evaluate(
-        &mut GoToGoalController { speed: 3.26 },
-        &fixed(s),
-        &[0],
-        false,
-    )
-    .unwrap()
-    .records[0];
+    let g = &evaluate(&mut GoToGoal::default(), &fixed(s), &[0], false)
+        .unwrap()
+        .records[0];
     assert!(g.collisions > 0);
 
     let mut s = open_map(&[(16.0, 0.0)]);

@@ -27,7 +27,7 @@ fn config() -> OmniWheelConfig {
 }
 
 fn step_loop(env: &mut OmniWheel, obs: &mut Vec<f32>, ctl: &GoToGoal) {
-    let s = env.step(&ctl.act(obs)).unwrap();
+    let s = env.step(&ctl.action(obs)).unwrap();
     *obs = if s.terminated || s.truncated {
         env.reset(None).unwrap().0
     } else {
@@ -43,7 +43,7 @@ fn bench(c: &mut Criterion) {
         let mut cfg = config();
         cfg.realism.enabled = realism;
         let mut env = OmniWheel::new(cfg).unwrap();
-        let ctl = GoToGoal::new(env.layout());
+        let ctl = GoToGoal::new(env.config().robot.limits);
         let mut obs = env.reset(Some(1)).unwrap().0;
         c.bench_function(name, |b| {
             b.iter(|| step_loop(&mut env, black_box(&mut obs), &ctl))
@@ -52,7 +52,7 @@ fn bench(c: &mut Criterion) {
     for parallel in [false, true] {
         let envs = (0..20).map(|_| OmniWheel::new(config()).unwrap()).collect();
         let mut v = VecEnv::new(envs, 3).unwrap().with_parallel(parallel);
-        let ctl = GoToGoal::new(v.env(0).layout());
+        let ctl = GoToGoal::new(v.env(0).config().robot.limits);
         let d = v.observation_dim();
         let name = if parallel {
             "vec_env_20_step_parallel"
@@ -64,7 +64,7 @@ fn bench(c: &mut Criterion) {
                 let actions: Vec<f32> = v
                     .observations()
                     .chunks(d)
-                    .flat_map(|o| ctl.act(o))
+                    .flat_map(|o| ctl.action(o))
                     .collect();
                 v.step(black_box(&actions)).unwrap();
             })

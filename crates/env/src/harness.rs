@@ -130,6 +130,13 @@ pub struct TrajectoryStep {
     pub command: BodyTwist,
     pub velocity: BodyTwist,
     pub heading_error: f32,
+    /// The step's reward and its terms.
+    pub reward: f32,
+    pub terms: RewardTerms,
+    /// Distance from the footprint to the nearest obstacle or wall (m).
+    pub clearance: f32,
+    /// The target current after this step.
+    pub target_index: usize,
     pub movers: Vec<Vec2>,
 }
 
@@ -316,15 +323,7 @@ pub fn evaluate(
             }
             speed_total += i.velocity.linear().length() as f64;
             heading_total += i.goal_bearing.abs() as f64;
-            let t = &mut record.terms;
-            t.attraction += i.terms.attraction;
-            t.repulsion += i.terms.repulsion;
-            t.dynamic += i.terms.dynamic;
-            t.heading += i.terms.heading;
-            t.smoothness += i.terms.smoothness;
-            t.yaw += i.terms.yaw;
-            t.time += i.terms.time;
-            t.event += i.terms.event;
+            record.terms += &i.terms;
             if record_trajectories {
                 traj.push(TrajectoryStep {
                     step: i.step,
@@ -332,6 +331,10 @@ pub fn evaluate(
                     command: i.command,
                     velocity: i.velocity,
                     heading_error: i.goal_bearing,
+                    reward: s.reward,
+                    terms: i.terms,
+                    clearance: i.clearance,
+                    target_index: env.current_target(),
                     movers: env.world().movers().iter().map(|m| m.position).collect(),
                 });
             }
@@ -364,28 +367,6 @@ pub fn evaluate(
         summary,
         trajectories,
     })
-}
-
-/// The scripted go-to-goal reference as a harness controller (SPEC §9).
-pub struct GoToGoalController {
-    pub speed: f32,
-}
-
-impl Controller for GoToGoalController {
-    fn name(&self) -> String {
-        "go-to-goal".into()
-    }
-
-    fn reset(&mut self, _brief: &EpisodeBrief) -> Result<(), String> {
-        Ok(())
-    }
-
-    fn act(&mut self, p: &Percept) -> BodyTwist {
-        let local = p.pose.to_body(p.target);
-        let phi = local.y.atan2(local.x);
-        let dir = local.normalize_or_zero() * self.speed;
-        BodyTwist::new(dir.x, dir.y, 2.0 * phi)
-    }
 }
 
 #[cfg(test)]

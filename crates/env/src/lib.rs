@@ -14,7 +14,8 @@
 //! - the RON configuration loader every layer above uses ([`config`]);
 //! - the one harness every planner is scored by ([`harness`]): a `Controller` trait and
 //!   `evaluate` over seeded episodes;
-//! - a scripted go-to-goal controller ([`GoToGoal`]) as a reference.
+//! - the scripted go-to-goal reference ([`GoToGoal`]), a harness controller that also
+//!   acts from a bare observation.
 //!
 //! Architecture invariant: env knows nothing of neural networks, optimisers or
 //! planners' internals. It turns actions into observations and rewards.
@@ -25,10 +26,11 @@ mod omniwheel;
 pub mod realism;
 pub mod reward;
 mod scripted;
+mod validate;
 mod vec_env;
 
 pub use config::{ConfigError, EpisodeConfig, EpisodeMode, OmniWheelConfig, ScenarioSource};
-pub use omniwheel::{Events, ObservationLayout, OmniWheel, OmniWheelState, StepInfo};
+pub use omniwheel::{ACTION_DIM, Events, ObservationLayout, OmniWheel, OmniWheelState, StepInfo};
 pub use realism::{LagModel, RealismConfig};
 pub use reward::{RewardConfig, RewardTerms};
 pub use scripted::GoToGoal;

@@ -24,7 +24,17 @@ pub struct ObservationLayout {
     pub sectors: usize,
 }
 
+/// The action's length: `(v_x, v_y, v_ω)`, each normalised to `[−1, 1]`.
+pub const ACTION_DIM: usize = 3;
+
 impl ObservationLayout {
+    /// The layout of the observations an environment built from `config` gives.
+    pub fn of(config: &OmniWheelConfig) -> Self {
+        Self {
+            sectors: config.lidar.sectors,
+        }
+    }
+
     pub const GOAL_DISTANCE: usize = 0;
     pub const GOAL_BEARING: usize = 1;
     pub const SCAN_START: usize = 2;
@@ -130,9 +140,7 @@ impl OmniWheel {
     pub fn new(config: OmniWheelConfig) -> Result<Self, EnvError> {
         config.validate()?;
         let lidar = Lidar::new(config.lidar)?;
-        let layout = ObservationLayout {
-            sectors: config.lidar.sectors,
-        };
+        let layout = ObservationLayout::of(&config);
         let scenario = config.scenario.scenario(0)?;
         let world = World::new(&scenario)?;
         let scan = lidar.new_scan();
@@ -295,7 +303,7 @@ impl Env for OmniWheel {
     }
 
     fn action_dim(&self) -> usize {
-        3
+        ACTION_DIM
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, StepInfo), EnvError> {

@@ -2,7 +2,7 @@
 //! Eq. 20–26): first-order inertia lag, Coulomb friction limit `μg` on translational
 //! acceleration, and slip noise that grows with how far the demand exceeds grip.
 
-use crate::config::{ConfigError, require_non_negative, require_positive};
+use crate::validate::{ConfigError, require_non_negative, require_positive};
 use omninav_kinematics::BodyTwist;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};

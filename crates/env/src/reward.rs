@@ -3,7 +3,7 @@
 //! Each term is its own function so it can be tested and plotted alone. Weights are
 //! stored as magnitudes; the functions apply the signs.
 
-use crate::config::{ConfigError, require_non_negative, require_positive};
+use crate::validate::{ConfigError, require_non_negative, require_positive};
 use glam::Vec2;
 use omninav_kinematics::BodyTwist;
 use serde::{Deserialize, Serialize};
@@ -165,6 +165,21 @@ impl RewardTerms {
             self.time,
             self.event,
         ]
+    }
+}
+
+/// Term-by-term sum, for episode totals: every consumer adds terms in this one way, so
+/// the totals of the harness, the demo and the logs agree to the last bit.
+impl std::ops::AddAssign<&RewardTerms> for RewardTerms {
+    fn add_assign(&mut self, step: &RewardTerms) {
+        self.attraction += step.attraction;
+        self.repulsion += step.repulsion;
+        self.dynamic += step.dynamic;
+        self.heading += step.heading;
+        self.smoothness += step.smoothness;
+        self.yaw += step.yaw;
+        self.time += step.time;
+        self.event += step.event;
     }
 }
 
