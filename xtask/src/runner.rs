@@ -4,6 +4,7 @@
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
+use omninav_agent::checkpoint;
 use omninav_agent::{
     ActionMode, Backend, GruActorCritic, MlpActorCritic, PolicyController, PolicyKind,
 };
@@ -57,8 +58,8 @@ fn is_mean(a: &ActionMode) -> bool {
 impl PolicyRef {
     /// Opens the checkpoint folder `dir` (or its previous copy if a save was cut short).
     pub fn open(dir: &Path, name: Option<&str>) -> anyhow::Result<Self> {
-        let dir = omninav_agent::checkpoint::checkpoint_to_read(dir);
-        let state_path = dir.join("state.json");
+        let dir = checkpoint::checkpoint_to_read(dir);
+        let state_path = dir.join(checkpoint::STATE_FILE);
         let state = std::fs::read(&state_path)
             .with_context(|| format!("reading {}", state_path.display()))?;
         let head: serde_json::Value = serde_json::from_slice(&state)
@@ -66,7 +67,7 @@ impl PolicyRef {
         let kind: PolicyKind = serde_json::from_value(head["config"]["policy"]["kind"].clone())
             .with_context(|| format!("{}: no policy kind", state_path.display()))?;
         let steps = head["steps"].as_u64().unwrap_or(0);
-        let weights = dir.join("model.bpk");
+        let weights = dir.join(checkpoint::MODEL_FILE);
         let bytes =
             std::fs::read(&weights).with_context(|| format!("reading {}", weights.display()))?;
         let default_name = match kind {

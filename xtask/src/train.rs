@@ -3,6 +3,7 @@
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
+use omninav_agent::checkpoint;
 use omninav_agent::{
     Backend, BuildPolicy, GruActorCritic, MlpActorCritic, PolicyKind, TrainConfig, Trainer,
     UpdateMetrics,
@@ -120,8 +121,8 @@ fn run_with<P: BuildPolicy>(
     };
     let device = backend.device();
     let resuming = resume
-        && omninav_agent::checkpoint::checkpoint_to_read(&checkpoint)
-            .join("state.json")
+        && checkpoint::checkpoint_to_read(&checkpoint)
+            .join(checkpoint::STATE_FILE)
             .exists();
     let mut trainer = if resuming {
         let mut t = Trainer::<P, OmniWheel>::resume(&checkpoint, envs()?, device)?;

@@ -316,9 +316,7 @@ fn table6(
                 .0,
         );
     }
-    let reference = Planner::GoToGoal {
-        speed: env.robot.limits.linear,
-    };
+    let reference = Planner::GoToGoal;
     let runs = Run::planner(&reference, "e1c-go-to-goal".into());
     let label = "go-to-goal (reference)";
     rows.push(ctx.row(&out.dir, label, &runs, &env, &seeds, &mut csv)?.0);

@@ -210,7 +210,7 @@ impl Ctx {
         env: &OmniWheelConfig,
         seed: u64,
     ) -> anyhow::Result<Episode> {
-        let mut ctl = planner.build(self.args.backend, runner::obs_dim(env))?;
+        let mut ctl = planner.build(self.args.backend, env)?;
         let e = evaluate(ctl.as_mut(), env, &[seed], true)?;
         let mut probe = OmniWheel::new(env.clone())?;
         probe.reset(Some(seed))?;

@@ -5,6 +5,7 @@ use super::{Ctx, shown};
 use crate::runner::{Planner, PolicyRef};
 use anyhow::Context;
 use omninav_agent::TrainConfig;
+use omninav_agent::checkpoint;
 use omninav_env::OmniWheelConfig;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -116,7 +117,7 @@ impl Ctx {
             std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
         }
         let checkpoint = dir.join("checkpoint");
-        let state = omninav_agent::train::checkpoint_to_read(&checkpoint).join("state.json");
+        let state = checkpoint::checkpoint_to_read(&checkpoint).join(checkpoint::STATE_FILE);
         let found = Found::read(&state, &dir.join("env.ron"), &config, &env_config);
         let (same_config, same_env, complete, head) = (
             found.same_config,
@@ -182,8 +183,14 @@ impl Ctx {
     ) -> Option<PathBuf> {
         let root = self.resolve(self.profile.pretrained.as_deref()?);
         let dir = root.join(format!("{}-seed{}", agent.slug(), config.seed));
-        let f = Found::read(&dir.join("state.json"), &dir.join("env.ron"), config, env);
-        (f.same_config && f.same_env && f.complete && dir.join("model.bpk").exists()).then_some(dir)
+        let f = Found::read(
+            &dir.join(checkpoint::STATE_FILE),
+            &dir.join("env.ron"),
+            config,
+            env,
+        );
+        (f.same_config && f.same_env && f.complete && dir.join(checkpoint::MODEL_FILE).exists())
+            .then_some(dir)
     }
 }
 

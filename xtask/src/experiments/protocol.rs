@@ -15,9 +15,10 @@ use super::{
 use crate::plot;
 use crate::runner::{self, Planner, PolicyRef};
 use anyhow::Context;
+use omninav_agent::checkpoint;
 use omninav_agent::{ActionMode, TrainConfig};
-use omninav_env::OmniWheelConfig;
 use omninav_env::harness::EpisodeRecord;
+use omninav_env::{ObservationLayout, OmniWheelConfig};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -152,7 +153,7 @@ fn train_seed(ctx: &Ctx, sec: &ProtocolStudy, arm: &Arm, k: usize) -> anyhow::Re
         let snap = dir.join(format!("snap-{target}"));
         let mut chunk = config.clone();
         chunk.total_steps = target;
-        if !snap.join("model.bpk").exists() {
+        if !snap.join(checkpoint::MODEL_FILE).exists() {
             println!(
                 "{} seed {}: training {} to {target} steps",
                 arm.name,
@@ -166,16 +167,17 @@ fn train_seed(ctx: &Ctx, sec: &ProtocolStudy, arm: &Arm, k: usize) -> anyhow::Re
                 ctx.args.backend,
                 true,
             )?;
-            let from = omninav_agent::train::checkpoint_to_read(&dir.join("checkpoint"));
+            let from = checkpoint::checkpoint_to_read(&dir.join("checkpoint"));
             let tmp = dir.join(format!(".snap-{target}.partial"));
             std::fs::create_dir_all(&tmp)?;
-            for f in ["model.bpk", "state.json"] {
+            for f in [checkpoint::MODEL_FILE, checkpoint::STATE_FILE] {
                 std::fs::copy(from.join(f), tmp.join(f))
                     .with_context(|| format!("copying {}", from.join(f).display()))?;
             }
             std::fs::rename(&tmp, &snap)?;
         }
-        let state: Value = serde_json::from_slice(&std::fs::read(snap.join("state.json"))?)?;
+        let state: Value =
+            serde_json::from_slice(&std::fs::read(snap.join(checkpoint::STATE_FILE))?)?;
         let trained: TrainConfig = serde_json::from_value(state["config"].clone())
             .with_context(|| format!("{}: no training config", snap.display()))?;
         anyhow::ensure!(
@@ -205,7 +207,8 @@ fn normaliser_groups(state: &Value, sectors: usize) -> Option<Value> {
     let stats = &state["obs_norm"]["stats"];
     let mean: Vec<f64> = serde_json::from_value(stats["mean"].clone()).ok()?;
     let var: Vec<f64> = serde_json::from_value(stats["var"].clone()).ok()?;
-    if mean.len() != 2 + sectors + 3 {
+    let layout = ObservationLayout { sectors };
+    if mean.len() != layout.dim() {
         return None;
     }
     let group = |lo: usize, hi: usize| {
@@ -214,8 +217,13 @@ fn normaliser_groups(state: &Value, sectors: usize) -> Option<Value> {
         let s = var[lo..hi].iter().map(|v| v.sqrt()).sum::<f64>() / n;
         json!({ "mean": m, "std": s })
     };
-    let l = 2 + sectors;
-    let lidar_min_std = var[2..l]
+    let (d, b, s0, l) = (
+        ObservationLayout::GOAL_DISTANCE,
+        ObservationLayout::GOAL_BEARING,
+        ObservationLayout::SCAN_START,
+        layout.velocity_start(),
+    );
+    let lidar_min_std = var[s0..l]
         .iter()
         .map(|v| v.sqrt())
         .fold(f64::INFINITY, f64::min);
@@ -223,9 +231,9 @@ fn normaliser_groups(state: &Value, sectors: usize) -> Option<Value> {
         "lidar_min_std": lidar_min_std,
         "enabled": state["obs_norm"]["enabled"],
         "count": stats["count"],
-        "goal_distance": group(0, 1),
-        "goal_bearing": group(1, 2),
-        "lidar_sectors": group(2, l),
+        "goal_distance": group(d, d + 1),
+        "goal_bearing": group(b, b + 1),
+        "lidar_sectors": group(s0, l),
         "vx": group(l, l + 1),
         "vy": group(l + 1, l + 2),
         "omega": group(l + 2, l + 3),
@@ -599,7 +607,8 @@ fn normaliser_table(
             .into_iter()
             .flatten()
         {
-            let state: Value = serde_json::from_slice(&std::fs::read(s.dir.join("state.json"))?)?;
+            let state: Value =
+                serde_json::from_slice(&std::fs::read(s.dir.join(checkpoint::STATE_FILE))?)?;
             let Some(g) = normaliser_groups(&state, sectors) else {
                 continue;
             };

@@ -5,6 +5,7 @@
 use super::{Ctx, default_results, shown};
 use anyhow::Context;
 use omninav_agent::ActionMode;
+use omninav_agent::checkpoint;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -293,7 +294,7 @@ fn other_published(dest: &Path, experiments: &[&str]) -> anyhow::Result<String> 
         } else {
             let mut policies: Vec<_> = std::fs::read_dir(&dir)?
                 .filter_map(Result::ok)
-                .filter(|e| e.path().join("model.bpk").exists())
+                .filter(|e| e.path().join(checkpoint::MODEL_FILE).exists())
                 .map(|e| format!("`{}`", e.file_name().to_string_lossy()))
                 .collect();
             if policies.is_empty() {
