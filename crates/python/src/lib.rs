@@ -503,9 +503,13 @@ impl VecEnv {
             // Each environment's step reads and writes only its own state, so the threads
             // change where a step runs, never what it computes.
             let done: Vec<(Vec<f32>, Slot)> = if parallel {
+                // One contiguous chunk per thread: a step is about a microsecond, too
+                // little to pay for a task each.
+                let chunk = n.div_ceil(rayon::current_num_threads()).max(1);
                 envs.par_iter_mut()
                     .zip(ended.par_iter_mut())
                     .enumerate()
+                    .with_min_len(chunk)
                     .map(one)
                     .collect::<Result<_, _>>()?
             } else {
