@@ -20,9 +20,9 @@ use omninav_env::{
     ACTION_DIM, Env as _, EnvError, OmniWheel, OmniWheelConfig, RewardTerms, StepInfo,
 };
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rayon::prelude::*;
 
 pyo3::create_exception!(
     _core,
@@ -89,30 +89,38 @@ fn merge(base: &mut serde_json::Value, patch: serde_json::Value) {
     }
 }
 
-/// A step's info as a Python dict: every reward term, the events and the counters.
+/// A step's info as a Python dict: every reward term, the events and the counters. Kept
+/// flat and small: Stable-Baselines3 deep-copies every info of every step.
 fn info_dict<'py>(py: Python<'py>, i: &StepInfo, target: usize) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    for (name, v) in RewardTerms::NAMES.iter().zip(i.terms.values()) {
-        d.set_item(*name, v)?;
-    }
-    d.set_item("step", i.step)?;
-    d.set_item("targets_reached", i.targets_reached)?;
-    d.set_item("target_index", target)?;
-    d.set_item("target_reached", i.events.target_reached)?;
-    d.set_item("all_targets_reached", i.events.all_targets_reached)?;
-    d.set_item("collision", i.events.collision)?;
-    d.set_item("collisions", i.collisions)?;
-    d.set_item("contact_steps", i.contact_steps)?;
-    d.set_item("in_contact", i.in_contact)?;
-    d.set_item("success", i.success())?;
-    d.set_item("clearance", i.clearance)?;
-    d.set_item("goal_distance", i.goal_distance)?;
-    d.set_item("goal_bearing", i.goal_bearing)?;
-    d.set_item("pose", (i.pose.x, i.pose.y, i.pose.theta))?;
-    d.set_item("velocity", (i.velocity.vx, i.velocity.vy, i.velocity.omega))?;
-    d.set_item("command", (i.command.vx, i.command.vy, i.command.omega))?;
-    d.set_item("action_clipped", i.action_clipped)?;
-    d.set_item("episode_return", i.episode_return)?;
+    let t = &i.terms;
+    // Interned keys (one Python string each for the process): building this dict is
+    // most of a step's cost from Python.
+    d.set_item(intern!(py, "attraction"), t.attraction)?;
+    d.set_item(intern!(py, "repulsion"), t.repulsion)?;
+    d.set_item(intern!(py, "dynamic"), t.dynamic)?;
+    d.set_item(intern!(py, "heading"), t.heading)?;
+    d.set_item(intern!(py, "smoothness"), t.smoothness)?;
+    d.set_item(intern!(py, "yaw"), t.yaw)?;
+    d.set_item(intern!(py, "time"), t.time)?;
+    d.set_item(intern!(py, "event"), t.event)?;
+    d.set_item(intern!(py, "step"), i.step)?;
+    d.set_item(intern!(py, "targets_reached"), i.targets_reached)?;
+    d.set_item(intern!(py, "target_index"), target)?;
+    d.set_item(
+        intern!(py, "target_reached"),
+        i.events.target_reached.is_some(),
+    )?;
+    d.set_item(intern!(py, "collision"), i.events.collision)?;
+    d.set_item(intern!(py, "collisions"), i.collisions)?;
+    d.set_item(intern!(py, "contact_steps"), i.contact_steps)?;
+    let success = i.success();
+    d.set_item(intern!(py, "success"), success)?;
+    // The key Stable-Baselines3 reads for its success-rate log.
+    d.set_item(intern!(py, "is_success"), success)?;
+    d.set_item(intern!(py, "clearance"), i.clearance)?;
+    d.set_item(intern!(py, "pose"), (i.pose.x, i.pose.y, i.pose.theta))?;
+    d.set_item(intern!(py, "episode_return"), i.episode_return)?;
     Ok(d)
 }
 
@@ -244,7 +252,6 @@ fn step_one(
     if *ended {
         let (o, info) = env.reset(None)?;
         *ended = false;
-        let target = env.current_target();
         return Ok((
             o,
             Slot {
@@ -252,13 +259,11 @@ fn step_one(
                 terminated: false,
                 truncated: false,
                 info,
-                target,
             },
         ));
     }
     let s = env.step(action)?;
     *ended = s.terminated || s.truncated;
-    let target = env.current_target();
     Ok((
         s.observation,
         Slot {
@@ -266,7 +271,6 @@ fn step_one(
             terminated: s.terminated,
             truncated: s.truncated,
             info: s.info,
-            target,
         },
     ))
 }
@@ -277,7 +281,6 @@ struct Slot {
     terminated: bool,
     truncated: bool,
     info: StepInfo,
-    target: usize,
 }
 
 /// `num_envs` environments stepped together, Gymnasium's next-step autoreset: an
@@ -294,8 +297,10 @@ struct VecEnv {
 
 impl VecEnv {
     /// The batch's arrays and infos from the slots: each info key an `[N]` array (the
-    /// reward terms one `[N, 8]` array `terms`), with Gymnasium's `_key` masks, all true
-    /// because every environment reports every key.
+    /// reward terms one `[N, 8]` array `terms`; then `step`, `targets_reached`,
+    /// `collisions`, `success`, `episode_return`), with Gymnasium's `_key` masks, all true
+    /// because every environment reports every key. Fewer keys than a single env's info:
+    /// each costs an array per step.
     #[allow(clippy::type_complexity)]
     fn outputs<'py>(
         &self,
@@ -324,43 +329,29 @@ impl VecEnv {
         }
         let terms = Array2::from_shape_vec((n, 8), terms)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        infos.set_item("terms", terms.into_pyarray(py))?;
+        infos.set_item(intern!(py, "terms"), terms.into_pyarray(py))?;
         let ints = |f: &dyn Fn(&Slot) -> i64| slots.iter().map(f).collect::<Vec<i64>>();
-        infos.set_item(
-            "step",
-            PyArray1::from_vec(py, ints(&|s| s.info.step as i64)),
-        )?;
-        infos.set_item(
-            "targets_reached",
-            PyArray1::from_vec(py, ints(&|s| s.info.targets_reached as i64)),
-        )?;
-        infos.set_item(
-            "target_index",
-            PyArray1::from_vec(py, ints(&|s| s.target as i64)),
-        )?;
-        infos.set_item(
-            "collisions",
-            PyArray1::from_vec(py, ints(&|s| s.info.collisions as i64)),
-        )?;
-        infos.set_item(
-            "contact_steps",
-            PyArray1::from_vec(py, ints(&|s| s.info.contact_steps as i64)),
-        )?;
-        infos.set_item(
-            "success",
-            PyArray1::from_vec(py, flags(&|s| s.info.success())),
-        )?;
-        infos.set_item(
-            "clearance",
-            PyArray1::from_vec(py, col(&|s| s.info.clearance)),
-        )?;
-        infos.set_item(
-            "episode_return",
-            PyArray1::from_vec(py, col(&|s| s.info.episode_return)),
-        )?;
-        let keys: Vec<String> = infos.keys().iter().map(|k| k.to_string()).collect();
-        for k in keys {
-            infos.set_item(format!("_{k}"), &all)?;
+        let step = PyArray1::from_vec(py, ints(&|s| s.info.step as i64));
+        let reached = PyArray1::from_vec(py, ints(&|s| s.info.targets_reached as i64));
+        let collisions = PyArray1::from_vec(py, ints(&|s| s.info.collisions as i64));
+        let success = PyArray1::from_vec(py, flags(&|s| s.info.success()));
+        let ret = PyArray1::from_vec(py, col(&|s| s.info.episode_return));
+        // Interned keys: the vector step is a few microseconds of Python objects on top of
+        // the environments' own, and key strings are a good part of them.
+        infos.set_item(intern!(py, "step"), step)?;
+        infos.set_item(intern!(py, "targets_reached"), reached)?;
+        infos.set_item(intern!(py, "collisions"), collisions)?;
+        infos.set_item(intern!(py, "success"), success)?;
+        infos.set_item(intern!(py, "episode_return"), ret)?;
+        for mask in [
+            intern!(py, "_terms"),
+            intern!(py, "_step"),
+            intern!(py, "_targets_reached"),
+            intern!(py, "_collisions"),
+            intern!(py, "_success"),
+            intern!(py, "_episode_return"),
+        ] {
+            infos.set_item(mask, &all)?;
         }
         Ok((
             obs,
@@ -440,7 +431,6 @@ impl VecEnv {
                     terminated: false,
                     truncated: false,
                     info,
-                    target: env.current_target(),
                 });
             }
             Ok((obs, slots))
@@ -497,27 +487,36 @@ impl VecEnv {
         let parallel = self.parallel;
         let (envs, ended) = (&mut self.envs, &mut self.ended);
         let result = py.detach(move || -> Result<(Vec<f32>, Vec<Slot>), EnvError> {
-            let one = |(i, (env, ended)): (usize, (&mut OmniWheel, &mut bool))| {
-                step_one(env, ended, &actions[i * ACTION_DIM..(i + 1) * ACTION_DIM])
-            };
             // Each environment's step reads and writes only its own state, so the threads
             // change where a step runs, never what it computes.
-            let done: Vec<(Vec<f32>, Slot)> = if parallel {
-                // One contiguous chunk per thread: a step is about a microsecond, too
-                // little to pay for a task each.
-                let chunk = n.div_ceil(rayon::current_num_threads()).max(1);
-                envs.par_iter_mut()
-                    .zip(ended.par_iter_mut())
-                    .enumerate()
-                    .with_min_len(chunk)
-                    .map(one)
-                    .collect::<Result<_, _>>()?
-            } else {
+            let run = |first: usize, envs: &mut [OmniWheel], ended: &mut [bool]| {
                 envs.iter_mut()
                     .zip(ended.iter_mut())
                     .enumerate()
-                    .map(one)
-                    .collect::<Result<_, _>>()?
+                    .map(|(k, (env, ended))| {
+                        let i = first + k;
+                        step_one(env, ended, &actions[i * ACTION_DIM..(i + 1) * ACTION_DIM])
+                    })
+                    .collect::<Result<Vec<_>, EnvError>>()
+            };
+            let done = if parallel && n > 1 {
+                // The calling thread steps the first half while one pool thread steps the
+                // second: a par_iter from outside the pool would hand both halves to pool
+                // threads and wait for them to wake, which costs what it saves here (a
+                // step is about two microseconds).
+                let half = n / 2;
+                let (envs_a, envs_b) = envs.split_at_mut(half);
+                let (ended_a, ended_b) = ended.split_at_mut(half);
+                let mut second = None;
+                let first = rayon::in_place_scope(|scope| {
+                    scope.spawn(|_| second = Some(run(half, envs_b, ended_b)));
+                    run(0, envs_a, ended_a)
+                });
+                let mut done = first?;
+                done.extend(second.expect("the scope joined its task")?);
+                done
+            } else {
+                run(0, envs, ended)?
             };
             let mut obs = Vec::with_capacity(n * dim);
             let mut slots = Vec::with_capacity(n);

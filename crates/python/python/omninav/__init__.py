@@ -18,6 +18,7 @@ it: ``reward={"w_dist": 2.0}``, ``realism={"enabled": True, "mu": 0.3}``,
 
 from __future__ import annotations
 
+import importlib.metadata
 import json
 from typing import Any, Optional, Sequence, Union
 
@@ -44,9 +45,15 @@ __all__ = [
     "REWARD_TERMS",
     "bundled_configs",
     "DEFAULT_CONFIG",
+    "__version__",
 ]
 
 DEFAULT_CONFIG = "configs/env/train.ron"
+
+try:
+    __version__ = importlib.metadata.version("omninav")
+except importlib.metadata.PackageNotFoundError:  # pragma: no cover - run from a source tree
+    __version__ = "unknown"
 
 
 def _overrides(kwargs: dict) -> Optional[str]:
@@ -75,9 +82,11 @@ class OmniWheelEnv(gym.Env):
     """One OmniWheel environment.
 
     ``step`` returns ``(obs, reward, terminated, truncated, info)``; ``info`` holds every
-    reward term (``omninav.REWARD_TERMS``), the events (``target_reached``,
-    ``all_targets_reached``, ``collision``), the counters, ``success`` (every target
-    reached with no collision or contact), the pose, velocity and command.
+    reward term (``omninav.REWARD_TERMS``), this step's events (``target_reached``,
+    ``collision``), the counters (``step``, ``targets_reached``, ``target_index``,
+    ``collisions``, ``contact_steps``), ``success`` (every target reached with no
+    collision or contact; also as ``is_success``, which SB3 logs), ``clearance``, the
+    true ``pose`` ``(x, y, theta)`` and ``episode_return``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
