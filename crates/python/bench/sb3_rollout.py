@@ -21,8 +21,12 @@ and the omninav / numpy ratios of steps/s. Final lines: `RESULT sb3_ppo_mlp512x3
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import sys
 import warnings
+
+# The anchors sit beside the checkout: <repo>/../shared/anchors.
+ANCHORS = Path(__file__).resolve().parents[3].parent / "shared" / "anchors"
 
 
 def omninav_factory(config: str):
@@ -40,7 +44,7 @@ def omninav_factory(config: str):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--config", default="configs/env/train.ron")
-    ap.add_argument("--anchors", default="/work/shared/anchors")
+    ap.add_argument("--anchors", default=str(ANCHORS))
     ap.add_argument("--steps", type=int, default=12_240, help="timesteps per model.learn (3 rollouts of 4080)")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)

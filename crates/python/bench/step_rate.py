@@ -23,9 +23,13 @@ import argparse
 import statistics
 import sys
 import time
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+
+# The anchors sit beside the checkout: <repo>/../shared/anchors.
+ANCHORS = Path(__file__).resolve().parents[3].parent / "shared" / "anchors"
 
 
 def single(make, steps: int, seed: int) -> float:
@@ -63,7 +67,7 @@ def median_us(fn, runs: int, per: int) -> float:
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--config", default="configs/env/train.ron")
-    ap.add_argument("--anchors", default="/work/shared/anchors")
+    ap.add_argument("--anchors", default=str(ANCHORS))
     ap.add_argument("--steps", type=int, default=30_000, help="env-steps per run (all variants)")
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--num-envs", type=int, default=20)
