@@ -5,6 +5,7 @@
 //! settings inline. Every struct denies unknown fields; missing fields take the
 //! paper's values. Errors name the file, the line and column, and the field.
 
+use crate::observation::ObservationConfig;
 use crate::realism::RealismConfig;
 use crate::reward::RewardConfig;
 pub use crate::validate::ConfigError;
@@ -131,6 +132,10 @@ pub struct OmniWheelConfig {
     pub realism: RealismConfig,
     pub episode: EpisodeConfig,
     pub scenario: ScenarioSource,
+    /// What the observation shows (the full Eq. 3 by default). Absent from configs
+    /// written before it existed: read as the default.
+    #[serde(default)]
+    pub observation: ObservationConfig,
 }
 
 impl OmniWheelConfig {
@@ -143,6 +148,7 @@ impl OmniWheelConfig {
             realism: RealismConfig::default(),
             episode: EpisodeConfig::default(),
             scenario,
+            observation: ObservationConfig::default(),
         }
     }
 
@@ -163,12 +169,14 @@ impl OmniWheelConfig {
             realism: load_ron(&realism_path)?,
             episode: file.episode,
             scenario: load_scenario(&scenario_path)?,
+            observation: file.observation,
         };
         validate_robot(&config.robot, &robot_path)?;
         validate_lidar(&config.lidar, &lidar_path)?;
         config.reward.validate(&reward_path)?;
         config.realism.validate(&realism_path)?;
         validate_episode(&config.episode, path)?;
+        config.observation.validate(path)?;
         config
             .scenario
             .validate_robot(&config.robot.footprint, config.episode.target_radius)
@@ -184,6 +192,7 @@ impl OmniWheelConfig {
         self.reward.validate(here)?;
         self.realism.validate(here)?;
         validate_episode(&self.episode, here)?;
+        self.observation.validate(here)?;
         self.scenario
             .validate()
             .and_then(|()| {
@@ -240,6 +249,8 @@ struct EnvFile {
     scenario: String,
     #[serde(default)]
     episode: EpisodeConfig,
+    #[serde(default)]
+    observation: ObservationConfig,
 }
 
 fn validate_robot(r: &RobotConfig, file: &Path) -> Result<(), ConfigError> {

@@ -22,6 +22,7 @@
 
 pub mod config;
 pub mod harness;
+pub mod observation;
 mod omniwheel;
 pub mod realism;
 pub mod reward;
@@ -30,6 +31,7 @@ mod validate;
 mod vec_env;
 
 pub use config::{ConfigError, EpisodeConfig, EpisodeMode, OmniWheelConfig, ScenarioSource};
+pub use observation::ObservationConfig;
 pub use omniwheel::{ACTION_DIM, Events, ObservationLayout, OmniWheel, OmniWheelState, StepInfo};
 pub use realism::{LagModel, RealismConfig};
 pub use reward::{RewardConfig, RewardTerms};

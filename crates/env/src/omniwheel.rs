@@ -3,7 +3,7 @@
 use crate::config::{EpisodeMode, OmniWheelConfig};
 use crate::realism::RealismStep;
 use crate::reward::{self, EventFlags, RewardTerms};
-use crate::{Env, EnvError, Snapshot, Step};
+use crate::{Env, EnvError, Snapshot, Step, derive_seed};
 use glam::Vec2;
 use omninav_kinematics::{BodyTwist, Pose, saturate, world_to_body};
 use omninav_world::{
@@ -133,7 +133,17 @@ pub struct OmniWheel {
     episode_return: f32,
     episode_seed: u64,
     done: bool,
+    /// Which LiDAR sectors the observation shows (its field of view).
+    visible: Vec<bool>,
+    /// The LiDAR part of the observation as last read (normalised), held between reads
+    /// under a slow LiDAR; the sector dropout's own stream.
+    seen: Vec<f32>,
+    sensor_rng: ChaCha8Rng,
 }
+
+/// The stream of `derive_seed(episode seed, ·)` that sector dropout draws from: apart from
+/// the environment's own stream, so a degraded observation never changes the scenario.
+const SENSOR_STREAM: u64 = 0x5E45_0000;
 
 impl OmniWheel {
     /// Builds the environment; call [`Env::reset`] before stepping.
@@ -162,6 +172,9 @@ impl OmniWheel {
             episode_return: 0.0,
             episode_seed: 0,
             done: true,
+            visible: config.observation.visible_sectors(config.lidar.sectors),
+            seen: Vec::with_capacity(config.lidar.sectors),
+            sensor_rng: ChaCha8Rng::seed_from_u64(0),
             config,
         })
     }
@@ -228,17 +241,32 @@ impl OmniWheel {
         (local.length(), local.y.atan2(local.x))
     }
 
-    fn observation(&self) -> Vec<f32> {
+    /// The observation of Eq. 3, as [`ObservationConfig`] lets the policy see it. Reads
+    /// the LiDAR into `seen` when this step is a reading step.
+    fn observation(&mut self) -> Vec<f32> {
         let (d, phi) = self.goal_polar();
         let limits = self.config.robot.limits;
         let range = self.lidar.config().range;
+        let oc = self.config.observation;
         let mut obs = Vec::with_capacity(self.layout.dim());
         obs.push(d / self.scenario.bounds.diagonal());
         obs.push(phi / PI);
-        obs.extend(self.scan.sectors.iter().map(|r| r / range));
-        obs.push(self.velocity.vx / limits.linear);
-        obs.push(self.velocity.vy / limits.linear);
-        obs.push(self.velocity.omega / limits.angular);
+        if oc.is_full_lidar() {
+            obs.extend(self.scan.sectors.iter().map(|r| r / range));
+        } else {
+            if self.step.is_multiple_of(oc.lidar_every) {
+                let sectors = self.scan.sectors.iter().map(|r| r / range);
+                oc.read_lidar(sectors, &self.visible, &mut self.sensor_rng, &mut self.seen);
+            }
+            obs.extend_from_slice(&self.seen);
+        }
+        if oc.velocity {
+            obs.push(self.velocity.vx / limits.linear);
+            obs.push(self.velocity.vy / limits.linear);
+            obs.push(self.velocity.omega / limits.angular);
+        } else {
+            obs.extend([0.0; 3]);
+        }
         obs
     }
 
@@ -322,6 +350,7 @@ impl Env for OmniWheel {
         self.contact_steps = 0;
         self.episode_return = 0.0;
         self.done = false;
+        self.sensor_rng = ChaCha8Rng::seed_from_u64(derive_seed(self.episode_seed, SENSOR_STREAM));
         let fp = self.config.robot.footprint;
         self.in_contact = self.world.collides(&fp, &self.pose);
         if self.in_contact && self.config.episode.mode == EpisodeMode::Evaluation {
@@ -522,6 +551,16 @@ pub struct OmniWheelState {
     episode_return: f32,
     episode_seed: u64,
     done: bool,
+    /// Absent from states saved before observations could be degraded: the full
+    /// observation needs neither.
+    #[serde(default)]
+    seen: Vec<f32>,
+    #[serde(default = "unseeded")]
+    sensor_rng: ChaCha8Rng,
+}
+
+fn unseeded() -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(0)
 }
 
 impl Snapshot for OmniWheel {
@@ -542,6 +581,8 @@ impl Snapshot for OmniWheel {
             episode_return: self.episode_return,
             episode_seed: self.episode_seed,
             done: self.done,
+            seen: self.seen.clone(),
+            sensor_rng: self.sensor_rng.clone(),
         }
     }
 
@@ -563,6 +604,8 @@ impl Snapshot for OmniWheel {
         self.episode_return = s.episode_return;
         self.episode_seed = s.episode_seed;
         self.done = s.done;
+        self.seen = s.seen;
+        self.sensor_rng = s.sensor_rng;
         self.world.scan(&self.lidar, &self.pose, &mut self.scan);
         Ok(())
     }

@@ -1,0 +1,202 @@
+//! What the policy's observation shows of the LiDAR and the robot's motion: the paper's
+//! full observation by default, or a degraded one for the conditions under which memory
+//! should matter (issue 16): a slow LiDAR, a narrower field of view, sector dropout, no
+//! velocity terms.
+//!
+//! Only the observation vector changes. The world, the contacts, the reward and what the
+//! harness gives classical planners (`Percept::scan`) stay the true ones.
+
+use crate::validate::{ConfigError, require_non_negative, require_positive};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::f32::consts::PI;
+use std::path::Path;
+
+/// How the observation is degraded. Every default shows everything at every step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ObservationConfig {
+    /// The LiDAR part is read every `lidar_every` steps (1: every step, counting from the
+    /// reset); in between the observation repeats the last reading.
+    pub lidar_every: u32,
+    /// Field of view centred ahead (degrees): a sector whose centre bearing lies outside
+    /// ±fov/2 reads as free (the full range).
+    pub fov_deg: f32,
+    /// Probability that a sector's reading drops out (reads as free) when the LiDAR is
+    /// read, drawn from a stream of the episode's own.
+    pub dropout: f32,
+    /// Whether the body velocity is observed; off, its three terms read 0 (the length of
+    /// the observation stays the same, so one network fits every condition).
+    pub velocity: bool,
+}
+
+impl Default for ObservationConfig {
+    fn default() -> Self {
+        Self {
+            lidar_every: 1,
+            fov_deg: 360.0,
+            dropout: 0.0,
+            velocity: true,
+        }
+    }
+}
+
+impl ObservationConfig {
+    /// Whether the LiDAR part is the plain per-sector minimum at every step.
+    pub fn is_full_lidar(&self) -> bool {
+        self.lidar_every == 1 && self.fov_deg >= 360.0 && self.dropout == 0.0
+    }
+
+    pub(crate) fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        if self.lidar_every == 0 {
+            return Err(ConfigError::invalid(
+                file,
+                "observation.lidar_every",
+                "must be at least 1",
+            ));
+        }
+        require_positive(file, "observation.fov_deg", self.fov_deg)?;
+        if self.fov_deg > 360.0 {
+            return Err(ConfigError::invalid(
+                file,
+                "observation.fov_deg",
+                format!("must be at most 360, got {}", self.fov_deg),
+            ));
+        }
+        require_non_negative(file, "observation.dropout", self.dropout)?;
+        if self.dropout >= 1.0 {
+            return Err(ConfigError::invalid(
+                file,
+                "observation.dropout",
+                format!("must be below 1, got {}", self.dropout),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Which of `sectors` sectors lie in the field of view. Sector `j` spans the beams
+    /// from body angle `−π + j·2π/S` (the LiDAR's layout), so its centre is half a sector
+    /// further on.
+    pub fn visible_sectors(&self, sectors: usize) -> Vec<bool> {
+        let half = self.fov_deg.to_radians() / 2.0;
+        (0..sectors)
+            .map(|j| {
+                let centre = -PI + (j as f32 + 0.5) * 2.0 * PI / sectors as f32;
+                self.fov_deg >= 360.0 || centre.abs() <= half + 1e-6
+            })
+            .collect()
+    }
+
+    /// The LiDAR part of the observation from the sectors' ranges normalised by the
+    /// range (`1.0` is free), written into `seen`: masked outside the field of view,
+    /// dropped out at random.
+    pub fn read_lidar(
+        &self,
+        normalised: impl Iterator<Item = f32>,
+        visible: &[bool],
+        rng: &mut ChaCha8Rng,
+        seen: &mut Vec<f32>,
+    ) {
+        seen.clear();
+        for (r, &v) in normalised.zip(visible) {
+            // One draw per sector whatever the outcome, so that the stream's position
+            // depends only on the step count.
+            let dropped = self.dropout > 0.0 && rng.random::<f32>() < self.dropout;
+            seen.push(if v && !dropped { r } else { 1.0 });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn field_of_view_keeps_the_sectors_ahead() {
+        let c = ObservationConfig {
+            fov_deg: 90.0,
+            ..Default::default()
+        };
+        let v = c.visible_sectors(36);
+        // 10° sectors centred at −175°, −165°, …: ±45° keeps the nine around 0°.
+        assert_eq!(v.iter().filter(|x| **x).count(), 9);
+        assert!(v[18] && v[17] && !v[0] && !v[35]);
+        assert!(
+            ObservationConfig::default()
+                .visible_sectors(36)
+                .iter()
+                .all(|x| *x)
+        );
+    }
+
+    #[test]
+    fn dropout_blanks_about_its_share_and_is_seeded() {
+        let c = ObservationConfig {
+            dropout: 0.25,
+            ..Default::default()
+        };
+        let visible = vec![true; 36];
+        let mut seen = Vec::new();
+        let mut blank = 0;
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        for _ in 0..1000 {
+            c.read_lidar(std::iter::repeat_n(0.5, 36), &visible, &mut rng, &mut seen);
+            blank += seen.iter().filter(|r| **r == 1.0).count();
+        }
+        let share = blank as f64 / 36_000.0;
+        assert!((share - 0.25).abs() < 0.01, "{share}");
+        let mut again = Vec::new();
+        c.read_lidar(
+            std::iter::repeat_n(0.5, 36),
+            &visible,
+            &mut ChaCha8Rng::seed_from_u64(9),
+            &mut seen,
+        );
+        c.read_lidar(
+            std::iter::repeat_n(0.5, 36),
+            &visible,
+            &mut ChaCha8Rng::seed_from_u64(9),
+            &mut again,
+        );
+        assert_eq!(seen, again);
+    }
+
+    #[test]
+    fn bad_values_name_their_field() {
+        let f = Path::new("env.ron");
+        let bad = |c: ObservationConfig, field: &str| {
+            let e = c.validate(f).unwrap_err().to_string();
+            assert!(e.contains(field), "{e}");
+        };
+        let d = ObservationConfig::default();
+        bad(
+            ObservationConfig {
+                lidar_every: 0,
+                ..d
+            },
+            "observation.lidar_every",
+        );
+        bad(
+            ObservationConfig {
+                fov_deg: 400.0,
+                ..d
+            },
+            "observation.fov_deg",
+        );
+        bad(
+            ObservationConfig { fov_deg: 0.0, ..d },
+            "observation.fov_deg",
+        );
+        bad(
+            ObservationConfig { dropout: 1.0, ..d },
+            "observation.dropout",
+        );
+        bad(
+            ObservationConfig { dropout: -0.1, ..d },
+            "observation.dropout",
+        );
+        assert!(d.validate(f).is_ok());
+    }
+}
