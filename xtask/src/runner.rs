@@ -70,12 +70,17 @@ impl PolicyRef {
         let weights = dir.join(checkpoint::MODEL_FILE);
         let bytes =
             std::fs::read(&weights).with_context(|| format!("reading {}", weights.display()))?;
-        let default_name = match kind {
-            PolicyKind::Mlp => "PPO",
-            PolicyKind::Gru => "PPO-GRU",
+        let stack = head["config"]["policy"]["frame_stack"]
+            .as_u64()
+            .unwrap_or(1);
+        let default_name = match (kind, stack) {
+            (PolicyKind::Mlp, 1) => "PPO".to_string(),
+            (PolicyKind::Gru, 1) => "PPO-GRU".to_string(),
+            (PolicyKind::Mlp, k) => format!("PPO-stack{k}"),
+            (PolicyKind::Gru, k) => format!("PPO-GRU-stack{k}"),
         };
         Ok(Self {
-            name: name.unwrap_or(default_name).to_string(),
+            name: name.map(str::to_string).unwrap_or(default_name),
             kind,
             checkpoint: dir,
             steps,

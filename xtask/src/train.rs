@@ -8,7 +8,7 @@ use omninav_agent::{
     Backend, BuildPolicy, GruActorCritic, MlpActorCritic, PolicyKind, TrainConfig, Trainer,
     UpdateMetrics,
 };
-use omninav_env::{OmniWheel, OmniWheelConfig};
+use omninav_env::{Env, EnvError, FrameStack, OmniWheel, OmniWheelConfig, Snapshot, StepInfo};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -99,24 +99,43 @@ pub fn train(
     backend: Backend,
     resume: bool,
 ) -> anyhow::Result<()> {
-    match config.policy.kind {
-        PolicyKind::Mlp => run_with::<MlpActorCritic>(config, env_config, out, backend, resume),
-        PolicyKind::Gru => run_with::<GruActorCritic>(config, env_config, out, backend, resume),
+    // A frame-stacked policy trains on environments that stack their observations; the
+    // plain ones keep the bare environment (and its checkpoints' format).
+    let k = config.policy.frame_stack;
+    let plain = |c: &OmniWheelConfig| OmniWheel::new(c.clone());
+    let stacked = |c: &OmniWheelConfig| OmniWheel::new(c.clone()).map(|e| FrameStack::new(e, k));
+    match (config.policy.kind, k > 1) {
+        (PolicyKind::Mlp, false) => {
+            run_with::<MlpActorCritic, _>(config, env_config, out, backend, resume, plain)
+        }
+        (PolicyKind::Gru, false) => {
+            run_with::<GruActorCritic, _>(config, env_config, out, backend, resume, plain)
+        }
+        (PolicyKind::Mlp, true) => {
+            run_with::<MlpActorCritic, _>(config, env_config, out, backend, resume, stacked)
+        }
+        (PolicyKind::Gru, true) => {
+            run_with::<GruActorCritic, _>(config, env_config, out, backend, resume, stacked)
+        }
     }
 }
 
-fn run_with<P: BuildPolicy>(
+fn run_with<P: BuildPolicy, E>(
     config: TrainConfig,
     env_config: OmniWheelConfig,
     out: &Path,
     backend: Backend,
     resume: bool,
-) -> anyhow::Result<()> {
+    make: impl Fn(&OmniWheelConfig) -> Result<E, EnvError>,
+) -> anyhow::Result<()>
+where
+    E: Env<Info = StepInfo> + Snapshot + Send,
+{
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let checkpoint = out.join("checkpoint");
-    let envs = || -> anyhow::Result<Vec<OmniWheel>> {
+    let envs = || -> anyhow::Result<Vec<E>> {
         (0..config.ppo.num_envs)
-            .map(|_| OmniWheel::new(env_config.clone()).map_err(Into::into))
+            .map(|_| make(&env_config).map_err(Into::into))
             .collect()
     };
     let device = backend.device();
@@ -125,11 +144,11 @@ fn run_with<P: BuildPolicy>(
             .join(checkpoint::STATE_FILE)
             .exists();
     let mut trainer = if resuming {
-        let mut t = Trainer::<P, OmniWheel>::resume(&checkpoint, envs()?, device)?;
+        let mut t = Trainer::<P, E>::resume(&checkpoint, envs()?, device)?;
         t.config.total_steps = config.total_steps;
         t
     } else {
-        Trainer::<P, OmniWheel>::new(config.clone(), envs()?, device)?
+        Trainer::<P, E>::new(config.clone(), envs()?, device)?
     };
     let pretty = ron::ser::PrettyConfig::default();
     std::fs::write(

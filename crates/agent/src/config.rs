@@ -37,6 +37,9 @@ pub struct PolicyConfig {
     pub policy_head_gain: f64,
     pub value_head_gain: f64,
     pub initial_log_std: f32,
+    /// The policy sees its last `frame_stack` observations, oldest first (1: only the
+    /// current one, as the paper's policies). With an MLP, issue 16's frame-stack baseline.
+    pub frame_stack: usize,
 }
 
 impl Default for PolicyConfig {
@@ -50,6 +53,7 @@ impl Default for PolicyConfig {
             policy_head_gain: 0.01,
             value_head_gain: 1.0,
             initial_log_std: 0.0,
+            frame_stack: 1,
         }
     }
 }
@@ -223,6 +227,13 @@ impl TrainConfig {
                 path,
                 "policy",
                 "layer sizes must be at least 1",
+            ));
+        }
+        if cfg.policy.frame_stack == 0 {
+            return Err(ConfigError::invalid(
+                path,
+                "policy.frame_stack",
+                "must be at least 1",
             ));
         }
         Ok(cfg)

@@ -12,6 +12,7 @@ use crate::host::HostNet;
 use crate::normalize::ObsNormalizer;
 use crate::policy::{ActorCritic, BuildPolicy};
 use burn::tensor::Device;
+use omninav_env::FrameHistory;
 use omninav_kinematics::SpeedLimits;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -61,6 +62,10 @@ pub struct PolicyController<P: ActorCritic> {
     name: String,
     actions: ActionMode,
     rng: ChaCha8Rng,
+    /// The last observations, for a policy trained on a frame stack; `fresh` until the
+    /// episode's first observation fills it.
+    frames: Option<FrameHistory>,
+    fresh: bool,
 }
 
 impl<P: ActorCritic> PolicyController<P> {
@@ -79,7 +84,17 @@ impl<P: ActorCritic> PolicyController<P> {
             name: "PPO policy".into(),
             actions: ActionMode::Mean,
             rng: ChaCha8Rng::seed_from_u64(0),
+            frames: None,
+            fresh: true,
         }
+    }
+
+    /// Acts on the last `k` observations stacked, as a policy trained with
+    /// `policy.frame_stack = k` (the environment's own observations, `1/k` of the
+    /// network's input). `k = 1` is the plain policy.
+    pub fn with_frame_stack(mut self, k: usize) -> Self {
+        self.frames = (k > 1).then(|| FrameHistory::new(k, self.net.obs_dim() / k));
+        self
     }
 
     /// Scores with `mode` instead of the mean action.
@@ -116,12 +131,25 @@ impl<P: ActorCritic> PolicyController<P> {
     /// Call at the start of every episode.
     pub fn reset(&mut self) {
         self.hidden.fill(0.0);
+        self.fresh = true;
     }
 
     /// The action for one observation (raw, as the environment gives it): the mean, or a
     /// sample when scoring with [`ActionMode::Sampled`].
     pub fn act(&mut self, observation: &[f32]) -> Vec<f32> {
-        let mut obs = observation.to_vec();
+        let mut obs = match &mut self.frames {
+            Some(h) => {
+                // As in training: an episode's first observation fills every slot.
+                if self.fresh {
+                    h.reset(observation);
+                } else {
+                    h.push(observation);
+                }
+                h.stacked().to_vec()
+            }
+            None => observation.to_vec(),
+        };
+        self.fresh = false;
         self.obs_norm.normalize(&mut obs);
         assert_eq!(
             obs.len(),
@@ -158,7 +186,8 @@ impl<P: ActorCritic> PolicyController<P> {
 }
 
 impl<P: BuildPolicy> PolicyController<P> {
-    /// Loads the policy of a checkpoint folder written by `Trainer::save`.
+    /// Loads the policy of a checkpoint folder written by `Trainer::save`; `obs_dim` is the
+    /// environment's observation length (a frame-stacked network takes `frame_stack` of them).
     pub fn load(
         dir: &Path,
         obs_dim: usize,
@@ -179,13 +208,13 @@ impl<P: BuildPolicy> PolicyController<P> {
         let head: Head = serde_json::from_slice(&text).map_err(|e| err(&e))?;
         let policy: &PolicyConfig = &head.config.policy;
         let model_path = dir.join(MODEL_FILE);
-        let model = P::build(policy, obs_dim, act_dim, 0, &device)
+        let model = P::build(policy, obs_dim * policy.frame_stack, act_dim, 0, &device)
             .try_load_file(&model_path)
             .map_err(|e| TrainError::Checkpoint {
                 path: model_path.clone(),
                 message: e.to_string(),
             })?;
-        Ok(Self::new(model, head.obs_norm, device))
+        Ok(Self::new(model, head.obs_norm, device).with_frame_stack(policy.frame_stack))
     }
 }
 

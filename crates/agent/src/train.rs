@@ -445,5 +445,6 @@ where
             self.obs_norm.clone(),
             self.device.clone(),
         )
+        .with_frame_stack(self.config.policy.frame_stack)
     }
 }

@@ -21,6 +21,7 @@
 //! planners' internals. It turns actions into observations and rewards.
 
 pub mod config;
+mod frame_stack;
 pub mod harness;
 pub mod observation;
 mod omniwheel;
@@ -31,6 +32,7 @@ mod validate;
 mod vec_env;
 
 pub use config::{ConfigError, EpisodeConfig, EpisodeMode, OmniWheelConfig, ScenarioSource};
+pub use frame_stack::{FrameHistory, FrameStack, FrameStackState};
 pub use observation::ObservationConfig;
 pub use omniwheel::{ACTION_DIM, Events, ObservationLayout, OmniWheel, OmniWheelState, StepInfo};
 pub use realism::{LagModel, RealismConfig};

@@ -120,9 +120,10 @@ mod tests {
             ..Default::default()
         };
         let v = c.visible_sectors(36);
-        // 10° sectors centred at −175°, −165°, …: ±45° keeps the nine around 0°.
-        assert_eq!(v.iter().filter(|x| **x).count(), 9);
-        assert!(v[18] && v[17] && !v[0] && !v[35]);
+        // 10° sectors centred at −175°, −165°, …, 175°: ±45° (edges included) keeps the
+        // ten centred at −45° … 45°, sectors 13 to 22.
+        assert_eq!(v.iter().filter(|x| **x).count(), 10);
+        assert!(v[13] && v[22] && !v[12] && !v[23] && !v[0] && !v[35]);
         assert!(
             ObservationConfig::default()
                 .visible_sectors(36)
