@@ -14,7 +14,7 @@ mod configs;
 mod render;
 
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use numpy::{PyUntypedArrayMethods, ndarray::Array3};
 use omninav_env::{
     ACTION_DIM, Env as _, EnvError, OmniWheel, OmniWheelConfig, RewardTerms, StepInfo,
@@ -455,34 +455,20 @@ impl VecEnv {
         Bound<'py, PyDict>,
     )> {
         let n = self.envs.len();
-        let actions: Vec<f32> = match actions.extract::<PyReadonlyArray2<'_, f32>>() {
-            Ok(a) => {
-                let shape = a.shape();
-                if shape != [n, ACTION_DIM] {
-                    return Err(PyValueError::new_err(format!(
-                        "actions have shape {shape:?}, expected [{n}, {ACTION_DIM}]"
-                    )));
-                }
-                a.as_array().iter().copied().collect()
-            }
-            Err(_) => {
-                let a = numpy::PyArrayLike2::<f32, numpy::AllowTypeChange>::extract(
-                    actions.as_borrowed(),
-                )
-                .map_err(|_| {
-                    PyValueError::new_err(format!(
-                        "actions must be a [{n}, {ACTION_DIM}] array of numbers"
-                    ))
-                })?;
-                let shape = a.shape();
-                if shape != [n, ACTION_DIM] {
-                    return Err(PyValueError::new_err(format!(
-                        "actions have shape {shape:?}, expected [{n}, {ACTION_DIM}]"
-                    )));
-                }
-                a.as_array().iter().copied().collect()
-            }
-        };
+        // A float32 array is read in place; anything else array-like is converted once.
+        let a = numpy::PyArrayLike2::<f32, numpy::AllowTypeChange>::extract(actions.as_borrowed())
+            .map_err(|_| {
+                PyValueError::new_err(format!(
+                    "actions must be a [{n}, {ACTION_DIM}] array of numbers"
+                ))
+            })?;
+        let shape = a.shape();
+        if shape != [n, ACTION_DIM] {
+            return Err(PyValueError::new_err(format!(
+                "actions have shape {shape:?}, expected [{n}, {ACTION_DIM}]"
+            )));
+        }
+        let actions: Vec<f32> = a.as_array().iter().copied().collect();
         let dim = self.obs_dim;
         let parallel = self.parallel;
         let (envs, ended) = (&mut self.envs, &mut self.ended);
