@@ -273,7 +273,16 @@ proptest! {
         let ours = part.cast_ray(p, d, 30.0);
         let theirs = hull.cast_local_ray(&Ray::new(p, d), 30.0, true);
         match (ours, theirs) {
-            (Some(a), Some(b)) => prop_assert!((a - b).abs() < 1e-3, "{a} vs {b}"),
+            // parry's ray cast on a thin hull can be off by more than 1e-3 (6.17197 against
+            // an exact 6.17343, in the regressions file): then the exact intersection in f64
+            // decides, and ours must match it more tightly than parry is asked to.
+            (Some(a), Some(b)) if (a - b).abs() >= 1e-3 => {
+                let exact = exact_ray_polygon(part.vertices(), p, d)
+                    .expect("both casts hit, so the exact one does");
+                prop_assert!((a as f64 - exact).abs() < 1e-4, "ours {a} vs exact {exact}");
+                prop_assert!((b as f64 - exact).abs() < 1e-2, "parry {b} vs exact {exact}");
+            }
+            (Some(_), Some(_)) => {}
             (None, None) => {}
             // A ray that only grazes a vertex may be called either way.
             (a, b) => {
@@ -284,4 +293,26 @@ proptest! {
             }
         }
     }
+}
+
+/// The first hit of the ray `p + t·d` on a convex polygon's edges, in f64.
+fn exact_ray_polygon(vertices: &[Vec2], p: Vec2, d: Vec2) -> Option<f64> {
+    let (px, py, dx, dy) = (p.x as f64, p.y as f64, d.x as f64, d.y as f64);
+    let mut best: Option<f64> = None;
+    for (i, a) in vertices.iter().enumerate() {
+        let b = vertices[(i + 1) % vertices.len()];
+        let (ax, ay) = (a.x as f64, a.y as f64);
+        let (ex, ey) = (b.x as f64 - ax, b.y as f64 - ay);
+        let den = dx * ey - dy * ex;
+        if den.abs() < 1e-15 {
+            continue;
+        }
+        let (wx, wy) = (ax - px, ay - py);
+        let t = (wx * ey - wy * ex) / den;
+        let u = (wx * dy - wy * dx) / den;
+        if t >= 0.0 && (0.0..=1.0).contains(&u) {
+            best = Some(best.map_or(t, |s| s.min(t)));
+        }
+    }
+    best
 }
