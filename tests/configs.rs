@@ -25,6 +25,20 @@ fn every_environment_file_loads_and_builds() {
 }
 
 #[test]
+fn every_training_config_loads_with_its_environment() {
+    let mut n = 0;
+    for entry in std::fs::read_dir(configs().join("train")).unwrap() {
+        let path = entry.unwrap().path();
+        let cfg = omninav::agent::TrainConfig::load(&path)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let env = cfg.env_path(&path);
+        OmniWheelConfig::load(&env).unwrap_or_else(|e| panic!("{}: {e}", env.display()));
+        n += 1;
+    }
+    assert!(n >= 10, "found only {n} training configs");
+}
+
+#[test]
 fn shipped_part_files_equal_the_paper_defaults() {
     let robot: RobotConfig = load_ron(&configs().join("robot.ron")).unwrap();
     assert_eq!(robot, RobotConfig::default());
