@@ -6,7 +6,7 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use omninav_agent::checkpoint;
 use omninav_agent::{
-    ActionMode, Backend, GruActorCritic, MlpActorCritic, PolicyController, PolicyKind,
+    ActionMode, Backend, BuildPolicy, GruActorCritic, MlpActorCritic, PolicyController, PolicyKind,
 };
 use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig};
 use omninav_env::harness::{Controller, EpisodeRecord, evaluate};
@@ -139,33 +139,25 @@ impl Planner {
             Planner::Apf(c) => Box::new(Apf::new(*c)),
             Planner::AStar(c) => Box::new(AStar::new(*c)),
             Planner::Dwa(c) => Box::new(Dwa::new(*c)),
-            Planner::Policy(p) => {
-                let dev = backend.device();
-                match p.kind {
-                    PolicyKind::Mlp => Box::new(
-                        PolicyController::<MlpActorCritic>::load(
-                            &p.checkpoint,
-                            obs_dim,
-                            ACTION_DIM,
-                            dev,
-                        )?
-                        .with_name(p.name.clone())
-                        .with_actions(p.actions),
-                    ),
-                    PolicyKind::Gru => Box::new(
-                        PolicyController::<GruActorCritic>::load(
-                            &p.checkpoint,
-                            obs_dim,
-                            ACTION_DIM,
-                            dev,
-                        )?
-                        .with_name(p.name.clone())
-                        .with_actions(p.actions),
-                    ),
-                }
-            }
+            Planner::Policy(p) => match p.kind {
+                PolicyKind::Mlp => policy::<MlpActorCritic>(p, obs_dim, backend)?,
+                PolicyKind::Gru => policy::<GruActorCritic>(p, obs_dim, backend)?,
+            },
         })
     }
+}
+
+/// The trained policy `p` refers to, named and scored as `p` says.
+fn policy<P: BuildPolicy + 'static>(
+    p: &PolicyRef,
+    obs_dim: usize,
+    backend: Backend,
+) -> anyhow::Result<Box<dyn Controller>> {
+    Ok(Box::new(
+        PolicyController::<P>::load(&p.checkpoint, obs_dim, ACTION_DIM, backend.device())?
+            .with_name(p.name.clone())
+            .with_actions(p.actions),
+    ))
 }
 
 /// The episode-count progress bar every command shows.

@@ -252,15 +252,7 @@ fn step_one(
     if *ended {
         let (o, info) = env.reset(None)?;
         *ended = false;
-        return Ok((
-            o,
-            Slot {
-                reward: 0.0,
-                terminated: false,
-                truncated: false,
-                info,
-            },
-        ));
+        return Ok((o, Slot::reset(info)));
     }
     let s = env.step(action)?;
     *ended = s.terminated || s.truncated;
@@ -281,6 +273,18 @@ struct Slot {
     terminated: bool,
     truncated: bool,
     info: StepInfo,
+}
+
+impl Slot {
+    /// An environment just reset: no reward, the episode running.
+    fn reset(info: StepInfo) -> Self {
+        Self {
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            info,
+        }
+    }
 }
 
 /// `num_envs` environments stepped together, Gymnasium's next-step autoreset: an
@@ -426,12 +430,7 @@ impl VecEnv {
             for (i, env) in envs.iter_mut().enumerate() {
                 let (o, info) = env.reset(seeds.as_ref().map(|s| s[i]))?;
                 obs.extend_from_slice(&o);
-                slots.push(Slot {
-                    reward: 0.0,
-                    terminated: false,
-                    truncated: false,
-                    info,
-                });
+                slots.push(Slot::reset(info));
             }
             Ok((obs, slots))
         });
