@@ -28,7 +28,7 @@ enum Command {
     /// Build a scenario, drive it with the scripted go-to-goal controller, print the
     /// episode summary and write the trajectory.
     Demo(demo::DemoArgs),
-    /// Train PPO or PPO-GRU on an OmniWheel scenario (metrics, checkpoints, resume).
+    /// Train PPO, PPO-GRU or PPO-LSTM on an OmniWheel scenario (metrics, checkpoints, resume).
     Train(train::TrainArgs),
     /// Score a planner or a trained policy on seeded episodes through the one harness.
     Evaluate(evaluate::EvaluateArgs),

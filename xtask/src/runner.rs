@@ -6,7 +6,8 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use omninav_agent::checkpoint;
 use omninav_agent::{
-    ActionMode, Backend, BuildPolicy, GruActorCritic, MlpActorCritic, PolicyController, PolicyKind,
+    ActionMode, Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic,
+    PolicyController, PolicyKind,
 };
 use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig};
 use omninav_env::harness::{Controller, EpisodeRecord, evaluate};
@@ -78,6 +79,8 @@ impl PolicyRef {
             (PolicyKind::Gru, 1) => "PPO-GRU".to_string(),
             (PolicyKind::Mlp, k) => format!("PPO-stack{k}"),
             (PolicyKind::Gru, k) => format!("PPO-GRU-stack{k}"),
+            (PolicyKind::Lstm, 1) => "PPO-LSTM".to_string(),
+            (PolicyKind::Lstm, k) => format!("PPO-LSTM-stack{k}"),
         };
         Ok(Self {
             name: name.map(str::to_string).unwrap_or(default_name),
@@ -142,6 +145,7 @@ impl Planner {
             Planner::Policy(p) => match p.kind {
                 PolicyKind::Mlp => policy::<MlpActorCritic>(p, obs_dim, backend)?,
                 PolicyKind::Gru => policy::<GruActorCritic>(p, obs_dim, backend)?,
+                PolicyKind::Lstm => policy::<LstmActorCritic>(p, obs_dim, backend)?,
             },
         })
     }

@@ -5,8 +5,8 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use omninav_agent::checkpoint;
 use omninav_agent::{
-    Backend, BuildPolicy, GruActorCritic, MlpActorCritic, PolicyKind, TrainConfig, Trainer,
-    UpdateMetrics,
+    Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic, PolicyKind, TrainConfig,
+    Trainer, UpdateMetrics,
 };
 use omninav_env::{Env, EnvError, FrameStack, OmniWheel, OmniWheelConfig, Snapshot, StepInfo};
 use std::io::Write;
@@ -111,11 +111,17 @@ pub fn train(
         (PolicyKind::Gru, false) => {
             run_with::<GruActorCritic, _>(config, env_config, out, backend, resume, plain)
         }
+        (PolicyKind::Lstm, false) => {
+            run_with::<LstmActorCritic, _>(config, env_config, out, backend, resume, plain)
+        }
         (PolicyKind::Mlp, true) => {
             run_with::<MlpActorCritic, _>(config, env_config, out, backend, resume, stacked)
         }
         (PolicyKind::Gru, true) => {
             run_with::<GruActorCritic, _>(config, env_config, out, backend, resume, stacked)
+        }
+        (PolicyKind::Lstm, true) => {
+            run_with::<LstmActorCritic, _>(config, env_config, out, backend, resume, stacked)
         }
     }
 }

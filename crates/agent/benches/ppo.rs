@@ -7,8 +7,8 @@ use burn::tensor::{Tensor, TensorData};
 use criterion::{Criterion, criterion_group, criterion_main};
 use omninav_agent::policy::ActorCritic;
 use omninav_agent::{
-    Backend, BuildPolicy, GruActorCritic, MlpActorCritic, PolicyConfig, PolicyKind, TrainConfig,
-    Trainer,
+    Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic, PolicyConfig,
+    PolicyKind, TrainConfig, Trainer,
 };
 use omninav_env::{OmniWheel, OmniWheelConfig, ScenarioSource};
 use omninav_world::ScenarioGenerator;
@@ -89,6 +89,7 @@ fn update<P: BuildPolicy>(c: &mut Criterion, name: &str, kind: PolicyKind) {
 fn updates(c: &mut Criterion) {
     update::<MlpActorCritic>(c, "ppo_update_mlp_3x512_4096", PolicyKind::Mlp);
     update::<GruActorCritic>(c, "ppo_update_gru512_4096", PolicyKind::Gru);
+    update::<LstmActorCritic>(c, "ppo_update_lstm512_4096", PolicyKind::Lstm);
 }
 
 criterion_group!(steps, policy_step);

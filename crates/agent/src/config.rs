@@ -12,6 +12,9 @@ pub enum PolicyKind {
     Mlp,
     /// One shared GRU feeding actor and critic heads (the paper's PPO-GRU, Fig. 8).
     Gru,
+    /// One shared LSTM feeding actor and critic heads (issue 16's PPO-LSTM, not in the
+    /// paper): the GRU's architecture with the other cell.
+    Lstm,
 }
 
 /// Hidden-layer activation of the MLPs.
@@ -21,7 +24,8 @@ pub enum Activation {
     Relu,
 }
 
-/// The network. Defaults: the paper's sizes (3 × 512 MLPs; GRU hidden 512), tanh,
+/// The network. Defaults: the paper's sizes (3 × 512 MLPs; GRU hidden 512; the LSTM
+/// ours at the GRU's size), tanh,
 /// orthogonal init with CleanRL's gains (√2 body, 0.01 policy head, 1.0 value head),
 /// state-independent log-σ starting at 0.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,6 +36,8 @@ pub struct PolicyConfig {
     pub mlp_hidden: Vec<usize>,
     /// GRU hidden size.
     pub gru_hidden: usize,
+    /// LSTM hidden size (its state holds `h` and `c`, twice this many values).
+    pub lstm_hidden: usize,
     pub activation: Activation,
     pub body_gain: f64,
     pub policy_head_gain: f64,
@@ -48,6 +54,7 @@ impl Default for PolicyConfig {
             kind: PolicyKind::Gru,
             mlp_hidden: vec![512, 512, 512],
             gru_hidden: 512,
+            lstm_hidden: 512,
             activation: Activation::Tanh,
             body_gain: std::f64::consts::SQRT_2,
             policy_head_gain: 0.01,
@@ -222,7 +229,8 @@ impl TrainConfig {
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         let cfg: TrainConfig = omninav_env::config::load_ron(path)?;
         cfg.ppo.validate(path)?;
-        if cfg.policy.gru_hidden == 0 || cfg.policy.mlp_hidden.contains(&0) {
+        let p = &cfg.policy;
+        if p.gru_hidden == 0 || p.lstm_hidden == 0 || p.mlp_hidden.contains(&0) {
             return Err(ConfigError::invalid(
                 path,
                 "policy",

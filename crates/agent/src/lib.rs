@@ -2,8 +2,8 @@
 //!
 //! This crate owns:
 //! - the actor-critics ([`policy`]): separate actor and critic MLPs (the paper's PPO)
-//!   and one shared GRU feeding actor and critic heads (PPO-GRU), with a Gaussian
-//!   policy of state-independent log-σ;
+//!   and one shared GRU feeding actor and critic heads (PPO-GRU), and the same with an
+//!   LSTM (PPO-LSTM, ours), all with a Gaussian policy of state-independent log-σ;
 //! - rollouts from a [`omninav_env::VecEnv`], GAE that bootstraps truncated episodes
 //!   ([`gae`]), the PPO update in the paper's order ([`ppo`]), observation
 //!   normalisation and reward scaling ([`normalize`]);
@@ -33,5 +33,5 @@ pub use backend::Backend;
 pub use checkpoint::TrainError;
 pub use config::{Activation, PolicyConfig, PolicyKind, PpoConfig, TrainConfig};
 pub use controller::{ActionMode, PolicyController};
-pub use policy::{ActorCritic, BuildPolicy, GruActorCritic, MlpActorCritic};
+pub use policy::{ActorCritic, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic};
 pub use train::{EpisodeOutcome, Trainer, UpdateMetrics};

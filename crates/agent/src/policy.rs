@@ -1,12 +1,13 @@
-//! The actor-critics: separate MLPs (PPO) and one shared GRU with two heads (PPO-GRU).
+//! The actor-critics: separate MLPs (PPO), one shared GRU with two heads (PPO-GRU), and
+//! one shared LSTM with two heads (PPO-LSTM, issue 16's comparison, not in the paper).
 //!
-//! Both give a Gaussian over actions with a state-independent log-σ, and a value.
+//! All give a Gaussian over actions with a state-independent log-σ, and a value.
 
 use crate::config::{Activation, PolicyConfig};
-use crate::host::{HostNet, Layout, gru::GruNet, mlp::MlpNet};
+use crate::host::{HostNet, Layout, gru::GruNet, lstm::LstmNet, mlp::MlpNet};
 use burn::module::{Module, Param};
-use burn::nn::Linear;
 use burn::nn::gru::{Gru, GruConfig};
+use burn::nn::{GateController, Linear, Lstm, LstmConfig};
 use burn::tensor::activation::{relu, sigmoid, tanh};
 use burn::tensor::{Device, Tensor, TensorData};
 use rand::{Rng, SeedableRng};
@@ -131,6 +132,98 @@ fn orthogonal(d_in: usize, d_out: usize, gain: f64, rng: &mut impl Rng, device: 
         weight: Param::from_tensor(Tensor::from_data(TensorData::new(w, [d_in, d_out]), device)),
         bias: Some(Param::from_tensor(Tensor::zeros([d_out], device))),
     }
+}
+
+/// A recurrent layer's gates into the engine's fused blocks `<prefix>.w_ih` `[D, k·H]`,
+/// `.b_ih`, `.w_hh` `[H, k·H]` and `.b_hh`: gate `k` fills columns `k·H..(k+1)·H`.
+fn read_fused(gates: &[&GateController], lay: &Layout, prefix: &str, h: usize, p: &mut [f32]) {
+    let n = gates.len() * h;
+    for (input, w, b) in [(true, "w_ih", "b_ih"), (false, "w_hh", "b_hh")] {
+        let w = offset(lay, &format!("{prefix}.{w}"));
+        let b = offset(lay, &format!("{prefix}.{b}"));
+        for (k, gate) in gates.iter().enumerate() {
+            let l = if input {
+                &gate.input_transform
+            } else {
+                &gate.hidden_transform
+            };
+            let wv = to_vec(l.weight.val());
+            for r in 0..wv.len() / h {
+                let dst = w + r * n + k * h;
+                p[dst..dst + h].copy_from_slice(&wv[r * h..(r + 1) * h]);
+            }
+            if let Some(bias) = &l.bias {
+                p[b + k * h..b + (k + 1) * h].copy_from_slice(&to_vec(bias.val()));
+            }
+        }
+    }
+}
+
+/// The inverse of [`read_fused`]: the gates' weights and biases from the fused blocks.
+fn write_fused<const N: usize>(
+    gates: [&mut GateController; N],
+    lay: &Layout,
+    prefix: &str,
+    h: usize,
+    p: &[f32],
+) {
+    let n = N * h;
+    for (k, gate) in gates.into_iter().enumerate() {
+        for (input, w, b) in [(true, "w_ih", "b_ih"), (false, "w_hh", "b_hh")] {
+            let w = offset(lay, &format!("{prefix}.{w}"));
+            let b = offset(lay, &format!("{prefix}.{b}"));
+            let l = if input {
+                &mut gate.input_transform
+            } else {
+                &mut gate.hidden_transform
+            };
+            let rows = l.weight.dims()[0];
+            let mut wv = vec![0.0f32; rows * h];
+            for r in 0..rows {
+                let src = w + r * n + k * h;
+                wv[r * h..(r + 1) * h].copy_from_slice(&p[src..src + h]);
+            }
+            // Linear has no placeholder value to swap in; a clone shares the tensors.
+            let mut nl = l.clone();
+            nl.weight = set_param(nl.weight, &wv);
+            nl.bias = nl
+                .bias
+                .map(|bias| set_param(bias, &p[b + k * h..b + (k + 1) * h]));
+            *l = nl;
+        }
+    }
+}
+
+/// The actor and critic heads and log σ of a shared-trunk policy into `p`.
+fn read_heads(
+    actor: &Linear,
+    critic: &Linear,
+    log_std: &Param<Tensor<1>>,
+    lay: &Layout,
+    p: &mut [f32],
+) {
+    let at = |name: &str| offset(lay, name);
+    read_linear(actor, p, at("actor_head.weight"), at("actor_head.bias"));
+    read_linear(critic, p, at("critic_head.weight"), at("critic_head.bias"));
+    let s = at("log_std");
+    let ls = to_vec(log_std.val());
+    p[s..s + ls.len()].copy_from_slice(&ls);
+}
+
+/// The inverse of [`read_heads`].
+fn write_heads(
+    actor: Linear,
+    critic: Linear,
+    log_std: Param<Tensor<1>>,
+    lay: &Layout,
+    p: &[f32],
+) -> (Linear, Linear, Param<Tensor<1>>) {
+    let at = |name: &str| offset(lay, name);
+    let actor = write_linear(actor, p, at("actor_head.weight"), at("actor_head.bias"));
+    let critic = write_linear(critic, p, at("critic_head.weight"), at("critic_head.bias"));
+    let s = at("log_std");
+    let a = log_std.dims()[0];
+    (actor, critic, set_param(log_std, &p[s..s + a]))
 }
 
 /// Separate actor and critic MLPs (the paper's PPO baseline: 3 × 512).
@@ -423,47 +516,20 @@ impl ActorCritic for GruActorCritic {
         let h = self.hidden;
         let mut p = vec![0.0f32; lay.len()];
         let g = &self.gru;
-        for (transform, w, b) in [
-            (true, "gru.w_ih", "gru.b_ih"),
-            (false, "gru.w_hh", "gru.b_hh"),
-        ] {
-            let (w, b) = (offset(lay, w), offset(lay, b));
-            // Gate k's [rows, H] block goes to columns k·H..(k+1)·H of the fused [rows, 3H].
-            for (k, gate) in [&g.reset_gate, &g.update_gate, &g.new_gate]
-                .into_iter()
-                .enumerate()
-            {
-                let l = if transform {
-                    &gate.input_transform
-                } else {
-                    &gate.hidden_transform
-                };
-                let wv = to_vec(l.weight.val());
-                let rows = wv.len() / h;
-                for r in 0..rows {
-                    let dst = w + r * 3 * h + k * h;
-                    p[dst..dst + h].copy_from_slice(&wv[r * h..(r + 1) * h]);
-                }
-                if let Some(bias) = &l.bias {
-                    p[b + k * h..b + (k + 1) * h].copy_from_slice(&to_vec(bias.val()));
-                }
-            }
-        }
-        read_linear(
+        read_fused(
+            &[&g.reset_gate, &g.update_gate, &g.new_gate],
+            lay,
+            "gru",
+            h,
+            &mut p,
+        );
+        read_heads(
             &self.actor_head,
-            &mut p,
-            offset(lay, "actor_head.weight"),
-            offset(lay, "actor_head.bias"),
-        );
-        read_linear(
             &self.critic_head,
+            &self.log_std,
+            lay,
             &mut p,
-            offset(lay, "critic_head.weight"),
-            offset(lay, "critic_head.bias"),
         );
-        let s = offset(lay, "log_std");
-        let ls = to_vec(self.log_std.val());
-        p[s..s + ls.len()].copy_from_slice(&ls);
         p
     }
 
@@ -471,51 +537,192 @@ impl ActorCritic for GruActorCritic {
         let net = self.host_net();
         let lay = net.layout();
         let h = self.hidden;
-        for (transform, w, b) in [
-            (true, "gru.w_ih", "gru.b_ih"),
-            (false, "gru.w_hh", "gru.b_hh"),
-        ] {
-            let (w, b) = (offset(lay, w), offset(lay, b));
-            let g = &mut self.gru;
-            for (k, gate) in [&mut g.reset_gate, &mut g.update_gate, &mut g.new_gate]
-                .into_iter()
-                .enumerate()
-            {
-                let l = if transform {
-                    &mut gate.input_transform
-                } else {
-                    &mut gate.hidden_transform
-                };
-                let rows = l.weight.dims()[0];
-                let mut wv = vec![0.0f32; rows * h];
-                for r in 0..rows {
-                    let src = w + r * 3 * h + k * h;
-                    wv[r * h..(r + 1) * h].copy_from_slice(&p[src..src + h]);
-                }
-                // Linear has no placeholder value to swap in; a clone shares the tensors.
-                let mut nl = l.clone();
-                nl.weight = set_param(nl.weight, &wv);
-                nl.bias = nl
-                    .bias
-                    .map(|bias| set_param(bias, &p[b + k * h..b + (k + 1) * h]));
-                *l = nl;
-            }
+        let g = &mut self.gru;
+        write_fused(
+            [&mut g.reset_gate, &mut g.update_gate, &mut g.new_gate],
+            lay,
+            "gru",
+            h,
+            p,
+        );
+        (self.actor_head, self.critic_head, self.log_std) =
+            write_heads(self.actor_head, self.critic_head, self.log_std, lay, p);
+        self
+    }
+}
+
+/// One shared LSTM layer feeding an actor head and a critic head (PPO-LSTM): the GRU
+/// policy's architecture with the other cell.
+///
+/// Its recurrent state is `[h | c]` (`2H` values a row), so the trainer and the
+/// controller carry it as they carry the GRU's `h`. As for the GRU the time loop is
+/// ours (burn's `Lstm` has no per-step reset mask): both halves are multiplied by
+/// `1 − start` before each step. The cell uses the `Lstm` module's own parameters and is
+/// tested against `Lstm::forward`.
+#[derive(Module, Debug)]
+pub struct LstmActorCritic {
+    lstm: Lstm,
+    actor_head: Linear,
+    critic_head: Linear,
+    log_std: Param<Tensor<1>>,
+    hidden: usize,
+}
+
+impl LstmActorCritic {
+    /// A fresh network; all initial weights come from `rng`.
+    pub fn new(
+        cfg: &PolicyConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        rng: &mut impl Rng,
+        device: &Device,
+    ) -> Self {
+        let h = cfg.lstm_hidden;
+        let mut lstm = LstmConfig::new(obs_dim, h, true).init(device);
+        // As for the GRU: orthogonal weights (gain 1) and zero biases for every gate,
+        // CleanRL's initialisation of its recurrent cell (no forget-gate bias of 1: the
+        // GRU gets no such adjustment either).
+        for gate in Self::gates_of(&mut lstm) {
+            gate.input_transform = orthogonal(obs_dim, h, 1.0, rng, device);
+            gate.hidden_transform = orthogonal(h, h, 1.0, rng, device);
         }
-        self.actor_head = write_linear(
-            self.actor_head,
-            p,
-            offset(lay, "actor_head.weight"),
-            offset(lay, "actor_head.bias"),
+        Self {
+            lstm,
+            actor_head: orthogonal(h, act_dim, cfg.policy_head_gain, rng, device),
+            critic_head: orthogonal(h, 1, cfg.value_head_gain, rng, device),
+            log_std: Param::from_tensor(Tensor::full([act_dim], cfg.initial_log_std, device)),
+            hidden: h,
+        }
+    }
+
+    /// The gates in the engine's order `i | f | g | o` (PyTorch's).
+    fn gates_of(lstm: &mut Lstm) -> [&mut GateController; 4] {
+        let Lstm {
+            input_gate,
+            forget_gate,
+            output_gate,
+            cell_gate,
+            ..
+        } = lstm;
+        let forget = forget_gate
+            .as_mut()
+            .expect("built with a forget gate (input_forget = false)");
+        [input_gate, forget, cell_gate, output_gate]
+    }
+
+    fn forget_gate(&self) -> &GateController {
+        self.lstm
+            .forget_gate
+            .as_ref()
+            .expect("built with a forget gate (input_forget = false)")
+    }
+
+    /// One step of the cell on the state `[B, 2H]` (`h | c`): the next state.
+    fn cell(&self, x: Tensor<2>, state: Tensor<2>) -> Tensor<2> {
+        let n = self.hidden;
+        let h = state.clone().narrow(1, 0, n);
+        let c = state.narrow(1, n, n);
+        let l = &self.lstm;
+        let i = sigmoid(l.input_gate.gate_product(x.clone(), h.clone()));
+        let f = sigmoid(self.forget_gate().gate_product(x.clone(), h.clone()));
+        let g = tanh(l.cell_gate.gate_product(x.clone(), h.clone()));
+        let o = sigmoid(l.output_gate.gate_product(x, h));
+        let c = f * c + i * g;
+        let h = o * tanh(c.clone());
+        Tensor::cat(vec![h, c], 1)
+    }
+
+    /// The state `[h | c]` after every step of `obs` `[B, T, D]`, zeroed before each step
+    /// whose `starts` entry is 1: `[B, T, 2H]`.
+    pub fn states(&self, obs: Tensor<3>, starts: Tensor<2>, s0: Option<Tensor<2>>) -> Tensor<3> {
+        let [b, _, _] = obs.dims();
+        let device = obs.device();
+        let mut s = s0.unwrap_or_else(|| Tensor::zeros([b, 2 * self.hidden], &device));
+        let keep = starts.neg().add_scalar(1.0);
+        let mut outs = Vec::with_capacity(obs.dims()[1]);
+        for (k, x) in obs.iter_dim(1).enumerate() {
+            let mask = keep.clone().narrow(1, k, 1);
+            s = self.cell(x.squeeze_dim(1), s * mask);
+            outs.push(s.clone());
+        }
+        Tensor::stack::<3>(outs, 1)
+    }
+
+    /// The underlying burn module, for tests against its own forward.
+    pub fn lstm(&self) -> &Lstm {
+        &self.lstm
+    }
+}
+
+impl ActorCritic for LstmActorCritic {
+    fn hidden_size(&self) -> Option<usize> {
+        Some(2 * self.hidden)
+    }
+
+    fn step(
+        &self,
+        obs: Tensor<2>,
+        hidden: Option<Tensor<2>>,
+    ) -> (Tensor<2>, Tensor<1>, Option<Tensor<2>>) {
+        let [b, _] = obs.dims();
+        let s = hidden.unwrap_or_else(|| Tensor::zeros([b, 2 * self.hidden], &obs.device()));
+        let s = self.cell(obs, s);
+        let h = s.clone().narrow(1, 0, self.hidden);
+        let mean = self.actor_head.forward(h.clone());
+        let value = self.critic_head.forward(h).squeeze_dim(1);
+        (mean, value, Some(s))
+    }
+
+    fn sequence(
+        &self,
+        obs: Tensor<3>,
+        starts: Tensor<2>,
+        h0: Option<Tensor<2>>,
+    ) -> (Tensor<3>, Tensor<2>) {
+        let hs = self.states(obs, starts, h0).narrow(2, 0, self.hidden);
+        let mean = self.actor_head.forward(hs.clone());
+        let value = self.critic_head.forward(hs).squeeze_dim(2);
+        (mean, value)
+    }
+
+    fn log_std(&self) -> Tensor<1> {
+        self.log_std.val()
+    }
+
+    fn host_net(&self) -> HostNet {
+        let [obs_dim, _] = self.lstm.input_gate.input_transform.weight.dims();
+        let act_dim = self.actor_head.weight.dims()[1];
+        HostNet::Lstm(LstmNet::new(obs_dim, act_dim, self.hidden))
+    }
+
+    fn host_params(&self) -> Vec<f32> {
+        let net = self.host_net();
+        let lay = net.layout();
+        let mut p = vec![0.0f32; lay.len()];
+        let l = &self.lstm;
+        let gates = [
+            &l.input_gate,
+            self.forget_gate(),
+            &l.cell_gate,
+            &l.output_gate,
+        ];
+        read_fused(&gates, lay, "lstm", self.hidden, &mut p);
+        read_heads(
+            &self.actor_head,
+            &self.critic_head,
+            &self.log_std,
+            lay,
+            &mut p,
         );
-        self.critic_head = write_linear(
-            self.critic_head,
-            p,
-            offset(lay, "critic_head.weight"),
-            offset(lay, "critic_head.bias"),
-        );
-        let s = offset(lay, "log_std");
-        let a = self.log_std.dims()[0];
-        self.log_std = set_param(self.log_std, &p[s..s + a]);
+        p
+    }
+
+    fn with_host_params(mut self, p: &[f32]) -> Self {
+        let net = self.host_net();
+        let lay = net.layout();
+        write_fused(Self::gates_of(&mut self.lstm), lay, "lstm", self.hidden, p);
+        (self.actor_head, self.critic_head, self.log_std) =
+            write_heads(self.actor_head, self.critic_head, self.log_std, lay, p);
         self
     }
 }
@@ -559,6 +766,24 @@ impl BuildPolicy for GruActorCritic {
         device: &Device,
     ) -> Self {
         GruActorCritic::new(
+            cfg,
+            obs_dim,
+            act_dim,
+            &mut ChaCha8Rng::seed_from_u64(seed),
+            device,
+        )
+    }
+}
+
+impl BuildPolicy for LstmActorCritic {
+    fn build(
+        cfg: &PolicyConfig,
+        obs_dim: usize,
+        act_dim: usize,
+        seed: u64,
+        device: &Device,
+    ) -> Self {
+        LstmActorCritic::new(
             cfg,
             obs_dim,
             act_dim,

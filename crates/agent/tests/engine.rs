@@ -7,8 +7,8 @@ use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
 use omninav_agent::ppo::{self, Batch, Minibatch};
 use omninav_agent::{
-    ActorCritic, Backend, BuildPolicy, GruActorCritic, MlpActorCritic, PolicyConfig, PolicyKind,
-    PpoConfig,
+    ActorCritic, Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic,
+    PolicyConfig, PolicyKind, PpoConfig,
 };
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -151,6 +151,39 @@ fn gru_cfg(hidden: usize) -> PolicyConfig {
     }
 }
 
+fn lstm_cfg(hidden: usize) -> PolicyConfig {
+    PolicyConfig {
+        kind: PolicyKind::Lstm,
+        lstm_hidden: hidden,
+        ..Default::default()
+    }
+}
+
+/// A rollout of random sequences and a minibatch of a random subset of its envs, in a
+/// random order; `state` values of recurrent state per env (zero unless `from_start`).
+fn sequences(
+    rng: &mut ChaCha8Rng,
+    envs: usize,
+    steps: usize,
+    state: usize,
+    from_start: bool,
+) -> (Batch, Minibatch) {
+    let (d, a) = (5, 3);
+    let mut b = batch(envs, steps, d, a, state, rng);
+    if !from_start {
+        b.initial_hidden.iter_mut().for_each(|h| *h = 0.0);
+    }
+    let mut order: Vec<usize> = (0..envs).collect();
+    order.sort_by_key(|_| rng.random::<u32>());
+    order.truncate(rng.random_range(1..=envs));
+    let mb = Minibatch {
+        sequences: order.iter().map(|e| (*e, 0)).collect(),
+        len: steps,
+        from_rollout_start: true,
+    };
+    (b, mb)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
 
@@ -163,22 +196,24 @@ proptest! {
         shards in 1usize..4,
         from_start in any::<bool>(),
     ) {
-        let (d, a) = (5, 3);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut b = batch(envs, steps, d, a, hidden, &mut rng);
-        if !from_start {
-            b.initial_hidden.iter_mut().for_each(|h| *h = 0.0);
-        }
-        // A minibatch of a random subset of the envs, in a random order.
-        let mut order: Vec<usize> = (0..envs).collect();
-        order.sort_by_key(|_| rng.random::<u32>());
-        order.truncate(rng.random_range(1..=envs));
-        let mb = Minibatch {
-            sequences: order.iter().map(|e| (*e, 0)).collect(),
-            len: steps,
-            from_rollout_start: true,
-        };
+        let (b, mb) = sequences(&mut rng, envs, steps, hidden, from_start);
         compare::<GruActorCritic>(&gru_cfg(hidden), &b, &mb, shards, seed);
+    }
+
+    #[test]
+    fn lstm_bptt_gradients_match_burns_autodiff(
+        seed in 0u64..1000,
+        envs in 1usize..5,
+        steps in 1usize..10,
+        hidden in 1usize..12,
+        shards in 1usize..4,
+        from_start in any::<bool>(),
+    ) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        // The LSTM's state is h and c: twice its width.
+        let (b, mb) = sequences(&mut rng, envs, steps, 2 * hidden, from_start);
+        compare::<LstmActorCritic>(&lstm_cfg(hidden), &b, &mb, shards, seed);
     }
 
     #[test]
@@ -219,6 +254,20 @@ fn gru_512_gradients_match_burns_autodiff() {
         from_rollout_start: true,
     };
     let worst = compare::<GruActorCritic>(&gru_cfg(512), &b, &mb, 2, 5);
+    assert!(worst < 1e-4);
+}
+
+/// The LSTM at the GRU's paper size, sequences long enough for the packed products.
+#[test]
+fn lstm_512_gradients_match_burns_autodiff() {
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let b = batch(3, 24, 41, 3, 2 * 512, &mut rng);
+    let mb = Minibatch {
+        sequences: vec![(1, 0), (2, 0), (0, 0)],
+        len: 24,
+        from_rollout_start: true,
+    };
+    let worst = compare::<LstmActorCritic>(&lstm_cfg(512), &b, &mb, 2, 6);
     assert!(worst < 1e-4);
 }
 

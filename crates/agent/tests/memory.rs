@@ -1,10 +1,10 @@
-//! A task that needs memory: PPO-GRU learns it, PPO-MLP cannot, and an MLP on a frame
-//! stack can exactly when the stack reaches back to the cue.
+//! A task that needs memory: PPO-GRU and PPO-LSTM learn it, PPO-MLP cannot, and an MLP
+//! on a frame stack can exactly when the stack reaches back to the cue.
 
 use omninav_agent::tasks::CueMemory;
 use omninav_agent::{
-    Backend, BuildPolicy, GruActorCritic, MlpActorCritic, PolicyConfig, PolicyKind, TrainConfig,
-    Trainer,
+    Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic, PolicyConfig,
+    PolicyKind, TrainConfig, Trainer,
 };
 use omninav_env::{Env, FrameStack};
 
@@ -17,6 +17,7 @@ fn config(kind: PolicyKind, frame_stack: usize) -> TrainConfig {
             frame_stack,
             mlp_hidden: vec![32, 32],
             gru_hidden: 32,
+            lstm_hidden: 32,
             ..Default::default()
         },
         seed: 5,
@@ -84,6 +85,13 @@ fn gru_remembers_the_cue_and_mlp_cannot() {
         mlp < 0.3,
         "a memoryless MLP cannot beat 0 on average, got {mlp}"
     );
+}
+
+#[test]
+fn lstm_remembers_the_cue() {
+    let lstm = train_and_score::<LstmActorCritic>(PolicyKind::Lstm, 1, 120);
+    eprintln!("mean answer reward: LSTM {lstm:.3} (memoryless optimum 0, perfect 1)");
+    assert!(lstm > 0.8, "LSTM only reached {lstm}");
 }
 
 #[test]

@@ -1,11 +1,14 @@
-//! The recurrent path: our masked GRU loop against burn's `Gru`, and replaying a
-//! recorded rollout through the minibatch path.
+//! The recurrent path: our masked GRU and LSTM loops against burn's `Gru` and `Lstm`,
+//! and replaying a recorded rollout through the minibatch path.
 
+use burn::nn::LstmState;
 use burn::tensor::{Distribution, Tensor};
-use omninav_agent::policy::ActorCritic;
 use omninav_agent::ppo::replay;
 use omninav_agent::tasks::CueMemory;
-use omninav_agent::{Backend, GruActorCritic, PolicyConfig, PolicyKind, TrainConfig, Trainer};
+use omninav_agent::{
+    Backend, BuildPolicy, GruActorCritic, LstmActorCritic, PolicyConfig, PolicyKind, TrainConfig,
+    Trainer,
+};
 use rand::SeedableRng;
 
 fn small_gru() -> PolicyConfig {
@@ -35,6 +38,42 @@ fn masked_cell_matches_burns_gru_when_nothing_resets() {
     assert!(diff < 1e-5, "max difference {diff}");
 }
 
+fn small_lstm() -> PolicyConfig {
+    PolicyConfig {
+        kind: PolicyKind::Lstm,
+        lstm_hidden: 16,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn masked_cell_matches_burns_lstm_when_nothing_resets() {
+    let dev = Backend::default().device();
+    dev.seed(5);
+    let p = LstmActorCritic::new(
+        &small_lstm(),
+        5,
+        2,
+        &mut rand_chacha::ChaCha8Rng::seed_from_u64(5),
+        &dev,
+    );
+    let x = Tensor::<3>::random([4, 7, 5], Distribution::Normal(0.0, 1.0), &dev);
+    let h0 = Tensor::<2>::random([4, 16], Distribution::Normal(0.0, 0.5), &dev);
+    let c0 = Tensor::<2>::random([4, 16], Distribution::Normal(0.0, 0.5), &dev);
+    let s0 = Tensor::cat(vec![h0.clone(), c0.clone()], 1);
+    let ours = p.states(x.clone(), Tensor::zeros([4, 7], &dev), Some(s0));
+    let (theirs, last) = p.lstm().forward(x, Some(LstmState::new(c0, h0)));
+    let diff: f32 = (ours.clone().narrow(2, 0, 16) - theirs)
+        .abs()
+        .max()
+        .into_scalar::<f32>();
+    assert!(diff < 1e-5, "max difference of h {diff}");
+    // The carried cell state is burn's too.
+    let c_last = ours.narrow(1, 6, 1).narrow(2, 16, 16).squeeze_dim::<2>(1);
+    let diff: f32 = (c_last - last.cell).abs().max().into_scalar::<f32>();
+    assert!(diff < 1e-5, "max difference of c {diff}");
+}
+
 #[test]
 fn a_start_inside_a_sequence_zeroes_the_hidden_state() {
     let dev = Backend::default().device();
@@ -62,16 +101,20 @@ fn a_start_inside_a_sequence_zeroes_the_hidden_state() {
 
 #[test]
 fn replaying_a_rollout_reproduces_its_log_probs_and_values() {
+    replay_matches::<GruActorCritic>(small_gru());
+    replay_matches::<LstmActorCritic>(small_lstm());
+}
+
+fn replay_matches<P: BuildPolicy + Clone>(policy: PolicyConfig) {
     let mut cfg = TrainConfig {
-        policy: small_gru(),
+        policy,
         seed: 11,
         ..Default::default()
     };
     cfg.ppo.num_envs = 3;
     cfg.ppo.steps_per_update = 3 * 14; // episodes of 4 steps: starts inside each sequence
     let envs = (0..3).map(|_| CueMemory::new(3)).collect();
-    let mut t =
-        Trainer::<GruActorCritic, CueMemory>::new(cfg, envs, Backend::default().device()).unwrap();
+    let mut t = Trainer::<P, CueMemory>::new(cfg, envs, Backend::default().device()).unwrap();
     // A second rollout starts from non-zero hidden states.
     t.collect().unwrap();
     let batch = t.collect().unwrap();

@@ -15,6 +15,7 @@
 pub mod gru;
 pub mod linalg;
 pub mod loss;
+pub mod lstm;
 pub mod mlp;
 pub mod small;
 
@@ -86,6 +87,7 @@ impl Layout {
 pub enum HostNet {
     Mlp(mlp::MlpNet),
     Gru(gru::GruNet),
+    Lstm(lstm::LstmNet),
 }
 
 /// The rows of one shard: `steps × batch` samples, time-major (`row = t·batch + b`).
@@ -120,6 +122,7 @@ impl HostNet {
         match self {
             HostNet::Mlp(n) => n.layout(),
             HostNet::Gru(n) => n.layout(),
+            HostNet::Lstm(n) => n.layout(),
         }
     }
 
@@ -137,6 +140,7 @@ impl HostNet {
         match self {
             HostNet::Mlp(n) => n.obs_dim(),
             HostNet::Gru(n) => n.obs_dim(),
+            HostNet::Lstm(n) => n.obs_dim(),
         }
     }
 
@@ -145,11 +149,13 @@ impl HostNet {
         self.log_std_range().len()
     }
 
-    /// Size of the recurrent state (0 for an MLP).
+    /// Size of the recurrent state the engine carries per row (0 for an MLP, `H` for a
+    /// GRU, `2H` for an LSTM: `h | c`).
     pub fn hidden(&self) -> usize {
         match self {
             HostNet::Mlp(_) => 0,
             HostNet::Gru(n) => n.hidden(),
+            HostNet::Lstm(n) => n.state_size(),
         }
     }
 
@@ -169,6 +175,7 @@ impl HostNet {
                 n.forward(p, obs, batch, mean, value);
             }
             HostNet::Gru(n) => n.step(p, obs, hidden, batch, mean, value),
+            HostNet::Lstm(n) => n.step(p, obs, hidden, batch, mean, value),
         }
     }
 
@@ -212,6 +219,11 @@ impl HostNet {
                 n.forward(p, &s.obs, s.rows(), &mut mean, &mut value);
             }
             HostNet::Gru(n) => {
+                n.forward(
+                    p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
+                );
+            }
+            HostNet::Lstm(n) => {
                 n.forward(
                     p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
                 );
@@ -270,6 +282,14 @@ impl HostNet {
                 sums
             }
             HostNet::Gru(n) => {
+                let cache = n.forward(
+                    p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
+                );
+                let sums = loss_of(&mean, &value, &mut d_mean, &mut d_value, &mut d_log_std);
+                n.backward(p, &s.obs, &s.starts, &cache, &d_mean, &d_value, &mut grad);
+                sums
+            }
+            HostNet::Lstm(n) => {
                 let cache = n.forward(
                     p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
                 );
