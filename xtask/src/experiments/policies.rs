@@ -93,6 +93,19 @@ impl Ctx {
             .collect()
     }
 
+    /// Training seeds `0..n` of the policy of `config_rel` (see [`Ctx::trained`]).
+    pub fn trained_seeds(
+        &self,
+        label: &str,
+        slug: &str,
+        config_rel: &str,
+        n: usize,
+    ) -> anyhow::Result<Vec<Trained>> {
+        (0..n)
+            .map(|k| self.trained(label, slug, config_rel, k))
+            .collect()
+    }
+
     /// Records that `dir` is retrained by this process; false when it already was.
     pub fn mark_retrained(&self, dir: &Path) -> bool {
         self.retrained.borrow_mut().insert(dir.to_path_buf())
@@ -103,6 +116,22 @@ impl Ctx {
             Agent::Ppo => &self.profile.policies.ppo,
             Agent::PpoGru => &self.profile.policies.ppo_gru,
         };
+        self.trained(agent.label(), agent.slug(), rel, k)
+    }
+
+    /// Training seed `k` of the policy of training config `config_rel` (relative to the
+    /// profile file), named `label`, in `<out>/policies/<profile>/<slug>-seed<seed>`:
+    /// reused when complete for this config and environment (or shipped pretrained under
+    /// `<pretrained>/<slug>-seed<seed>`), resumed when partial, trained otherwise; under
+    /// `--retrain` trained afresh once per process. The network kind is the config's.
+    pub fn trained(
+        &self,
+        label: &str,
+        slug: &str,
+        config_rel: &str,
+        k: usize,
+    ) -> anyhow::Result<Trained> {
+        let rel = config_rel;
         let cfg_path = self.resolve(rel);
         let mut config = TrainConfig::load(&cfg_path)?;
         config.seed += k as u64;
@@ -112,7 +141,7 @@ impl Ctx {
             .out
             .join("policies")
             .join(&self.profile_name)
-            .join(format!("{}-seed{}", agent.slug(), config.seed));
+            .join(format!("{slug}-seed{}", config.seed));
         if self.args.retrain && self.mark_retrained(&dir) && dir.exists() {
             std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
         }
@@ -126,11 +155,12 @@ impl Ctx {
             found.started,
         );
         let seed = config.seed;
-        let label = format!("{} seed {seed}", agent.label());
+        let name = label;
+        let label = format!("{name} seed {seed}");
         let own_complete = same_config && same_env && complete;
         if !own_complete
             && !self.args.retrain
-            && let Some(shipped) = self.shipped(agent, &config, &env_config)
+            && let Some(shipped) = self.shipped(slug, &config, &env_config)
         {
             println!(
                 "{label}: reusing the pretrained policy shipped in {} (no training; --retrain trains it here)",
@@ -139,7 +169,7 @@ impl Ctx {
             return Ok(Trained {
                 train_seed: seed,
                 dir: shipped.clone(),
-                policy: PolicyRef::open(&shipped, Some(agent.label()))?
+                policy: PolicyRef::open(&shipped, Some(name))?
                     .with_actions(self.profile.policy_actions),
             });
         }
@@ -168,21 +198,16 @@ impl Ctx {
         Ok(Trained {
             train_seed: seed,
             dir: dir.clone(),
-            policy: PolicyRef::open(&checkpoint, Some(agent.label()))?
+            policy: PolicyRef::open(&checkpoint, Some(name))?
                 .with_actions(self.profile.policy_actions),
         })
     }
 
     /// The profile's pretrained policy `<pretrained>/<slug>-seed<k>/` of exactly this
     /// config and environment, complete, if the profile names a folder and it holds one.
-    fn shipped(
-        &self,
-        agent: Agent,
-        config: &TrainConfig,
-        env: &OmniWheelConfig,
-    ) -> Option<PathBuf> {
+    fn shipped(&self, slug: &str, config: &TrainConfig, env: &OmniWheelConfig) -> Option<PathBuf> {
         let root = self.resolve(self.profile.pretrained.as_deref()?);
-        let dir = root.join(format!("{}-seed{}", agent.slug(), config.seed));
+        let dir = root.join(format!("{slug}-seed{}", config.seed));
         let f = Found::read(
             &dir.join(checkpoint::STATE_FILE),
             &dir.join("env.ron"),
