@@ -11,8 +11,8 @@ use super::clip::{extent, padded, user_range};
 use super::legend::{LegendEntry, Marker, Swatch, draw_legend, draw_marker, legend_width};
 use super::text::{draw_title, fit_text, fmt_sig3, fmt_tick, font, text_width};
 use super::{
-    AXIS_FONT, BarChart, Figure, GRID_BOLD, GRID_LIGHT, LEGEND_FONT, LIGHT_LINES, MARGIN,
-    REFERENCE_RED, TICK_FONT, palette, pe,
+    AXIS_FONT, BarChart, Figure, GRID_BOLD, GRID_LIGHT, GroupedBarChart, LEGEND_FONT, LIGHT_LINES,
+    MARGIN, REFERENCE_RED, TICK_FONT, palette, pe,
 };
 
 const BAR_HALF_W: f64 = 0.35;
@@ -197,11 +197,151 @@ impl Figure for BarChart {
     }
 }
 
+impl GroupedBarChart {
+    fn y_range(&self) -> (f64, f64) {
+        if let Some(r) = user_range(self.y_range) {
+            return r;
+        }
+        let mut ys = vec![0.0];
+        for b in self.bars.iter().flatten() {
+            ys.push(b.value);
+            if let Some((lo, hi)) = b.ci {
+                ys.extend([lo, hi]);
+            }
+        }
+        let (lo, hi) = extent(ys).unwrap_or((0.0, 1.0));
+        if hi - lo <= 0.0 {
+            return padded(Some((lo, hi)), 0.0);
+        }
+        let span = hi - lo;
+        let lo = if lo < 0.0 { lo - 0.08 * span } else { lo };
+        let hi = if hi > 0.0 { hi + 0.08 * span } else { hi };
+        (lo, hi)
+    }
+
+    fn legend_entries(&self) -> Vec<LegendEntry> {
+        let mut entries: Vec<LegendEntry> = self
+            .series
+            .iter()
+            .enumerate()
+            .map(|(i, name)| LegendEntry {
+                label: name.clone(),
+                swatch: Swatch::Patch {
+                    fill: palette(i).to_rgba(),
+                    stroke: BLACK,
+                    round: false,
+                },
+            })
+            .collect();
+        if self.bars.iter().flatten().any(|b| b.ci.is_some()) {
+            entries.push(LegendEntry {
+                label: "95% interval".into(),
+                swatch: Swatch::ErrorBar,
+            });
+        }
+        entries
+    }
+}
+
+impl Figure for GroupedBarChart {
+    fn size(&self) -> (u32, u32) {
+        (1100, 650)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
+        let area = draw_title(root, &self.title)?;
+        let entries = self.legend_entries();
+        let legend_w = legend_width(&entries);
+        let (w, _) = area.dim_in_pixel();
+        let (plot_area, legend_area) = area.split_horizontally(w.saturating_sub(legend_w));
+        let n = self.groups.len();
+        let (y0, y1) = self.y_range();
+        let plot_w = plot_area
+            .dim_in_pixel()
+            .0
+            .saturating_sub(BAR_Y_LABEL_AREA + 3 * MARGIN);
+        let slot = f64::from(plot_w) / n.max(1) as f64;
+        let widest = self
+            .groups
+            .iter()
+            .map(|g| text_width(g, 16.0))
+            .max()
+            .unwrap_or(1)
+            .max(1);
+        let x_font = (16.0 * slot * 0.95 / f64::from(widest)).clamp(10.0, 16.0);
+        let mut ctx = ChartBuilder::on(&plot_area)
+            .margin(MARGIN)
+            .margin_right(MARGIN * 2)
+            .x_label_area_size(BAR_X_LABEL_AREA)
+            .y_label_area_size(BAR_Y_LABEL_AREA)
+            .build_cartesian_2d(IndexAxis(n), y0..y1)
+            .map_err(pe)?;
+        let x_fmt = |v: &f64| {
+            let i = v.round();
+            if i >= 0.0 && (i as usize) < self.groups.len() {
+                fit_text(&self.groups[i as usize], x_font, slot as u32)
+            } else {
+                String::new()
+            }
+        };
+        let tick_fmt = |v: &f64| fmt_tick(*v, (y0, y1));
+        let mut mesh = ctx.configure_mesh();
+        mesh.disable_x_mesh()
+            .x_label_formatter(&x_fmt)
+            .x_label_style(font(x_font))
+            .y_label_style(font(TICK_FONT))
+            .y_label_formatter(&tick_fmt)
+            .axis_desc_style(font(AXIS_FONT))
+            .max_light_lines(LIGHT_LINES)
+            .light_line_style(GRID_LIGHT)
+            .bold_line_style(GRID_BOLD);
+        if !self.y_label.is_empty() {
+            mesh.y_desc(&self.y_label);
+        }
+        mesh.draw().map_err(pe)?;
+
+        let clamp = |v: f64| v.clamp(y0, y1);
+        let inside = |v: f64| v.is_finite() && v >= y0 && v <= y1;
+        let k = self.series.len().max(1) as f64;
+        let width = 2.0 * BAR_HALF_W * 1.15 / k;
+        for (g, bars) in self.bars.iter().enumerate() {
+            for (i, b) in bars.iter().enumerate() {
+                let x = g as f64 - BAR_HALF_W * 1.15 + (i as f64 + 0.5) * width;
+                let half = 0.45 * width;
+                if b.value.is_finite() {
+                    let (lo, hi) = (clamp(0.0_f64.min(b.value)), clamp(0.0_f64.max(b.value)));
+                    if hi > lo {
+                        let corners = [(x - half, lo), (x + half, hi)];
+                        ctx.draw_series([
+                            Rectangle::new(corners, palette(i).filled()),
+                            Rectangle::new(corners, BLACK.mix(0.5).stroke_width(1)),
+                        ])
+                        .map_err(pe)?;
+                    }
+                }
+                if let Some((lo, hi)) = b.ci.filter(|c| c.0.is_finite() && c.1.is_finite()) {
+                    let (lo, hi) = (lo.min(hi), lo.max(hi));
+                    let style = BLACK.stroke_width(2);
+                    let mut segs = vec![vec![(x, clamp(lo)), (x, clamp(hi))]];
+                    for end in [lo, hi] {
+                        if inside(end) {
+                            segs.push(vec![(x - 0.3 * half, end), (x + 0.3 * half, end)]);
+                        }
+                    }
+                    ctx.draw_series(segs.into_iter().map(|s| PathElement::new(s, style)))
+                        .map_err(pe)?;
+                }
+            }
+        }
+        draw_legend(&legend_area, &entries, MARGIN as i32)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::plot::tests::check_outputs;
-    use crate::plot::{Bar, bar_chart};
+    use crate::plot::{Bar, GroupedBarChart, bar_chart, grouped_bar_chart};
 
     fn example_bars() -> BarChart {
         BarChart {
@@ -237,6 +377,31 @@ mod tests {
         let stem = dir.path().join("bars");
         bar_chart(&stem, &example_bars()).unwrap();
         check_outputs(&stem, "Final success rate");
+    }
+
+    #[test]
+    fn grouped_bar_chart_writes_both_files_and_survives_odd_inputs() {
+        let dir = tempfile::tempdir().unwrap();
+        let bar = |v: f64| Bar {
+            value: v,
+            ci: Some((v - 5.0, v + 5.0)),
+            ..Default::default()
+        };
+        let chart = GroupedBarChart {
+            title: "Success per condition".into(),
+            y_label: "success (%)".into(),
+            groups: vec!["full".into(), "120° FoV".into()],
+            series: vec!["PPO".into(), "PPO-GRU".into(), "PPO-stack4".into()],
+            bars: vec![
+                vec![bar(97.0), bar(96.0), bar(94.0)],
+                vec![bar(90.0), bar(f64::NAN)],
+            ],
+            y_range: None,
+        };
+        let stem = dir.path().join("grouped");
+        grouped_bar_chart(&stem, &chart).unwrap();
+        check_outputs(&stem, "Success per condition");
+        grouped_bar_chart(&dir.path().join("empty"), &GroupedBarChart::default()).unwrap();
     }
 
     #[test]

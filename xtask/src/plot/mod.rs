@@ -188,6 +188,21 @@ pub struct BarChart {
     pub y_range: Option<(f64, f64)>,
 }
 
+/// Grouped bars from zero: one group per category on the x axis, one bar per series in
+/// each group (one colour per series, named in the legend), optional intervals.
+#[derive(Debug, Clone, Default)]
+pub struct GroupedBarChart {
+    pub title: String,
+    pub y_label: String,
+    pub groups: Vec<String>,
+    pub series: Vec<String>,
+    /// `bars[group][series]`; a group may hold fewer bars than there are series. Only
+    /// `value` and `ci` are drawn (the label is the series').
+    pub bars: Vec<Vec<Bar>>,
+    /// Fixed y range; `None` fits zero, the values and intervals.
+    pub y_range: Option<(f64, f64)>,
+}
+
 // ---------------------------------------------------------------------------
 // Public entry points
 // ---------------------------------------------------------------------------
@@ -229,6 +244,11 @@ pub fn heatmap(stem: &Path, chart: &Heatmap) -> Result<()> {
 /// Writes `<stem>.png` and `<stem>.svg` with one bar chart; each bar also
 /// shows its value above it, and references and intervals get a legend.
 pub fn bar_chart(stem: &Path, chart: &BarChart) -> Result<()> {
+    render(stem, chart)
+}
+
+/// Writes `<stem>.png` and `<stem>.svg` with one grouped bar chart.
+pub fn grouped_bar_chart(stem: &Path, chart: &GroupedBarChart) -> Result<()> {
     render(stem, chart)
 }
 
