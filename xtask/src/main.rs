@@ -46,10 +46,16 @@ enum Command {
     /// Not in the paper: observation normalisation on/off, each snapshot scored with the
     /// mean action and with sampled actions (the study behind docs/AGENT.md's protocol).
     ProtocolStudy(ExperimentArgs),
+    /// Not in the paper (issue 16): when does memory matter? PPO, PPO-GRU, the frame-stack
+    /// MLP (any policies of the profile's `memory_ablation`) scored under degraded
+    /// observations and against obstacle speed, and trained under one condition. Trains
+    /// more policies than `reproduce`, which does not run it.
+    MemoryAblation(ExperimentArgs),
     /// Time training end to end (steps/s, CPU use, peak memory) for the Table 4 configs,
     /// and optionally the Python anchors in the same run.
     BenchTraining(bench_training::BenchTrainingArgs),
-    /// Every experiment above, in order, sharing the trained policies; writes an
+    /// Every experiment of the paper above (not the protocol study or the memory
+    /// ablation), in order, sharing the trained policies; writes an
     /// overview of which of the paper's claims hold.
     Reproduce(ReproduceArgs),
 }
@@ -75,6 +81,7 @@ fn main() -> anyhow::Result<()> {
         Command::DynamicTest(args) => experiments::dynamic::run(&Ctx::new(&args)?),
         Command::SweepFrictionInertia(args) => experiments::sweep::run(&Ctx::new(&args)?),
         Command::ProtocolStudy(args) => experiments::protocol::run(&Ctx::new(&args)?),
+        Command::MemoryAblation(args) => experiments::memory::run(&Ctx::new(&args)?),
         Command::Reproduce(args) => {
             let ctx = Ctx::new(&args.common)?;
             let start = std::time::Instant::now();

@@ -31,7 +31,7 @@ impl Grid {
             .collect()
     }
 
-    fn validate(&self, file: &Path, field: &str) -> Result<(), ConfigError> {
+    pub(crate) fn validate(&self, file: &Path, field: &str) -> Result<(), ConfigError> {
         let finite = self.from.is_finite() && self.to.is_finite() && self.step.is_finite();
         if !finite || self.step <= 0.0 || self.to < self.from {
             return Err(ConfigError::invalid(
@@ -152,6 +152,10 @@ pub struct Profile {
     /// profile of your own.
     #[serde(default)]
     pub protocol_study: Option<super::protocol::ProtocolStudy>,
+    /// The memory ablation (`cargo xtask memory-ablation`, issue 16); optional in a
+    /// profile of your own.
+    #[serde(default)]
+    pub memory_ablation: Option<super::memory::MemoryAblation>,
 }
 
 impl Profile {
@@ -203,6 +207,9 @@ impl Profile {
         }
         if let Some(p) = &self.protocol_study {
             p.validate(file)?;
+        }
+        if let Some(m) = &self.memory_ablation {
+            m.validate(file, &self.policies)?;
         }
         let s = &self.sweep_friction_inertia;
         s.taus.validate(file, "sweep_friction_inertia.taus")?;
@@ -265,6 +272,61 @@ mod tests {
         let s = &paper.sweep_friction_inertia;
         assert_eq!((s.taus.values().len(), s.mus.values().len()), (9, 8));
         assert_eq!(s.episodes, 100);
+        // The memory ablation: its own seeds (issue 16 asks for at least 3), Table 6 first.
+        let quick = Profile::load(&dir.join("quick.ron")).unwrap();
+        for p in [&quick, &paper] {
+            let m = p.memory_ablation.as_ref().unwrap();
+            assert!(m.seeds >= 3);
+            assert_eq!(m.conditions[0].env, "../env/table6.ron");
+            assert_eq!(m.conditions.len(), 6);
+            assert_eq!(
+                m.policies[0].config, p.policies.ppo,
+                "PPO reuses the main policies"
+            );
+        }
+        let under = quick.memory_ablation.unwrap().trained_under.unwrap();
+        assert_eq!(
+            (under.condition.as_str(), under.policies.len()),
+            ("120° FoV", 3)
+        );
+    }
+
+    #[test]
+    fn a_bad_memory_ablation_field_is_an_error_naming_it() {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/experiments/smoke.ron");
+        let smoke = Profile::load(&file).unwrap();
+        let err = |edit: &dyn Fn(&mut super::super::memory::MemoryAblation)| {
+            let mut p = smoke.clone();
+            edit(p.memory_ablation.as_mut().unwrap());
+            p.validate(&file).unwrap_err().to_string()
+        };
+        let cases: [(&str, &dyn Fn(&mut super::super::memory::MemoryAblation)); 7] = [
+            ("memory_ablation.seeds", &|m| m.seeds = 0),
+            ("memory_ablation.episodes", &|m| m.episodes = 0),
+            ("memory_ablation.speeds", &|m| m.speeds.step = 0.0),
+            ("memory_ablation.conditions", &|m| m.conditions.clear()),
+            ("memory_ablation.policies", &|m| {
+                m.policies[1].slug = m.policies[0].slug.clone()
+            }),
+            // `ppo` is the main PPO's folder: another config there would fight over it.
+            ("memory_ablation.policies", &|m| {
+                m.policies[0].config = "../train/smoke-ppo-stack.ron".into()
+            }),
+            ("memory_ablation.trained_under.condition", &|m| {
+                m.trained_under.as_mut().unwrap().condition = "nowhere".into()
+            }),
+        ];
+        for (field, edit) in cases {
+            let e = err(edit);
+            assert!(e.contains(field), "{field}: {e}");
+        }
+        let text = std::fs::read_to_string(&file).unwrap().replace(
+            "speed_episodes: 2,\n        trained_under",
+            "speed_episodes: 2,\n        colour: 1,\n        trained_under",
+        );
+        assert!(text.contains("colour"));
+        let e = omninav_env::config::parse_ron::<Profile>(&text, &file).unwrap_err();
+        assert!(e.to_string().contains("colour"), "{e}");
     }
 
     #[test]
