@@ -295,12 +295,13 @@ mod tests {
     fn a_bad_memory_ablation_field_is_an_error_naming_it() {
         let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/experiments/smoke.ron");
         let smoke = Profile::load(&file).unwrap();
-        let err = |edit: &dyn Fn(&mut super::super::memory::MemoryAblation)| {
+        type Edit = dyn Fn(&mut super::super::memory::MemoryAblation);
+        let err = |edit: &Edit| {
             let mut p = smoke.clone();
             edit(p.memory_ablation.as_mut().unwrap());
             p.validate(&file).unwrap_err().to_string()
         };
-        let cases: [(&str, &dyn Fn(&mut super::super::memory::MemoryAblation)); 7] = [
+        let cases: [(&str, &Edit); 7] = [
             ("memory_ablation.seeds", &|m| m.seeds = 0),
             ("memory_ablation.episodes", &|m| m.episodes = 0),
             ("memory_ablation.speeds", &|m| m.speeds.step = 0.0),
