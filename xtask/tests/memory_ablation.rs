@@ -36,23 +36,21 @@ fn smoke_memory_ablation_scores_every_policy_on_every_condition() {
         assert!(dir.join(f.as_str().unwrap()).exists(), "{f}");
     }
     let r = &s["results"];
-    // Two conditions × three policies; two trained-under policies on two conditions.
+    // Two conditions × four policies; two trained-under policies on two conditions.
     let conditions = r["conditions"].as_array().unwrap();
     assert_eq!(conditions.len(), 2);
     for c in conditions {
-        assert_eq!(c["rows"].as_array().unwrap().len(), 3);
+        assert_eq!(c["rows"].as_array().unwrap().len(), 4);
     }
-    assert_eq!(
-        r["trained_under"]["on_condition"].as_array().unwrap().len(),
-        2
-    );
-    assert_eq!(r["trained_under"]["on_full"].as_array().unwrap().len(), 2);
+    let under = &r["trained_under"][0];
+    assert_eq!(under["on_condition"].as_array().unwrap().len(), 2);
+    assert_eq!(under["on_full"].as_array().unwrap().len(), 2);
     assert_eq!(r["speeds"]["points"].as_array().unwrap().len(), 2);
     assert!(!r["verdicts"].as_array().unwrap().is_empty());
-    // 3 policies × 2 conditions + 2 × 2, 2 episodes each, and the header.
+    // 4 policies × 2 conditions + 2 × 2, 2 episodes each, and the header.
     let csv = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
     assert!(csv.starts_with("condition,trained_under,planner,"));
-    assert_eq!(csv.lines().count(), 1 + 2 * (3 * 2 + 2 * 2));
+    assert_eq!(csv.lines().count(), 1 + 2 * (4 * 2 + 2 * 2));
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     for part in [
         "## Answers",
@@ -67,6 +65,7 @@ fn smoke_memory_ablation_scores_every_policy_on_every_condition() {
         "ppo",
         "ppo-gru",
         "ppo-stack",
+        "ppo-lstm",
         "ppo-fov120",
         "ppo-gru-fov120",
     ] {

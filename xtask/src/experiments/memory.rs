@@ -4,7 +4,7 @@
 //! section (a training config each: the MLP, the GRU, the frame-stack MLP, any other) is
 //! trained for the section's seeds, then scored on the same seeded episodes of each
 //! observation condition (Table 6 with the full observation, then degraded ones), against
-//! obstacle speed, and — the `trained_under` part — as trained under one condition,
+//! obstacle speed, and — the `trained_under` part — as trained under one of the conditions (one entry each),
 //! scored on it and on the first (full) condition. Which policies beat which, where, is
 //! decided by the pooled 95% intervals ([`Row::clearly_above`]) and written from the data.
 
@@ -71,8 +71,9 @@ pub struct MemoryAblation {
     pub speed_env: String,
     pub speeds: Grid,
     pub speed_episodes: u64,
+    /// Each entry: the policies trained under one condition (issue 16, item 4).
     #[serde(default)]
-    pub trained_under: Option<TrainedUnder>,
+    pub trained_under: Vec<TrainedUnder>,
 }
 
 impl MemoryAblation {
@@ -137,23 +138,24 @@ impl MemoryAblation {
         if !unique(self.conditions.iter().map(|c| c.name.as_str()).collect()) {
             return bad("conditions", "every condition needs its own non-empty name");
         }
-        if let Some(t) = &self.trained_under {
+        let mut slugs: Vec<&str> = self.policies.iter().map(|p| p.slug.as_str()).collect();
+        for (k, t) in self.trained_under.iter().enumerate() {
             if !self.conditions.iter().any(|c| c.name == t.condition) {
                 return bad(
-                    "trained_under.condition",
+                    &format!("trained_under[{k}].condition"),
                     &format!("`{}` is not the name of a condition", t.condition),
                 );
             }
-            check("trained_under.policies", &t.policies)?;
-            if t.policies
-                .iter()
-                .any(|p| self.policies.iter().any(|q| q.slug == p.slug))
-            {
+            let field = format!("trained_under[{k}].policies");
+            check(&field, &t.policies)?;
+            if t.policies.iter().any(|p| slugs.contains(&p.slug.as_str())) {
                 return bad(
-                    "trained_under.policies",
-                    "slugs must differ from those of `policies` (they are other policies)",
+                    &field,
+                    "slugs must differ from those of `policies` and of the other \
+                     `trained_under` entries (they are other policies)",
                 );
             }
+            slugs.extend(t.policies.iter().map(|p| p.slug.as_str()));
         }
         Ok(())
     }
@@ -278,11 +280,16 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             .collect()
     };
     let main = train(&sec.policies)?;
-    let under = match &sec.trained_under {
-        Some(t) => train(&t.policies)?,
-        None => vec![],
-    };
-    let used: Vec<&Trained> = main.iter().chain(&under).flatten().collect();
+    let under = sec
+        .trained_under
+        .iter()
+        .map(|t| train(&t.policies))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let used: Vec<&Trained> = main
+        .iter()
+        .chain(under.iter().flatten())
+        .flatten()
+        .collect();
     let Some((mut out, inputs)) = ctx.begin(NAME, &sec, &used)? else {
         return Ok(());
     };
@@ -294,13 +301,18 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
 
     let mut csv = EpisodesCsv::default();
     let scores = score_conditions(ctx, &out, &sec, &main, &mut csv)?;
-    let trained_under = score_trained_under(ctx, &out, &sec, &under, &mut csv)?;
+    let trained_under = sec
+        .trained_under
+        .iter()
+        .zip(&under)
+        .map(|(t, u)| score_trained_under(ctx, &out, &sec, t, u, &mut csv))
+        .collect::<anyhow::Result<Vec<_>>>()?;
     out.text("episodes.csv", csv.text())?;
     let speeds = fig_success_vs_speed(ctx, &mut out, &sec, &main)?;
     fig_success_per_condition(&mut out, &sec, &scores)?;
 
     let a = analyse(&sec.policies, &memless, &scores);
-    let verdicts = verdicts(&sec, &scores, &a, trained_under.as_ref());
+    let verdicts = verdicts(&sec, &scores, &a, &trained_under);
     let elapsed = out.elapsed_s();
     let mut s = super::report_header(
         ctx,
@@ -316,8 +328,8 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     s.push_str(&md_verdicts(&verdicts));
     s.push_str(&answers(&sec, &memless, &scores, &a));
     s.push_str(&conditions_report(&sec, &scores));
-    if let Some(t) = &trained_under {
-        s.push_str(&trained_under_report(&sec, &scores, t));
+    for (t, u) in sec.trained_under.iter().zip(&trained_under) {
+        s.push_str(&trained_under_report(&sec, &scores, t, u));
     }
     s.push_str(&speed_report(&sec, &speeds));
     let results = json!({
@@ -333,11 +345,11 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
             "points": a.best_memory[c].map(|g| g.1),
         })),
         "speeds": { "env": sec.speed_env, "episodes_per_seed": sec.speed_episodes, "points": speeds },
-        "trained_under": trained_under.as_ref().map(|t| json!({
+        "trained_under": trained_under.iter().map(|t| json!({
             "condition": t.condition,
             "on_condition": t.on_condition,
             "on_full": t.on_full,
-        })),
+        })).collect::<Vec<_>>(),
     });
     out.finish(ctx, NAME, inputs, results, &s)
 }
@@ -411,12 +423,10 @@ fn score_trained_under(
     ctx: &Ctx,
     out: &Outputs,
     sec: &MemoryAblation,
+    t: &TrainedUnder,
     under: &[Vec<Trained>],
     csv: &mut EpisodesCsv,
-) -> anyhow::Result<Option<UnderScores>> {
-    let Some(t) = &sec.trained_under else {
-        return Ok(None);
-    };
+) -> anyhow::Result<UnderScores> {
     let index = sec
         .conditions
         .iter()
@@ -447,13 +457,13 @@ fn score_trained_under(
         .iter()
         .map(|p| memoryless(ctx, p))
         .collect::<anyhow::Result<_>>()?;
-    Ok(Some(UnderScores {
+    Ok(UnderScores {
         condition: t.condition.clone(),
         index,
         memoryless,
         on_condition,
         on_full,
-    }))
+    })
 }
 
 /// Every policy's row at each obstacle speed of `speed_env` (full observation), with the
@@ -569,7 +579,7 @@ fn verdicts(
     sec: &MemoryAblation,
     scores: &Scores,
     a: &Analysis,
-    under: Option<&UnderScores>,
+    under: &[UnderScores],
 ) -> Vec<Verdict> {
     let by_name = |n: &str| sec.policies.iter().position(|p| p.name == n);
     let mut v = Vec::new();
@@ -626,7 +636,7 @@ fn verdicts(
             below.is_empty(),
         ));
     }
-    if let (Some(u), Some(t)) = (under, &sec.trained_under) {
+    for (u, t) in under.iter().zip(&sec.trained_under) {
         let um = &u.memoryless;
         let on = &u.on_condition;
         let base = um.iter().position(|&m| m);
@@ -769,14 +779,23 @@ fn answers(sec: &MemoryAblation, memless: &[bool], scores: &Scores, a: &Analysis
                         ps[b].name
                     ));
                 }
-                if let Some(t) = &sec.trained_under {
+                let under: Vec<String> = sec
+                    .trained_under
+                    .iter()
+                    .map(|t| format!("\"{}\"", t.condition))
+                    .collect();
+                if !under.is_empty() {
+                    let is = sec
+                        .trained_under
+                        .iter()
+                        .any(|t| t.condition == sec.conditions[c].name);
                     s.push_str(&format!(
-                        " The trained-under condition, \"{}\", {}.",
-                        t.condition,
-                        if sec.conditions[c].name == t.condition {
-                            "is that condition".to_string()
+                        " Trained under: {}; {}.",
+                        list(&under),
+                        if is {
+                            "the largest-gap condition is among them"
                         } else {
-                            "is not that condition".to_string()
+                            "the largest-gap condition is not among them"
                         }
                     ));
                 }
@@ -839,8 +858,12 @@ fn conditions_report(sec: &MemoryAblation, scores: &Scores) -> String {
     s
 }
 
-fn trained_under_report(sec: &MemoryAblation, scores: &Scores, u: &UnderScores) -> String {
-    let t = sec.trained_under.as_ref().expect("scored");
+fn trained_under_report(
+    sec: &MemoryAblation,
+    scores: &Scores,
+    t: &TrainedUnder,
+    u: &UnderScores,
+) -> String {
     let full = &sec.conditions[0].name;
     let mut s = format!(
         "## Trained under \"{}\"\n\nEach policy trained under the condition, scored on it and on \

@@ -284,11 +284,12 @@ mod tests {
                 "PPO reuses the main policies"
             );
         }
-        let under = quick.memory_ablation.unwrap().trained_under.unwrap();
-        assert_eq!(
-            (under.condition.as_str(), under.policies.len()),
-            ("120° FoV", 3)
-        );
+        let under = quick.memory_ablation.unwrap().trained_under;
+        let under: Vec<(&str, usize)> = under
+            .iter()
+            .map(|u| (u.condition.as_str(), u.policies.len()))
+            .collect();
+        assert_eq!(under, [("30% dropout", 4), ("120° FoV", 4)]);
     }
 
     #[test]
@@ -301,7 +302,7 @@ mod tests {
             edit(p.memory_ablation.as_mut().unwrap());
             p.validate(&file).unwrap_err().to_string()
         };
-        let cases: [(&str, &Edit); 7] = [
+        let cases: [(&str, &Edit); 8] = [
             ("memory_ablation.seeds", &|m| m.seeds = 0),
             ("memory_ablation.episodes", &|m| m.episodes = 0),
             ("memory_ablation.speeds", &|m| m.speeds.step = 0.0),
@@ -313,8 +314,13 @@ mod tests {
             ("memory_ablation.policies", &|m| {
                 m.policies[0].config = "../train/smoke-ppo-stack.ron".into()
             }),
-            ("memory_ablation.trained_under.condition", &|m| {
-                m.trained_under.as_mut().unwrap().condition = "nowhere".into()
+            ("memory_ablation.trained_under[0].condition", &|m| {
+                m.trained_under[0].condition = "nowhere".into()
+            }),
+            // A second entry reusing the first one's folders.
+            ("memory_ablation.trained_under[1].policies", &|m| {
+                let again = m.trained_under[0].clone();
+                m.trained_under.push(again)
             }),
         ];
         for (field, edit) in cases {
