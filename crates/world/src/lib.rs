@@ -23,8 +23,9 @@ mod world;
 pub use lidar::{Lidar, LidarConfig, LidarScan};
 pub use mover::MoverSpec;
 pub use scenario::{
-    Bounds, Heading, MoverGen, Placement, Scenario, ScenarioError, ScenarioGenerator, Span,
-    StaticGen, StaticKind, TargetGen,
+    Bounds, CorridorGen, Heading, Layout, MoverGen, Placement, Scenario, ScenarioError,
+    ScenarioGenerator, Span, StaticGen, StaticKind, TargetGen, TrapGen, TrapStart, TrapTarget,
+    segment_hits,
 };
 pub use shapes::{ConvexPart, Part, ShapeSpec};
 pub use world::{
