@@ -10,8 +10,11 @@ use crate::realism::RealismConfig;
 use crate::reward::RewardConfig;
 pub use crate::validate::ConfigError;
 use crate::validate::require_positive;
+use crate::vec_env::derive_seed;
 use omninav_kinematics::{Footprint, RobotConfig};
 use omninav_world::{LidarConfig, Scenario, ScenarioError, ScenarioGenerator};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -62,6 +65,37 @@ pub enum ScenarioSource {
     Fixed(Scenario),
     /// A fresh layout per episode, drawn from the generator with the episode's seed.
     Generated(ScenarioGenerator),
+    /// One of several sources per episode, chosen with probability proportional to its
+    /// weight from a stream of the episode's seed of its own ([`MIXTURE_STREAM`]); the
+    /// chosen source then draws its layout from the episode's seed itself, so an entry
+    /// gives the episodes it would give alone.
+    Mixture(Vec<MixtureEntry>),
+}
+
+/// One source of a [`ScenarioSource::Mixture`] and its weight (any positive scale).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MixtureEntry {
+    pub weight: f64,
+    pub scenario: ScenarioSource,
+}
+
+/// The stream of `derive_seed(episode seed, ·)` a mixture picks its entry from: apart
+/// from every other stream, so a mixture changes no other draw.
+pub const MIXTURE_STREAM: u64 = 0x313C_0000;
+
+/// Names the mixture entry an error came from.
+fn in_entry(i: usize, e: ScenarioError) -> ScenarioError {
+    match e {
+        ScenarioError::Invalid { field, rule } => ScenarioError::Invalid {
+            field: format!("mixture[{i}].scenario.{field}"),
+            rule,
+        },
+        ScenarioError::Placement { what, tries } => ScenarioError::Placement {
+            what: format!("{what} (mixture[{i}])"),
+            tries,
+        },
+    }
 }
 
 impl ScenarioSource {
@@ -69,6 +103,24 @@ impl ScenarioSource {
         match self {
             ScenarioSource::Fixed(s) => s.validate(),
             ScenarioSource::Generated(g) => g.validate(),
+            ScenarioSource::Mixture(entries) => {
+                if entries.is_empty() {
+                    return Err(ScenarioError::Invalid {
+                        field: "mixture".into(),
+                        rule: "list at least one entry".into(),
+                    });
+                }
+                for (i, e) in entries.iter().enumerate() {
+                    if !(e.weight.is_finite() && e.weight > 0.0) {
+                        return Err(ScenarioError::Invalid {
+                            field: format!("mixture[{i}].weight"),
+                            rule: format!("must be positive and finite, got {}", e.weight),
+                        });
+                    }
+                    e.scenario.validate().map_err(|err| in_entry(i, err))?;
+                }
+                Ok(())
+            }
         }
     }
 
@@ -78,7 +130,33 @@ impl ScenarioSource {
         match self {
             ScenarioSource::Fixed(s) => s.validate_robot(footprint, reach),
             ScenarioSource::Generated(g) => g.validate_robot(footprint, reach),
+            ScenarioSource::Mixture(entries) => {
+                entries.iter().enumerate().try_for_each(|(i, e)| {
+                    e.scenario
+                        .validate_robot(footprint, reach)
+                        .map_err(|err| in_entry(i, err))
+                })
+            }
         }
+    }
+
+    /// The index of the mixture entry the episode seeded with `seed` uses (0 for a
+    /// source that is not a mixture).
+    pub fn entry_for(&self, seed: u64) -> usize {
+        let ScenarioSource::Mixture(entries) = self else {
+            return 0;
+        };
+        let total: f64 = entries.iter().map(|e| e.weight).sum();
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, MIXTURE_STREAM));
+        let mut x = rng.random_range(0.0..total);
+        for (i, e) in entries.iter().enumerate() {
+            if x < e.weight {
+                return i;
+            }
+            x -= e.weight;
+        }
+        // Rounding in the running difference can leave x just above the last weight.
+        entries.len() - 1
     }
 
     /// The layout of the episode seeded with `seed`.
@@ -86,6 +164,26 @@ impl ScenarioSource {
         match self {
             ScenarioSource::Fixed(s) => Ok(s.clone()),
             ScenarioSource::Generated(g) => g.generate(seed),
+            ScenarioSource::Mixture(entries) => {
+                let i = self.entry_for(seed);
+                entries[i]
+                    .scenario
+                    .scenario(seed)
+                    .map_err(|e| in_entry(i, e))
+            }
+        }
+    }
+
+    /// Draws a layout from every source a mixture names (one draw otherwise), so that a
+    /// generator whose counts and clearances cannot be met is found at load time
+    /// whichever entry the first episodes happen to pick.
+    pub fn probe(&self, seed: u64) -> Result<(), ScenarioError> {
+        match self {
+            ScenarioSource::Mixture(entries) => entries
+                .iter()
+                .enumerate()
+                .try_for_each(|(i, e)| e.scenario.probe(seed).map_err(|err| in_entry(i, err))),
+            other => other.scenario(seed).map(|_| ()),
         }
     }
 }
@@ -203,7 +301,8 @@ impl OmniWheelConfig {
     }
 }
 
-/// Loads a scenario file (`Fixed(...)` or `Generated(...)`) and validates it.
+/// Loads a scenario file (`Fixed(...)`, `Generated(...)` or `Mixture([...])`) and
+/// validates it. A mixture's entries are written inline, not as paths.
 pub fn load_scenario(path: &Path) -> Result<ScenarioSource, ConfigError> {
     let source: ScenarioSource = load_ron(path).map_err(|e| match e {
         // A bare `(...)` is what a scenario looks like without its kind: ron can only say
@@ -221,7 +320,7 @@ pub fn load_scenario(path: &Path) -> Result<ScenarioSource, ConfigError> {
             field: None,
             message: format!(
                 "{message}: a scenario file starts with its kind, `Fixed(` (one layout) or \
-                 `Generated(` (a generator), e.g. `Fixed(name: \"u-trap\", bounds: ..., ...)`; \
+                 `Generated(` (a generator) or `Mixture(` (weighted sources), e.g. `Fixed(name: \"u-trap\", bounds: ..., ...)`; \
                  see configs/scenarios/"
             ),
         },
@@ -233,7 +332,7 @@ pub fn load_scenario(path: &Path) -> Result<ScenarioSource, ConfigError> {
     // A generator whose counts and clearances cannot be met is reported here, naming
     // the file, rather than at the first reset.
     source
-        .scenario(0)
+        .probe(0)
         .map_err(|e| ConfigError::from_scenario(path, "", e))?;
     Ok(source)
 }

@@ -31,10 +31,14 @@ mod scripted;
 mod validate;
 mod vec_env;
 
-pub use config::{ConfigError, EpisodeConfig, EpisodeMode, OmniWheelConfig, ScenarioSource};
+pub use config::{
+    ConfigError, EpisodeConfig, EpisodeMode, MixtureEntry, OmniWheelConfig, ScenarioSource,
+};
 pub use frame_stack::{FrameHistory, FrameStack, FrameStackState};
 pub use observation::ObservationConfig;
-pub use omniwheel::{ACTION_DIM, Events, ObservationLayout, OmniWheel, OmniWheelState, StepInfo};
+pub use omniwheel::{
+    ACTION_DIM, Events, ObservationLayout, OmniWheel, OmniWheelState, PHYSICS_STREAM, StepInfo,
+};
 pub use realism::{LagModel, RealismConfig};
 pub use reward::{RewardConfig, RewardTerms};
 pub use scripted::GoToGoal;

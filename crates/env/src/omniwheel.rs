@@ -1,7 +1,7 @@
 //! `OmniWheel`, the paper's OmniWheel-v0 environment.
 
 use crate::config::{EpisodeMode, OmniWheelConfig};
-use crate::realism::RealismStep;
+use crate::realism::{RealismConfig, RealismStep};
 use crate::reward::{self, EventFlags, RewardTerms};
 use crate::{Env, EnvError, Snapshot, Step, derive_seed};
 use glam::Vec2;
@@ -139,11 +139,19 @@ pub struct OmniWheel {
     /// under a slow LiDAR; the sector dropout's own stream.
     seen: Vec<f32>,
     sensor_rng: ChaCha8Rng,
+    /// The realism filters of this episode: the config's, with τ and μ drawn where it
+    /// gives ranges. Not in the snapshot: restore derives it again from the seed.
+    realism: RealismConfig,
 }
 
 /// The stream of `derive_seed(episode seed, ·)` that sector dropout draws from: apart from
 /// the environment's own stream, so a degraded observation never changes the scenario.
 const SENSOR_STREAM: u64 = 0x5E45_0000;
+
+/// The stream of `derive_seed(episode seed, ·)` the episode's τ and μ are drawn from
+/// ([`RealismConfig::for_episode`]): apart from the environment's own stream, which the
+/// slip noise draws from, so randomised physics change no layout.
+pub const PHYSICS_STREAM: u64 = 0x9415_0000;
 
 impl OmniWheel {
     /// Builds the environment; call [`Env::reset`] before stepping.
@@ -175,6 +183,7 @@ impl OmniWheel {
             visible: config.observation.visible_sectors(config.lidar.sectors),
             seen: Vec::with_capacity(config.lidar.sectors),
             sensor_rng: ChaCha8Rng::seed_from_u64(0),
+            realism: config.realism,
             config,
         })
     }
@@ -190,6 +199,12 @@ impl OmniWheel {
     /// The layout of the current episode.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
+    }
+
+    /// The realism filters of the current episode (τ and μ as drawn, where the config
+    /// randomises them).
+    pub fn realism(&self) -> &RealismConfig {
+        &self.realism
     }
 
     /// The seed that generated the current episode's scenario.
@@ -300,6 +315,12 @@ impl OmniWheel {
         }
     }
 
+    fn episode_realism(&self) -> RealismConfig {
+        self.config
+            .realism
+            .for_episode(derive_seed(self.episode_seed, PHYSICS_STREAM))
+    }
+
     /// Largest overspeed penalty over the movers inside the caution zone (Eq. 8–10).
     fn dynamic_repulsion(&self) -> f32 {
         let cfg = &self.config.reward;
@@ -351,6 +372,7 @@ impl Env for OmniWheel {
         self.episode_return = 0.0;
         self.done = false;
         self.sensor_rng = ChaCha8Rng::seed_from_u64(derive_seed(self.episode_seed, SENSOR_STREAM));
+        self.realism = self.episode_realism();
         let fp = self.config.robot.footprint;
         self.in_contact = self.world.collides(&fp, &self.pose);
         if self.in_contact && self.config.episode.mode == EpisodeMode::Evaluation {
@@ -409,7 +431,9 @@ impl Env for OmniWheel {
             velocity: v_next,
             slip,
             ..
-        } = cfg.realism.apply(self.velocity, command, dt, &mut self.rng);
+        } = self
+            .realism
+            .apply(self.velocity, command, dt, &mut self.rng);
 
         let target_pos = self.scenario.targets[self.target];
         let prev_pose = self.pose;
@@ -606,6 +630,7 @@ impl Snapshot for OmniWheel {
         self.done = s.done;
         self.seen = s.seen;
         self.sensor_rng = s.sensor_rng;
+        self.realism = self.episode_realism();
         self.world.scan(&self.lidar, &self.pose, &mut self.scan);
         Ok(())
     }

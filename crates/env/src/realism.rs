@@ -4,7 +4,7 @@
 
 use crate::validate::{ConfigError, require_non_negative, require_positive};
 use omninav_kinematics::BodyTwist;
-use rand::Rng;
+use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -38,6 +38,15 @@ pub struct RealismConfig {
     /// σ of the slip noise on (v_x, v_y, v_ω) at full slip, in m/s and rad/s.
     pub slip_sigma: [f32; 3],
     pub lag: LagModel,
+    /// Physics randomisation: when given, each episode draws one τ uniformly from
+    /// `(low, high)` for both `tau_linear` and `tau_angular` (as E4a sweeps them) and
+    /// `mu` from `mu_range`, from a stream of the episode's seed (see
+    /// [`RealismConfig::for_episode`]). Left out of the serialised form when absent, so
+    /// configs written before read and write as they did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tau_range: Option<(f32, f32)>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mu_range: Option<(f32, f32)>,
 }
 
 impl Default for RealismConfig {
@@ -50,6 +59,8 @@ impl Default for RealismConfig {
             gravity: 9.81,
             slip_sigma: [0.3, 0.3, 0.3],
             lag: LagModel::Exact,
+            tau_range: None,
+            mu_range: None,
         }
     }
 }
@@ -73,7 +84,53 @@ impl RealismConfig {
         for (i, s) in self.slip_sigma.iter().enumerate() {
             require_non_negative(file, &format!("slip_sigma[{i}]"), *s)?;
         }
+        for (field, range) in [("tau_range", self.tau_range), ("mu_range", self.mu_range)] {
+            let Some((lo, hi)) = range else { continue };
+            if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo) {
+                return Err(ConfigError::invalid(
+                    file,
+                    field,
+                    format!("needs 0 < low <= high, both finite, got ({lo}, {hi})"),
+                ));
+            }
+            // A range with the filters off would be drawn and never used: say so rather
+            // than train on ideal kinematics believing the physics random.
+            if !self.enabled {
+                return Err(ConfigError::invalid(
+                    file,
+                    field,
+                    "randomises the realism filters, which are off: set `enabled: true`",
+                ));
+            }
+        }
         Ok(())
+    }
+
+    /// The physics of the episode whose physics stream is seeded with `seed`: this
+    /// config with τ and μ drawn from their ranges, or this config unchanged (no draw)
+    /// where it has none.
+    pub fn for_episode(&self, seed: u64) -> RealismConfig {
+        if self.tau_range.is_none() && self.mu_range.is_none() {
+            return *self;
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut draw = |(lo, hi): (f32, f32)| {
+            if hi > lo {
+                rng.random_range(lo..=hi)
+            } else {
+                lo
+            }
+        };
+        let mut c = *self;
+        if let Some(r) = self.tau_range {
+            let tau = draw(r);
+            c.tau_linear = tau;
+            c.tau_angular = tau;
+        }
+        if let Some(r) = self.mu_range {
+            c.mu = draw(r);
+        }
+        c
     }
 
     /// `a_max = μ·g` (Eq. 21).
@@ -197,5 +254,99 @@ mod tests {
             &mut rng,
         );
         assert!((v.velocity.vx - 2.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_range_is_written_some_low_high() {
+        // The loader unwraps newtype variants, `Some` among them: `Some((0.05, 0.45))`
+        // would be read as a tuple in the first place.
+        let text = "(enabled: true, tau_range: Some(0.05, 0.45), mu_range: Some(0.2, 0.9))";
+        let c: RealismConfig = crate::config::parse_ron(text, Path::new("r.ron")).unwrap();
+        assert_eq!(
+            (c.tau_range, c.mu_range),
+            (Some((0.05, 0.45)), Some((0.2, 0.9)))
+        );
+    }
+
+    fn random() -> RealismConfig {
+        RealismConfig {
+            enabled: true,
+            tau_range: Some((0.05, 0.45)),
+            mu_range: Some((0.2, 0.9)),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn physics_draws_lie_in_range_and_follow_the_seed() {
+        let c = random();
+        let (mut taus, mut mus) = (vec![], vec![]);
+        for seed in 0..500 {
+            let e = c.for_episode(seed);
+            assert_eq!(e, c.for_episode(seed));
+            assert_eq!(e.tau_linear, e.tau_angular);
+            assert!((0.05..=0.45).contains(&e.tau_linear), "{}", e.tau_linear);
+            assert!((0.2..=0.9).contains(&e.mu), "{}", e.mu);
+            assert_eq!(e.slip_sigma, c.slip_sigma);
+            taus.push(e.tau_linear);
+            mus.push(e.mu);
+        }
+        // Spread over the range, not stuck at an end.
+        let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
+        assert!((mean(&taus) - 0.25).abs() < 0.03 && (mean(&mus) - 0.55).abs() < 0.05);
+        assert_ne!(c.for_episode(1), c.for_episode(2));
+    }
+
+    #[test]
+    fn without_ranges_the_episode_physics_are_the_config() {
+        let c = RealismConfig {
+            enabled: true,
+            tau_linear: 0.2,
+            ..Default::default()
+        };
+        assert_eq!(c.for_episode(9), c);
+        let only_mu = RealismConfig {
+            mu_range: Some((0.3, 0.3)),
+            ..c
+        };
+        let e = only_mu.for_episode(9);
+        assert_eq!((e.mu, e.tau_linear, e.tau_angular), (0.3, 0.2, 0.1));
+    }
+
+    #[test]
+    fn bad_ranges_name_the_field() {
+        let field = |c: RealismConfig| match c.validate(Path::new("r.ron")) {
+            Err(ConfigError::Invalid { field, .. }) => field,
+            other => panic!("{other:?}"),
+        };
+        random().validate(Path::new("r.ron")).unwrap();
+        assert_eq!(
+            field(RealismConfig {
+                tau_range: Some((0.0, 0.4)),
+                ..random()
+            }),
+            "tau_range"
+        );
+        assert_eq!(
+            field(RealismConfig {
+                mu_range: Some((0.9, 0.2)),
+                ..random()
+            }),
+            "mu_range"
+        );
+        assert_eq!(
+            field(RealismConfig {
+                mu_range: Some((0.2, f32::INFINITY)),
+                ..random()
+            }),
+            "mu_range"
+        );
+        assert_eq!(
+            field(RealismConfig {
+                enabled: false,
+                ..random()
+            }),
+            "tau_range"
+        );
     }
 }

@@ -20,11 +20,17 @@ const PAPER_E2B: [(&str, f64); 2] = [("APF", 0.42), ("PPO-GRU", 0.96)];
 
 /// `env` with every moving obstacle at `speed` (m/s).
 pub fn with_mover_speed(env: &OmniWheelConfig, speed: f32) -> OmniWheelConfig {
-    let mut c = env.clone();
-    match &mut c.scenario {
-        ScenarioSource::Generated(g) => g.movers.speed = Span(speed, speed),
-        ScenarioSource::Fixed(s) => s.moving_obstacles.iter_mut().for_each(|m| m.speed = speed),
+    fn set(source: &mut ScenarioSource, speed: f32) {
+        match source {
+            ScenarioSource::Generated(g) => g.movers.speed = Span(speed, speed),
+            ScenarioSource::Fixed(s) => s.moving_obstacles.iter_mut().for_each(|m| m.speed = speed),
+            ScenarioSource::Mixture(entries) => {
+                entries.iter_mut().for_each(|e| set(&mut e.scenario, speed))
+            }
+        }
     }
+    let mut c = env.clone();
+    set(&mut c.scenario, speed);
     c
 }
 
