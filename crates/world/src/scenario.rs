@@ -1795,6 +1795,18 @@ mod tests {
                 mouth in 4.0f32..7.0,
                 start in start_mode(),
             ) {
+                // A start deep inside a V (or an L, a V of 90°) can have no room for the
+                // wall clearance at any draw: then the generator rightly gives up. Only
+                // layouts where the widest draw leaves room are the property's.
+                if let (TrapStart::Inside { fraction }, StaticKind::VTrap | StaticKind::LTrap) =
+                    (start, kind)
+                {
+                    let d = depth + 1.0;
+                    let half_mouth = if kind == StaticKind::LTrap { d } else { (mouth + 1.0) / 2.0 };
+                    let room = (1.0 - fraction.0) * d * half_mouth / d.hypot(half_mouth);
+                    let t = TrapGen::default();
+                    prop_assume!(room - t.thickness / 2.0 > t.wall_clearance + 0.2);
+                }
                 let g = ScenarioGenerator {
                     map_size: Vec2::new(60.0, 60.0),
                     targets: TargetGen { count: 1, ..Default::default() },
