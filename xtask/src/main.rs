@@ -51,11 +51,15 @@ enum Command {
     /// observations and against obstacle speed, and trained under one condition. Trains
     /// more policies than `reproduce`, which does not run it.
     MemoryAblation(ExperimentArgs),
+    /// Not in the paper (issue 15): a generalist PPO-GRU trained on a mixture of worlds
+    /// with randomised physics against the open-map PPO-GRU and APF, A*, DWA on U-trap
+    /// families, dead-end corridors, Table 6 and the E4a grid. Not run by `reproduce`.
+    Generalise(ExperimentArgs),
     /// Time training end to end (steps/s, CPU use, peak memory) for the Table 4 configs,
     /// and optionally the Python anchors in the same run.
     BenchTraining(bench_training::BenchTrainingArgs),
-    /// Every experiment of the paper above (not the protocol study or the memory
-    /// ablation), in order, sharing the trained policies; writes an
+    /// Every experiment of the paper above (not the protocol study, the memory
+    /// ablation or the generalisation study), in order, sharing the trained policies; writes an
     /// overview of which of the paper's claims hold.
     Reproduce(ReproduceArgs),
 }
@@ -82,6 +86,7 @@ fn main() -> anyhow::Result<()> {
         Command::SweepFrictionInertia(args) => experiments::sweep::run(&Ctx::new(&args)?),
         Command::ProtocolStudy(args) => experiments::protocol::run(&Ctx::new(&args)?),
         Command::MemoryAblation(args) => experiments::memory::run(&Ctx::new(&args)?),
+        Command::Generalise(args) => experiments::generalise::run(&Ctx::new(&args)?),
         Command::Reproduce(args) => {
             let ctx = Ctx::new(&args.common)?;
             let start = std::time::Instant::now();

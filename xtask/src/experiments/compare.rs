@@ -70,7 +70,7 @@ const EPISODE_HEADER: [&str; 9] = [
     "error",
 ];
 
-fn paths(episodes: &[Episode], dt: f32) -> Vec<plot::PathDraw> {
+pub(super) fn paths(episodes: &[Episode], dt: f32) -> Vec<plot::PathDraw> {
     episodes
         .iter()
         .map(|e| plot::PathDraw {

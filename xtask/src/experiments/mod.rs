@@ -21,6 +21,7 @@ mod cli;
 pub mod compare;
 pub mod dynamic;
 mod episodes;
+pub mod generalise;
 pub mod memory;
 mod policies;
 pub mod profile;

@@ -156,6 +156,10 @@ pub struct Profile {
     /// profile of your own.
     #[serde(default)]
     pub memory_ablation: Option<super::memory::MemoryAblation>,
+    /// The generalisation study (`cargo xtask generalise`, issue 15); optional in a
+    /// profile of your own.
+    #[serde(default)]
+    pub generalise: Option<super::generalise::Generalise>,
 }
 
 impl Profile {
@@ -210,6 +214,9 @@ impl Profile {
         }
         if let Some(m) = &self.memory_ablation {
             m.validate(file, &self.policies)?;
+        }
+        if let Some(g) = &self.generalise {
+            g.validate(file, &self.policies)?;
         }
         let s = &self.sweep_friction_inertia;
         s.taus.validate(file, "sweep_friction_inertia.taus")?;
