@@ -344,11 +344,84 @@ mod tests {
     }
 
     #[test]
+    fn shipped_generalise_sections_load_with_their_configs() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/experiments");
+        for name in ["smoke", "quick", "paper"] {
+            let p = Profile::load(&dir.join(format!("{name}.ron"))).unwrap();
+            let g = p.generalise.as_ref().unwrap();
+            assert_eq!(g.open_map.config, p.policies.ppo_gru, "{name}");
+            if name != "smoke" {
+                assert!(g.seeds >= 3, "issue 15 asks for at least 3 training seeds");
+                assert_eq!(g.episodes, 100);
+            }
+            // Every file the section names loads, so a typo fails here, not an hour in.
+            let rel = |r: &str| dir.join(r);
+            let u = g.unseen.as_ref().unwrap();
+            for c in [&g.generalist.config, &g.open_map.config, &u.config] {
+                let path = rel(c);
+                let t = omninav_agent::TrainConfig::load(&path).unwrap();
+                omninav_env::OmniWheelConfig::load(&t.env_path(&path)).unwrap();
+            }
+            for f in &g.families {
+                omninav_env::OmniWheelConfig::load(&rel(&f.env)).unwrap();
+            }
+            omninav_env::OmniWheelConfig::load(&rel(&g.sweep.env)).unwrap();
+            let kinds: Vec<_> = g.families.iter().map(|f| f.kind).collect();
+            use super::super::generalise::FamilyKind::*;
+            assert_eq!(kinds, [Fixed, Trap, Trap, Trap, Corridor, Corridor, Open]);
+        }
+    }
+
+    #[test]
+    fn a_bad_generalise_field_is_an_error_naming_it() {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/experiments/smoke.ron");
+        let smoke = Profile::load(&file).unwrap();
+        type Edit = dyn Fn(&mut super::super::generalise::Generalise);
+        let err = |edit: &Edit| {
+            let mut p = smoke.clone();
+            edit(p.generalise.as_mut().unwrap());
+            p.validate(&file).unwrap_err().to_string()
+        };
+        let cases: [(&str, &Edit); 9] = [
+            ("generalise.seeds", &|g| g.seeds = 0),
+            ("generalise.episodes", &|g| g.episodes = 0),
+            ("generalise.sweep.episodes", &|g| g.sweep.episodes = 0),
+            ("generalise.sweep.taus", &|g| g.sweep.taus.step = 0.0),
+            ("generalise.families", &|g| g.families.clear()),
+            ("generalise.families", &|g| {
+                g.families[1].name = g.families[0].name.clone()
+            }),
+            // The open-map policy is the profile's PPO-GRU, in its folder.
+            ("generalise.open_map", &|g| {
+                g.open_map.config = "../train/smoke-ppo-gru-general.ron".into()
+            }),
+            ("generalise.generalist", &|g| {
+                g.generalist.slug = "ppo".into()
+            }),
+            ("generalise.unseen.left_out", &|g| {
+                g.unseen.as_mut().unwrap().left_out = vec!["nowhere".into()]
+            }),
+        ];
+        for (field, edit) in cases {
+            let e = err(edit);
+            assert!(e.contains(field), "{field}: {e}");
+        }
+        let text = std::fs::read_to_string(&file).unwrap().replace(
+            "generalise: Some(\n        seeds: 1,",
+            "generalise: Some(\n        seeds: 1,\n        colour: 1,",
+        );
+        assert!(text.contains("colour"));
+        let e = omninav_env::config::parse_ron::<Profile>(&text, &file).unwrap_err();
+        assert!(e.to_string().contains("colour"), "{e}");
+    }
+
+    #[test]
     fn a_bad_grid_is_an_error_naming_the_field() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/experiments");
         let text = std::fs::read_to_string(dir.join("smoke.ron"))
             .unwrap()
-            .replace("mus: (from: 0.2", "mus: (from: -0.2");
+            // The first is sweep_friction_inertia's; the generalise section has one too.
+            .replacen("mus: (from: 0.2", "mus: (from: -0.2", 1);
         let file = dir.join("smoke.ron");
         let p: Profile = omninav_env::config::parse_ron(&text, &file).unwrap();
         let err = p.validate(&file).unwrap_err().to_string();

@@ -1,0 +1,79 @@
+//! `xtask generalise --profile smoke` end to end: the three learned policies trained in
+//! their folders (the open-map one is the other experiments' PPO-GRU), every planner
+//! scored on every family and over the E4a grid, the report written, a second run reusing
+//! it all.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn xtask(args: &[&str], out: &Path) -> Output {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .current_dir(&root)
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{args:?} failed:\n{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+#[test]
+fn smoke_generalise_scores_every_planner_on_every_family() {
+    let out = tempfile::tempdir().unwrap();
+    let args = ["generalise", "--profile", "smoke", "--jobs", "2"];
+    xtask(&args, out.path());
+    let dir = out.path().join("generalise/smoke");
+    let s: Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    for f in s["files"].as_array().unwrap() {
+        assert!(dir.join(f.as_str().unwrap()).exists(), "{f}");
+    }
+    let r = &s["results"];
+    // Seven families × six contestants (three policies, APF, A*, DWA).
+    let families = r["families"].as_array().unwrap();
+    assert_eq!(families.len(), 7);
+    for f in families {
+        assert_eq!(f["rows"].as_array().unwrap().len(), 6);
+    }
+    let ids: Vec<&str> = r["verdicts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v["id"].as_str().unwrap())
+        .collect();
+    assert_eq!(ids, ["G1", "G1a", "G2", "G3", "G4", "G5", "G6"]);
+    // The generalist and the open-map policy over the 2 × 2 grid.
+    let e4a = r["e4a"].as_array().unwrap();
+    assert_eq!(e4a.len(), 2);
+    assert_eq!(e4a[0]["cells"].as_array().unwrap().len(), 4);
+    let csv = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
+    assert!(csv.starts_with("family,planner,"));
+    assert_eq!(csv.lines().count(), 1 + 7 * 6 * 2);
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    for part in [
+        "## Path length and time against A*",
+        "## Unseen layouts",
+        "## The E4a friction × lag grid",
+        "fig_trajectories_u_trap.png",
+        "fig_trajectories_corridor.png",
+    ] {
+        assert!(report.contains(part), "{part}");
+    }
+    let policies = out.path().join("policies/smoke");
+    for slug in ["ppo-gru", "ppo-gru-general", "ppo-gru-general-no-corridors"] {
+        assert!(
+            policies.join(format!("{slug}-seed0/checkpoint")).exists(),
+            "{slug}"
+        );
+    }
+    let again = xtask(&args, out.path());
+    assert!(String::from_utf8_lossy(&again.stdout).contains("up to date"));
+}
