@@ -2,8 +2,8 @@
 
 use omninav_agent::tasks::CueMemory;
 use omninav_agent::{
-    Backend, GruActorCritic, MlpActorCritic, PolicyConfig, PolicyController, PolicyKind,
-    TrainConfig, Trainer,
+    Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic, PolicyConfig,
+    PolicyController, PolicyKind, TrainConfig, Trainer,
 };
 
 fn config(kind: PolicyKind) -> TrainConfig {
@@ -12,6 +12,7 @@ fn config(kind: PolicyKind) -> TrainConfig {
             kind,
             mlp_hidden: vec![16, 16],
             gru_hidden: 16,
+            lstm_hidden: 16,
             ..Default::default()
         },
         seed: 9,
@@ -34,13 +35,17 @@ fn dev() -> burn::tensor::Device {
 
 #[test]
 fn save_then_load_gives_identical_actions() {
+    save_then_load::<GruActorCritic>(PolicyKind::Gru);
+    save_then_load::<LstmActorCritic>(PolicyKind::Lstm);
+}
+
+fn save_then_load<P: BuildPolicy>(kind: PolicyKind) {
     let dir = tempfile::tempdir().unwrap();
-    let mut t =
-        Trainer::<GruActorCritic, CueMemory>::new(config(PolicyKind::Gru), envs(), dev()).unwrap();
+    let mut t = Trainer::<P, CueMemory>::new(config(kind), envs(), dev()).unwrap();
     t.train_update().unwrap();
     t.save(dir.path()).unwrap();
     let mut a = t.controller();
-    let mut b = PolicyController::<GruActorCritic>::load(dir.path(), 2, 1, dev()).unwrap();
+    let mut b = PolicyController::<P>::load(dir.path(), 2, 1, dev()).unwrap();
     for step in 0..6 {
         let obs = [if step == 0 { 1.0 } else { 0.0 }, step as f32 / 3.0];
         assert_eq!(a.act(&obs), b.act(&obs), "step {step}");
@@ -67,17 +72,20 @@ fn same_seed_same_first_update_and_other_seed_differs() {
 
 #[test]
 fn resume_continues_the_run_exactly() {
+    resume_exactly::<GruActorCritic>(PolicyKind::Gru);
+    resume_exactly::<LstmActorCritic>(PolicyKind::Lstm);
+}
+
+fn resume_exactly<P: BuildPolicy>(kind: PolicyKind) {
     let dir = tempfile::tempdir().unwrap();
-    let mut straight =
-        Trainer::<GruActorCritic, CueMemory>::new(config(PolicyKind::Gru), envs(), dev()).unwrap();
+    let mut straight = Trainer::<P, CueMemory>::new(config(kind), envs(), dev()).unwrap();
     for _ in 0..2 {
         straight.train_update().unwrap();
     }
     straight.save(dir.path()).unwrap();
     let want: Vec<_> = (0..2).map(|_| straight.train_update().unwrap()).collect();
 
-    let mut resumed =
-        Trainer::<GruActorCritic, CueMemory>::resume(dir.path(), envs(), dev()).unwrap();
+    let mut resumed = Trainer::<P, CueMemory>::resume(dir.path(), envs(), dev()).unwrap();
     assert_eq!(resumed.updates(), 2);
     let got: Vec<_> = (0..2).map(|_| resumed.train_update().unwrap()).collect();
     for (g, w) in got.iter().zip(&want) {
