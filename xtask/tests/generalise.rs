@@ -4,26 +4,9 @@
 //! it all.
 
 use serde_json::Value;
-use std::path::Path;
-use std::process::{Command, Output};
 
-fn xtask(args: &[&str], out: &Path) -> Output {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .current_dir(&root)
-        .args(args)
-        .arg("--out")
-        .arg(out)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{args:?} failed:\n{}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
-}
+mod common;
+use common::xtask;
 
 #[test]
 fn smoke_generalise_scores_every_planner_on_every_family() {

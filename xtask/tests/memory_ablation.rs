@@ -3,26 +3,9 @@
 //! condition scored, the report written from the data, and a second run reusing it all.
 
 use serde_json::Value;
-use std::path::Path;
-use std::process::{Command, Output};
 
-fn xtask(args: &[&str], out: &Path) -> Output {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let o = Command::new(env!("CARGO_BIN_EXE_xtask"))
-        .current_dir(&root)
-        .args(args)
-        .arg("--out")
-        .arg(out)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{args:?} failed:\n{}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
-}
+mod common;
+use common::xtask;
 
 #[test]
 fn smoke_memory_ablation_scores_every_policy_on_every_condition() {

@@ -296,15 +296,12 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let verdicts = verdicts(&sec, &who, &scores, &grids);
 
     let elapsed = out.elapsed_s();
-    let mut s = super::report_header(
+    let mut s = super::report_header_seeds(
         ctx,
         NAME,
         "Generalisation: traps, dead ends, unknown physics (issue 15)",
         elapsed,
-    )
-    .replace(
-        &format!("{} training seed(s) per learned policy", ctx.profile.seeds),
-        &format!("{} training seed(s) per learned policy", sec.seeds),
+        sec.seeds,
     );
     s.push_str(&intro(&sec, &who));
     s.push_str(&md_verdicts(&verdicts));

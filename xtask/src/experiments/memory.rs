@@ -314,15 +314,12 @@ pub fn run(ctx: &Ctx) -> anyhow::Result<()> {
     let a = analyse(&sec.policies, &memless, &scores);
     let verdicts = verdicts(&sec, &scores, &a, &trained_under);
     let elapsed = out.elapsed_s();
-    let mut s = super::report_header(
+    let mut s = super::report_header_seeds(
         ctx,
         NAME,
         "Study: when does memory matter? (issue 16)",
         elapsed,
-    )
-    .replace(
-        &format!("{} training seed(s) per learned policy", ctx.profile.seeds),
-        &format!("{} training seed(s) per learned policy", sec.seeds),
+        sec.seeds,
     );
     s.push_str(&intro(&sec, &memless));
     s.push_str(&md_verdicts(&verdicts));

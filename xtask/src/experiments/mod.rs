@@ -35,7 +35,8 @@ pub use cli::{ExperimentArgs, configs_dir, default_jobs, default_results, repo_r
 pub use episodes::{Episode, EpisodesCsv, Run, map_of};
 pub use policies::{Agent, Trained};
 pub use report::{
-    Outputs, Verdict, md_figure, md_table, md_verdicts, publish, report_header, write_overview,
+    Outputs, Verdict, md_figure, md_table, md_verdicts, publish, report_header,
+    report_header_seeds, write_overview,
 };
 pub use stats::{FailureKinds, Failures, Row, Spread, success_bars};
 
