@@ -11,6 +11,7 @@
 //! `[B, 3H] × [3H, H]` per step backward, and the weight gradients as two big products
 //! after the time loop.
 
+use super::heads::Heads;
 use super::linalg::{add_bias, add_column_sums, matmul, sigmoid, tanh};
 use super::small::{Packed, matmul_packed};
 use super::{Layout, Segment};
@@ -22,17 +23,12 @@ const PACK_FROM_STEPS: usize = 8;
 #[derive(Clone, Debug)]
 pub struct GruNet {
     obs_dim: usize,
-    act_dim: usize,
     hidden: usize,
     w_ih: usize,
     b_ih: usize,
     w_hh: usize,
     b_hh: usize,
-    actor_w: usize,
-    actor_b: usize,
-    log_std: usize,
-    critic_w: usize,
-    critic_b: usize,
+    heads: Heads,
     layout: Layout,
 }
 
@@ -122,25 +118,15 @@ impl GruNet {
         let b_ih = Layout::push(&mut s, "gru.b_ih".into(), vec![h3]);
         let w_hh = Layout::push(&mut s, "gru.w_hh".into(), vec![hidden, h3]);
         let b_hh = Layout::push(&mut s, "gru.b_hh".into(), vec![h3]);
-        let actor_w = Layout::push(&mut s, "actor_head.weight".into(), vec![hidden, act_dim]);
-        let actor_b = Layout::push(&mut s, "actor_head.bias".into(), vec![act_dim]);
-        let log_std = Layout::push(&mut s, "log_std".into(), vec![act_dim]);
-        let critic_start = Layout::end(&s);
-        let critic_w = Layout::push(&mut s, "critic_head.weight".into(), vec![hidden, 1]);
-        let critic_b = Layout::push(&mut s, "critic_head.bias".into(), vec![1]);
+        let (heads, critic_start) = Heads::push(&mut s, hidden, act_dim);
         Self {
             obs_dim,
-            act_dim,
             hidden,
             w_ih,
             b_ih,
             w_hh,
             b_hh,
-            actor_w,
-            actor_b,
-            log_std,
-            critic_w,
-            critic_b,
+            heads,
             layout: Layout {
                 segments: s,
                 critic_start,
@@ -158,39 +144,6 @@ impl GruNet {
 
     pub fn hidden(&self) -> usize {
         self.hidden
-    }
-
-    pub fn log_std_offset(&self) -> usize {
-        self.log_std
-    }
-
-    /// Means and values from hidden states `[rows, H]`.
-    fn heads(&self, p: &[f32], hs: &[f32], rows: usize, mean: &mut [f32], value: &mut [f32]) {
-        let (h, a) = (self.hidden, self.act_dim);
-        matmul(
-            mean,
-            hs,
-            &p[self.actor_w..self.actor_w + h * a],
-            rows,
-            h,
-            a,
-            false,
-            false,
-            false,
-        );
-        add_bias(mean, &p[self.actor_b..self.actor_b + a]);
-        matmul(
-            value,
-            hs,
-            &p[self.critic_w..self.critic_w + h],
-            rows,
-            h,
-            1,
-            false,
-            false,
-            false,
-        );
-        add_bias(value, &p[self.critic_b..self.critic_b + 1]);
     }
 
     /// Sequences of `steps` × `batch` rows, time-major: `x` `[T·B, D]`, `starts` `[T·B]`
@@ -274,7 +227,7 @@ impl GruNet {
                 );
             }
         }
-        self.heads(p, &cache.h_out, rows, mean, value);
+        self.heads.forward(p, &cache.h_out, rows, mean, value);
         cache
     }
 
@@ -315,59 +268,14 @@ impl GruNet {
         d_value: &[f32],
         grad: &mut [f32],
     ) {
-        let (d, h, a) = (self.obs_dim, self.hidden, self.act_dim);
+        let (d, h) = (self.obs_dim, self.hidden);
         let h3 = 3 * h;
         let (steps, batch) = (cache.steps, cache.batch);
         let rows = steps * batch;
-        // Heads.
-        matmul(
-            &mut grad[self.actor_w..self.actor_w + h * a],
-            &cache.h_out,
-            d_mean,
-            h,
-            rows,
-            a,
-            true,
-            false,
-            false,
-        );
-        add_column_sums(&mut grad[self.actor_b..self.actor_b + a], d_mean, a);
-        matmul(
-            &mut grad[self.critic_w..self.critic_w + h],
-            &cache.h_out,
-            d_value,
-            h,
-            rows,
-            1,
-            true,
-            false,
-            false,
-        );
-        add_column_sums(&mut grad[self.critic_b..self.critic_b + 1], d_value, 1);
         // Gradient w.r.t. each step's output from the heads: [T·B, H].
-        let mut d_out = vec![0.0f32; rows * h];
-        matmul(
-            &mut d_out,
-            d_mean,
-            &p[self.actor_w..self.actor_w + h * a],
-            rows,
-            a,
-            h,
-            false,
-            true,
-            false,
-        );
-        matmul(
-            &mut d_out,
-            d_value,
-            &p[self.critic_w..self.critic_w + h],
-            rows,
-            1,
-            h,
-            false,
-            true,
-            true,
-        );
+        let d_out = self
+            .heads
+            .backward(p, &cache.h_out, d_mean, d_value, rows, grad);
 
         let w_hh = &p[self.w_hh..self.w_hh + h * h3];
         let packed_t = (steps >= PACK_FROM_STEPS).then(|| Packed::new(w_hh, h3, h, true));

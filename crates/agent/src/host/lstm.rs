@@ -12,6 +12,7 @@
 //! one fused `[B, H] × [H, 4H]` product per step forward and one `[B, 4H] × [4H, H]` per
 //! step backward, the weight gradients as two big products after the time loop.
 
+use super::heads::Heads;
 use super::linalg::{add_bias, add_column_sums, matmul, sigmoid, tanh};
 use super::small::{Packed, matmul_packed};
 use super::{Layout, Segment};
@@ -23,16 +24,12 @@ const PACK_FROM_STEPS: usize = 8;
 #[derive(Clone, Debug)]
 pub struct LstmNet {
     obs_dim: usize,
-    act_dim: usize,
     hidden: usize,
     w_ih: usize,
     b_ih: usize,
     w_hh: usize,
     b_hh: usize,
-    actor_w: usize,
-    actor_b: usize,
-    critic_w: usize,
-    critic_b: usize,
+    heads: Heads,
     layout: Layout,
 }
 
@@ -124,24 +121,15 @@ impl LstmNet {
         let b_ih = Layout::push(&mut s, "lstm.b_ih".into(), vec![h4]);
         let w_hh = Layout::push(&mut s, "lstm.w_hh".into(), vec![hidden, h4]);
         let b_hh = Layout::push(&mut s, "lstm.b_hh".into(), vec![h4]);
-        let actor_w = Layout::push(&mut s, "actor_head.weight".into(), vec![hidden, act_dim]);
-        let actor_b = Layout::push(&mut s, "actor_head.bias".into(), vec![act_dim]);
-        Layout::push(&mut s, "log_std".into(), vec![act_dim]);
-        let critic_start = Layout::end(&s);
-        let critic_w = Layout::push(&mut s, "critic_head.weight".into(), vec![hidden, 1]);
-        let critic_b = Layout::push(&mut s, "critic_head.bias".into(), vec![1]);
+        let (heads, critic_start) = Heads::push(&mut s, hidden, act_dim);
         Self {
             obs_dim,
-            act_dim,
             hidden,
             w_ih,
             b_ih,
             w_hh,
             b_hh,
-            actor_w,
-            actor_b,
-            critic_w,
-            critic_b,
+            heads,
             layout: Layout {
                 segments: s,
                 critic_start,
@@ -165,17 +153,6 @@ impl LstmNet {
     /// Size of the recurrent state the engine carries: `[h | c]`.
     pub fn state_size(&self) -> usize {
         2 * self.hidden
-    }
-
-    /// Means and values from hidden states `[rows, H]`.
-    fn heads(&self, p: &[f32], hs: &[f32], rows: usize, mean: &mut [f32], value: &mut [f32]) {
-        let (h, a) = (self.hidden, self.act_dim);
-        let aw = &p[self.actor_w..self.actor_w + h * a];
-        matmul(mean, hs, aw, rows, h, a, false, false, false);
-        add_bias(mean, &p[self.actor_b..self.actor_b + a]);
-        let cw = &p[self.critic_w..self.critic_w + h];
-        matmul(value, hs, cw, rows, h, 1, false, false, false);
-        add_bias(value, &p[self.critic_b..self.critic_b + 1]);
     }
 
     /// Sequences of `steps` × `batch` rows, time-major: `x` `[T·B, D]`, `starts` `[T·B]`
@@ -256,7 +233,7 @@ impl LstmNet {
                 );
             }
         }
-        self.heads(p, &cache.h_out, rows, mean, value);
+        self.heads.forward(p, &cache.h_out, rows, mean, value);
         cache
     }
 
@@ -295,41 +272,14 @@ impl LstmNet {
         d_value: &[f32],
         grad: &mut [f32],
     ) {
-        let (d, h, a) = (self.obs_dim, self.hidden, self.act_dim);
+        let (d, h) = (self.obs_dim, self.hidden);
         let h4 = 4 * h;
         let (steps, batch) = (cache.steps, cache.batch);
         let rows = steps * batch;
-        // Heads.
-        let aw = self.actor_w..self.actor_w + h * a;
-        let cw = self.critic_w..self.critic_w + h;
-        matmul(
-            &mut grad[aw.clone()],
-            &cache.h_out,
-            d_mean,
-            h,
-            rows,
-            a,
-            true,
-            false,
-            false,
-        );
-        add_column_sums(&mut grad[self.actor_b..self.actor_b + a], d_mean, a);
-        matmul(
-            &mut grad[cw.clone()],
-            &cache.h_out,
-            d_value,
-            h,
-            rows,
-            1,
-            true,
-            false,
-            false,
-        );
-        add_column_sums(&mut grad[self.critic_b..self.critic_b + 1], d_value, 1);
         // Gradient w.r.t. each step's output from the heads: [T·B, H].
-        let mut d_out = vec![0.0f32; rows * h];
-        matmul(&mut d_out, d_mean, &p[aw], rows, a, h, false, true, false);
-        matmul(&mut d_out, d_value, &p[cw], rows, 1, h, false, true, true);
+        let d_out = self
+            .heads
+            .backward(p, &cache.h_out, d_mean, d_value, rows, grad);
 
         let w_hh = &p[self.w_hh..self.w_hh + h * h4];
         let packed_t = (steps >= PACK_FROM_STEPS).then(|| Packed::new(w_hh, h4, h, true));

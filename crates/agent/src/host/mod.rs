@@ -13,6 +13,7 @@
 //! order. So 1 or 2 threads (or 16) give the same bits.
 
 pub mod gru;
+mod heads;
 pub mod linalg;
 pub mod loss;
 pub mod lstm;
