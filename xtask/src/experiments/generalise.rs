@@ -138,21 +138,8 @@ impl Generalise {
                     "every policy needs its own name and slug (a slug is its folder)",
                 );
             }
-            // The main experiments' folders: another config there would retrain them.
-            let shared = match p.slug.as_str() {
-                "ppo" => Some(&main.ppo),
-                "ppo-gru" => Some(&main.ppo_gru),
-                _ => None,
-            };
-            if let Some(c) = shared.filter(|c| **c != p.config) {
-                return bad(
-                    field,
-                    &format!(
-                        "slug `{}` is the folder of the profile's own policy (config `{c}`): \
-                         name that config or choose another slug",
-                        p.slug
-                    ),
-                );
+            if let Some(why) = p.folder_conflict(main) {
+                return bad(field, &why);
             }
         }
         if self.open_map.config != main.ppo_gru {

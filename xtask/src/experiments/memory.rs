@@ -38,6 +38,25 @@ pub struct Policy {
     pub config: String,
 }
 
+impl Policy {
+    /// Why this policy may not use its slug: `ppo` and `ppo-gru` are the folders of the
+    /// profile's own policies, and another config there would retrain them.
+    pub fn folder_conflict(&self, main: &PolicyFiles) -> Option<String> {
+        let own = match self.slug.as_str() {
+            "ppo" => &main.ppo,
+            "ppo-gru" => &main.ppo_gru,
+            _ => return None,
+        };
+        (*own != self.config).then(|| {
+            format!(
+                "slug `{}` is the folder of the profile's own policy (config `{own}`): \
+                 name that config or choose another slug",
+                self.slug
+            )
+        })
+    }
+}
+
 /// One observation condition: an evaluation environment, named in tables.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -112,22 +131,8 @@ impl MemoryAblation {
             {
                 return bad(field, "every policy needs its own non-empty name and slug");
             }
-            for p in ps {
-                let shared = match p.slug.as_str() {
-                    "ppo" => Some(&main.ppo),
-                    "ppo-gru" => Some(&main.ppo_gru),
-                    _ => None,
-                };
-                if let Some(c) = shared.filter(|c| **c != p.config) {
-                    return bad(
-                        field,
-                        &format!(
-                            "slug `{}` is the folder of the profile's own policy (config `{c}`): \
-                             name that config or choose another slug",
-                            p.slug
-                        ),
-                    );
-                }
+            if let Some(why) = ps.iter().find_map(|p| p.folder_conflict(main)) {
+                return bad(field, &why);
             }
             Ok(())
         };
