@@ -208,7 +208,7 @@ fn anchor_row(
 
 pub fn run(args: &BenchTrainingArgs) -> anyhow::Result<()> {
     let configs = if args.configs.is_empty() {
-        let dir = crate::experiments::configs_dir();
+        let dir = omninav_lab::configs_dir();
         vec![dir.join("train/ppo-gru.ron"), dir.join("train/ppo-mlp.ron")]
     } else {
         args.configs.clone()
@@ -216,7 +216,7 @@ pub fn run(args: &BenchTrainingArgs) -> anyhow::Result<()> {
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| crate::experiments::repo_root().join("results/bench-training"));
+        .unwrap_or_else(|| omninav_lab::repo_root().join("results/bench-training"));
     std::fs::create_dir_all(&out)?;
     let mut rows = Vec::new();
     for c in &configs {
@@ -257,7 +257,7 @@ pub fn run(args: &BenchTrainingArgs) -> anyhow::Result<()> {
     }
     let summary = serde_json::json!({
         "threads": std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
-        "cpu": crate::runner::cpu_model(),
+        "cpu": omninav_lab::planner::cpu_model(),
         "updates": args.updates,
         "rows": rows,
     });

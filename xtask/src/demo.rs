@@ -94,11 +94,11 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let config_path = args
         .config
         .clone()
-        .unwrap_or_else(|| crate::experiments::configs_dir().join("env/train.ron"));
+        .unwrap_or_else(|| omninav_lab::configs_dir().join("env/train.ron"));
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| crate::experiments::repo_root().join("results/demo"));
+        .unwrap_or_else(|| omninav_lab::repo_root().join("results/demo"));
     let config = OmniWheelConfig::load(&config_path)?;
     let dt = config.episode.dt;
     let mut ctl = GoToGoal::new(config.robot.limits);
@@ -147,7 +147,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         .write(&mut csv, dt)?;
     }
     let summary = Summary {
-        config: crate::experiments::shown(&config_path),
+        config: omninav_lab::shown(&config_path),
         seed: args.seed,
         scenario: scenario.name.clone(),
         steps: record.steps,

@@ -1,12 +1,14 @@
 //! `cargo xtask evaluate`: score one controller — a classical planner, the scripted
 //! reference, or a trained checkpoint — on seeded episodes through the harness.
 
-use crate::runner::{self, ActionsArg, Planner, PolicyRef};
+use crate::args::ActionsArg;
 use anyhow::Context;
 use omninav_agent::Backend;
 use omninav_env::OmniWheelConfig;
 use omninav_env::config::load_ron;
 use omninav_env::harness::Summary;
+use omninav_lab::Progress;
+use omninav_lab::planner::{self, Planner, PolicyRef};
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -58,7 +60,7 @@ fn planner(args: &EvaluateArgs) -> anyhow::Result<Planner> {
     let params = |default: &str| {
         args.params
             .clone()
-            .unwrap_or_else(|| crate::experiments::repo_root().join(default))
+            .unwrap_or_else(|| omninav_lab::repo_root().join(default))
     };
     Ok(match args.planner {
         PlannerArg::GoToGoal => Planner::GoToGoal,
@@ -79,23 +81,26 @@ pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {
     let env_path = args
         .env
         .clone()
-        .unwrap_or_else(|| crate::experiments::configs_dir().join("env/table6.ron"));
+        .unwrap_or_else(|| omninav_lab::configs_dir().join("env/table6.ron"));
     let env = OmniWheelConfig::load(&env_path)?;
     let planner = planner(args)?;
     let name = format!("{:?}", args.planner).to_lowercase();
     let out = args.out.clone().unwrap_or_else(|| {
-        crate::experiments::repo_root()
+        omninav_lab::repo_root()
             .join("results/evaluate")
             .join(&name)
     });
     std::fs::create_dir_all(&out)?;
     let seeds: Vec<u64> = (0..args.episodes).map(|k| args.seed + k).collect();
-    let bar = runner::episode_bar(args.episodes, &planner.name());
-    let jobs = args.jobs.unwrap_or_else(crate::experiments::default_jobs);
-    let records = runner::run_episodes(&planner, &env, &seeds, args.backend, jobs, &bar)?;
+    let bar = crate::term::Terminal.episodes(&planner.name(), args.episodes);
+    let jobs = args.jobs.unwrap_or_else(omninav_lab::default_jobs);
+    let records = planner::run_episodes(&planner, &env, &seeds, args.backend, jobs, bar.as_ref())?;
     bar.finish();
     let summary = Summary::of(&planner.name(), &records);
-    std::fs::write(out.join("episodes.csv"), runner::records_csv(&records, &[]))?;
+    std::fs::write(
+        out.join("episodes.csv"),
+        planner::records_csv(&records, &[]),
+    )?;
     let mut json = serde_json::to_value(&summary)?;
     if let Planner::Policy(p) = &planner {
         json["actions"] = serde_json::to_value(p.actions)?;
@@ -111,7 +116,7 @@ pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {
     println!(
         "{} on {} ({} episodes from seed {}): success {:.1}% [95% CI {:.1}–{:.1}], collisions {:.2} ± {:.2}, reward {:.1} ± {:.1}, speed {:.2} m/s, plan {:.1} µs/step",
         s.controller,
-        crate::experiments::shown(&env_path),
+        omninav_lab::shown(&env_path),
         s.episodes,
         args.seed,
         100.0 * s.success_rate.mean,

@@ -1,20 +1,22 @@
-//! The omninav runner: `cargo xtask <command>`.
+//! The omninav runner: `cargo xtask <command>`, the command line over the experiments
+//! library (`omninav-lab`).
 //!
-//! It owns the outer layer of the project: reading configs, training, running
-//! episodes and the paper's experiments, writing results (CSV, JSON, figures,
-//! reports) and printing where they went. It holds no simulation or learning of its
-//! own: every number comes from the crates below through the one harness.
+//! It owns argument parsing, the terminal (progress bars, printing where outputs went)
+//! and the commands that are tools rather than experiments (demo, evaluate, train,
+//! bench-training). It holds no experiment, simulation or learning of its own: every
+//! number comes from the crates below through the one harness.
 
+mod args;
 mod bench_training;
 mod demo;
 mod evaluate;
-mod experiments;
-mod plot;
-mod runner;
+mod term;
 mod train;
 
+use args::ExperimentArgs;
 use clap::{Parser, Subcommand};
-use experiments::{Ctx, ExperimentArgs};
+use omninav_lab::{Experiment, Lab};
+use std::sync::Arc;
 
 #[derive(Parser)]
 #[command(name = "xtask", about = "omninav experiment runner", version)]
@@ -74,50 +76,34 @@ struct ReproduceArgs {
     publish: Option<std::path::PathBuf>,
 }
 
+/// Opens the profile the flags name, with progress on the terminal.
+fn lab(args: &ExperimentArgs) -> anyhow::Result<Lab> {
+    Lab::open(&args.options(), Arc::new(term::Terminal))
+}
+
 fn main() -> anyhow::Result<()> {
+    let experiment = |args: &ExperimentArgs, e: Experiment| lab(args)?.run(e);
     match Cli::parse().command {
         Command::Demo(args) => demo::run(&args),
         Command::Train(args) => train::run(&args),
         Command::BenchTraining(args) => bench_training::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
-        Command::Ablation(args) => experiments::ablation::run(&Ctx::new(&args)?),
-        Command::CompareBaselines(args) => experiments::compare::run(&Ctx::new(&args)?),
-        Command::DynamicTest(args) => experiments::dynamic::run(&Ctx::new(&args)?),
-        Command::SweepFrictionInertia(args) => experiments::sweep::run(&Ctx::new(&args)?),
-        Command::ProtocolStudy(args) => experiments::protocol::run(&Ctx::new(&args)?),
-        Command::MemoryAblation(args) => experiments::memory::run(&Ctx::new(&args)?),
-        Command::Generalise(args) => experiments::generalise::run(&Ctx::new(&args)?),
+        Command::Ablation(args) => experiment(&args, Experiment::Ablation),
+        Command::CompareBaselines(args) => experiment(&args, Experiment::CompareBaselines),
+        Command::DynamicTest(args) => experiment(&args, Experiment::DynamicTest),
+        Command::SweepFrictionInertia(args) => experiment(&args, Experiment::SweepFrictionInertia),
+        Command::ProtocolStudy(args) => experiment(&args, Experiment::ProtocolStudy),
+        Command::MemoryAblation(args) => experiment(&args, Experiment::MemoryAblation),
+        Command::Generalise(args) => experiment(&args, Experiment::Generalise),
         Command::Reproduce(args) => {
-            let ctx = Ctx::new(&args.common)?;
+            let lab = lab(&args.common)?;
             let start = std::time::Instant::now();
-            experiments::ablation::run(&ctx)?;
-            experiments::compare::run(&ctx)?;
-            experiments::dynamic::run(&ctx)?;
-            experiments::sweep::run(&ctx)?;
-            let all = [
-                experiments::ablation::NAME,
-                experiments::compare::NAME,
-                experiments::dynamic::NAME,
-                experiments::sweep::NAME,
-            ];
-            let overview = ctx
-                .args
-                .out
-                .join(format!("overview-{}.md", ctx.results_name()));
-            let profile = ctx.results_name();
-            experiments::write_overview(&ctx, &all, &overview, |e| {
-                format!("{e}/{profile}/report.md")
-            })?;
-            println!("overview: {}", overview.display());
-            if let Some(dest) = &args.publish {
-                experiments::publish(&ctx, &all, dest)?;
-                println!("published: {}", dest.display());
-            }
+            lab.reproduce(args.publish.as_deref())?;
             println!(
                 "reproduce ({}): every experiment done in {:.0} s; outputs under {}",
-                ctx.profile_name,
+                lab.ctx.profile_name,
                 start.elapsed().as_secs_f64(),
-                ctx.args.out.display()
+                lab.ctx.options.out.display()
             );
             Ok(())
         }

@@ -1,16 +1,9 @@
-//! `cargo xtask train`: PPO or PPO-GRU on an OmniWheel scenario, with a progress bar,
-//! per-update metrics, checkpoints and resume.
+//! `cargo xtask train`: one training run (`omninav_lab::train`) of a config, with a
+//! progress bar, into `results/train/<config>/` or `--out`.
 
-use anyhow::Context;
-use indicatif::{ProgressBar, ProgressStyle};
-use omninav_agent::checkpoint;
-use omninav_agent::{
-    Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic, PolicyKind, TrainConfig,
-    Trainer, UpdateMetrics,
-};
-use omninav_env::{Env, EnvError, FrameStack, OmniWheel, OmniWheelConfig, Snapshot, StepInfo};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use omninav_agent::{Backend, TrainConfig};
+use omninav_env::OmniWheelConfig;
+use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct TrainArgs {
@@ -32,31 +25,6 @@ pub struct TrainArgs {
     /// Override the config's seed.
     #[arg(long)]
     seed: Option<u64>,
-}
-
-const CSV_HEADER: &str = "update,steps,episodes,mean_return,success_rate,steps_per_second,actor_lr,log_std_mean,policy_loss,value_loss,entropy,approx_kl,clip_fraction,grad_norm,explained_variance,epochs_run";
-
-fn csv_row(m: &UpdateMetrics) -> String {
-    let p = &m.ppo;
-    format!(
-        "{},{},{},{:.3},{:.4},{:.1},{:.3e},{:.4},{:.5},{:.5},{:.4},{:.6},{:.4},{:.4},{:.4},{}",
-        m.update,
-        m.steps,
-        m.episodes,
-        m.mean_return,
-        m.success_rate,
-        m.steps_per_second,
-        m.actor_lr,
-        m.log_std_mean,
-        p.policy_loss,
-        p.value_loss,
-        p.entropy,
-        p.approx_kl,
-        p.clip_fraction,
-        p.grad_norm,
-        p.explained_variance,
-        p.epochs_run
-    )
 }
 
 pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
@@ -82,153 +50,16 @@ pub fn run(args: &TrainArgs) -> anyhow::Result<()> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "run".into());
-    let out = args.out.clone().unwrap_or_else(|| {
-        crate::experiments::repo_root()
-            .join("results/train")
-            .join(name)
-    });
-    train(config, env_config, &out, args.backend, args.resume)
-}
-
-/// Trains `config` on `env_config` into `out` (metrics.csv, config.ron, env.ron,
-/// checkpoint/), continuing from `out/checkpoint` when `resume` is set and one exists.
-pub fn train(
-    config: TrainConfig,
-    env_config: OmniWheelConfig,
-    out: &Path,
-    backend: Backend,
-    resume: bool,
-) -> anyhow::Result<()> {
-    // A frame-stacked policy trains on environments that stack their observations; the
-    // plain ones keep the bare environment (and its checkpoints' format).
-    let k = config.policy.frame_stack;
-    let plain = |c: &OmniWheelConfig| OmniWheel::new(c.clone());
-    let stacked = |c: &OmniWheelConfig| OmniWheel::new(c.clone()).map(|e| FrameStack::new(e, k));
-    match (config.policy.kind, k > 1) {
-        (PolicyKind::Mlp, false) => {
-            run_with::<MlpActorCritic, _>(config, env_config, out, backend, resume, plain)
-        }
-        (PolicyKind::Gru, false) => {
-            run_with::<GruActorCritic, _>(config, env_config, out, backend, resume, plain)
-        }
-        (PolicyKind::Lstm, false) => {
-            run_with::<LstmActorCritic, _>(config, env_config, out, backend, resume, plain)
-        }
-        (PolicyKind::Mlp, true) => {
-            run_with::<MlpActorCritic, _>(config, env_config, out, backend, resume, stacked)
-        }
-        (PolicyKind::Gru, true) => {
-            run_with::<GruActorCritic, _>(config, env_config, out, backend, resume, stacked)
-        }
-        (PolicyKind::Lstm, true) => {
-            run_with::<LstmActorCritic, _>(config, env_config, out, backend, resume, stacked)
-        }
-    }
-}
-
-fn run_with<P: BuildPolicy, E>(
-    config: TrainConfig,
-    env_config: OmniWheelConfig,
-    out: &Path,
-    backend: Backend,
-    resume: bool,
-    make: impl Fn(&OmniWheelConfig) -> Result<E, EnvError>,
-) -> anyhow::Result<()>
-where
-    E: Env<Info = StepInfo> + Snapshot + Send,
-{
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let checkpoint = out.join("checkpoint");
-    let envs = || -> anyhow::Result<Vec<E>> {
-        (0..config.ppo.num_envs)
-            .map(|_| make(&env_config).map_err(Into::into))
-            .collect()
-    };
-    let device = backend.device();
-    let resuming = resume
-        && checkpoint::checkpoint_to_read(&checkpoint)
-            .join(checkpoint::STATE_FILE)
-            .exists();
-    let mut trainer = if resuming {
-        let mut t = Trainer::<P, E>::resume(&checkpoint, envs()?, device)?;
-        t.config.total_steps = config.total_steps;
-        t
-    } else {
-        Trainer::<P, E>::new(config.clone(), envs()?, device)?
-    };
-    let pretty = ron::ser::PrettyConfig::default();
-    std::fs::write(
-        out.join("config.ron"),
-        ron::ser::to_string_pretty(&trainer.config, pretty)?,
-    )?;
-    std::fs::write(
-        out.join("env.ron"),
-        ron::ser::to_string_pretty(&env_config, ron::ser::PrettyConfig::default())?,
-    )?;
-
-    let metrics_path = out.join("metrics.csv");
-    // Rows written after the checkpoint a resumed run starts from are dropped: the
-    // resumed run writes them again, identically.
-    let kept: Vec<String> = if resuming {
-        std::fs::read_to_string(&metrics_path)
-            .unwrap_or_default()
-            .lines()
-            .skip(1)
-            .filter(|l| {
-                l.split(',')
-                    .next()
-                    .and_then(|u| u.parse::<usize>().ok())
-                    .is_some_and(|u| u <= trainer.updates())
-            })
-            .map(str::to_string)
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let mut metrics = std::fs::File::create(&metrics_path)?;
-    writeln!(metrics, "{CSV_HEADER}")?;
-    for row in kept {
-        writeln!(metrics, "{row}")?;
-    }
-
-    let total = trainer.total_updates() as u64;
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} updates  {msg}",
-        )
-        .expect("valid template"),
-    );
-    bar.set_position(trainer.updates() as u64);
-    println!(
-        "training {:?} policy for {} steps ({} updates of {} transitions) on {}",
-        trainer.config.policy.kind,
-        trainer.config.total_steps,
-        total,
-        trainer.config.ppo.rollout_len() * trainer.config.ppo.num_envs,
-        out.display()
-    );
-    let start = std::time::Instant::now();
-    let first_step = trainer.steps();
-    while !trainer.is_done() {
-        let m = trainer.train_update()?;
-        writeln!(metrics, "{}", csv_row(&m))?;
-        let overall = (m.steps - first_step) as f64 / start.elapsed().as_secs_f64();
-        bar.set_message(format!(
-            "{:.0} steps/s  return {:.0}  success {:.0}%  kl {:.4}",
-            overall,
-            m.mean_return,
-            100.0 * m.success_rate,
-            m.ppo.approx_kl
-        ));
-        bar.inc(1);
-        if trainer.updates() % trainer.config.checkpoint_every.max(1) == 0 {
-            trainer.save(&checkpoint)?;
-        }
-    }
-    trainer.save(&checkpoint)?;
-    bar.finish();
-    println!("metrics:    {}", metrics_path.display());
-    println!("checkpoint: {}", checkpoint.display());
-    Ok(())
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| omninav_lab::repo_root().join("results/train").join(name));
+    omninav_lab::train::train(
+        config,
+        env_config,
+        &out,
+        args.backend,
+        args.resume,
+        &crate::term::Terminal,
+    )
 }

@@ -12,7 +12,7 @@ pub use crate::validate::ConfigError;
 use crate::validate::require_positive;
 use crate::vec_env::derive_seed;
 use omninav_kinematics::{Footprint, RobotConfig};
-use omninav_world::{LidarConfig, Scenario, ScenarioError, ScenarioGenerator};
+use omninav_world::{LidarConfig, Scenario, ScenarioError, ScenarioGenerator, Span};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::de::DeserializeOwned;
@@ -237,6 +237,37 @@ pub struct OmniWheelConfig {
 }
 
 impl OmniWheelConfig {
+    /// This config with every moving obstacle at `speed` (m/s): a generated scenario's
+    /// speed range collapsed to it, a fixed scenario's movers set to it, each source of
+    /// a mixture alike. The speed sweeps (E2d, the memory ablation) are built from it.
+    pub fn with_mover_speed(&self, speed: f32) -> Self {
+        fn set(source: &mut ScenarioSource, speed: f32) {
+            match source {
+                ScenarioSource::Generated(g) => g.movers.speed = Span(speed, speed),
+                ScenarioSource::Fixed(s) => {
+                    s.moving_obstacles.iter_mut().for_each(|m| m.speed = speed)
+                }
+                ScenarioSource::Mixture(entries) => {
+                    entries.iter_mut().for_each(|e| set(&mut e.scenario, speed))
+                }
+            }
+        }
+        let mut c = self.clone();
+        set(&mut c.scenario, speed);
+        c
+    }
+
+    /// This config with the realism filters on at inertia lag `tau` (s, linear and
+    /// angular alike) and friction coefficient `mu`: one cell of the E4a grid.
+    pub fn with_realism(&self, tau: f32, mu: f32) -> Self {
+        let mut c = self.clone();
+        c.realism.enabled = true;
+        c.realism.tau_linear = tau;
+        c.realism.tau_angular = tau;
+        c.realism.mu = mu;
+        c
+    }
+
     /// The paper's defaults with the given scenario source.
     pub fn with_scenario(scenario: ScenarioSource) -> Self {
         Self {

@@ -1,0 +1,108 @@
+//! Evaluations kept between runs: each output is stored under `<dir>/work/<key>.json`
+//! beside the inputs it was computed from and reused only for exactly those inputs; the
+//! cache also counts the seconds of evaluation behind an experiment's numbers.
+
+use crate::files::write_atomic;
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use serde_json::{Value, json};
+use std::cell::Cell;
+use std::path::Path;
+use std::time::Instant;
+
+/// The evaluation cache of one process; its count of seconds restarts with each
+/// experiment.
+#[derive(Default)]
+pub struct Cache {
+    /// Seconds of evaluation behind the current experiment's numbers, cached or not, so
+    /// that a report rebuilt from cached episodes still says what its numbers cost.
+    work_s: Cell<f64>,
+}
+
+impl Cache {
+    /// `f()`, or its stored output when `<dir>/work/<key>.json` was written for the
+    /// same `inputs`. `--force` does not bypass this: the same inputs give the same
+    /// records, so recomputing them would only cost time.
+    pub fn get_or_run<T: Serialize + DeserializeOwned>(
+        &self,
+        dir: &Path,
+        key: &str,
+        inputs: &Value,
+        f: impl FnOnce() -> anyhow::Result<T>,
+    ) -> anyhow::Result<T> {
+        let path = dir.join("work").join(format!("{key}.json"));
+        if let Ok(bytes) = std::fs::read(&path)
+            && let Ok(stored) = serde_json::from_slice::<Value>(&bytes)
+            && stored["inputs"] == *inputs
+            && let Ok(out) = serde_json::from_value::<T>(stored["output"].clone())
+        {
+            self.add_work(stored["seconds"].as_f64().unwrap_or(0.0));
+            return Ok(out);
+        }
+        let start = Instant::now();
+        let out = f()?;
+        let seconds = start.elapsed().as_secs_f64();
+        self.add_work(seconds);
+        write_atomic(
+            &path,
+            serde_json::to_string(
+                &json!({ "inputs": inputs, "seconds": seconds, "output": &out }),
+            )?
+            .as_bytes(),
+        )?;
+        Ok(out)
+    }
+
+    /// Seconds of evaluation behind the outputs returned since [`Cache::restart_count`].
+    pub fn work_s(&self) -> f64 {
+        self.work_s.get()
+    }
+
+    /// Starts counting an experiment's evaluation seconds from zero.
+    pub fn restart_count(&self) {
+        self.work_s.set(0.0);
+    }
+
+    fn add_work(&self, seconds: f64) {
+        self.work_s.set(self.work_s.get() + seconds);
+    }
+}
+
+/// `v` as it reads back from JSON text. An `f32` turned straight into a `Value` widens
+/// to f64 (0.99 becomes 0.9900000095367432) while its text is "0.99", so stored and
+/// fresh inputs only compare equal in this form.
+pub fn canonical(v: &impl Serialize) -> Value {
+    serde_json::to_string(v)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or(Value::Null)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cached_work_is_reused_only_for_the_same_inputs() {
+        let dir = tempfile::tempdir().unwrap();
+        let cache = Cache::default();
+        let calls = std::cell::Cell::new(0);
+        let run = |x: u32| {
+            cache
+                .get_or_run(dir.path(), "k", &json!({ "x": x }), || {
+                    calls.set(calls.get() + 1);
+                    Ok(x * 2)
+                })
+                .unwrap()
+        };
+        assert_eq!(run(1), 2);
+        assert_eq!(run(1), 2);
+        assert_eq!(calls.get(), 1, "same inputs: computed once");
+        assert_eq!(run(2), 4);
+        assert_eq!(calls.get(), 2, "other inputs: computed again");
+        // A truncated file (a run killed while writing it by a non-atomic writer) is redone.
+        std::fs::write(dir.path().join("work/k.json"), b"{\"inputs\": {\"x\"").unwrap();
+        assert_eq!(run(2), 4);
+        assert_eq!(calls.get(), 3);
+    }
+}

@@ -1,0 +1,213 @@
+//! Episodes as the experiments use them: the batches to run, the per-episode CSV, and
+//! one recorded episode with what its figures read off it (path, time marks, turning,
+//! the map it ran on).
+
+use crate::planner::Trained;
+use crate::planner::{self, Planner};
+use omninav_env::harness::{EpisodeRecord, TrajectoryStep};
+use omninav_plot as plot;
+use omninav_world::{Part, Scenario};
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+/// One batch of episodes to run: a planner, the key of its cached records, and the
+/// training seed when the planner is a learned policy.
+#[derive(Clone, Debug)]
+pub struct Run {
+    pub planner: Planner,
+    pub key: String,
+    pub train_seed: Option<u64>,
+}
+
+impl Run {
+    /// A planner without training seeds.
+    pub fn planner(planner: &Planner, key: String) -> Vec<Run> {
+        vec![Run {
+            planner: planner.clone(),
+            key,
+            train_seed: None,
+        }]
+    }
+
+    /// One run per training seed of a policy; `key` names each seed's cache entry.
+    pub fn policies(trained: &[Trained], key: impl Fn(u64) -> String) -> Vec<Run> {
+        trained
+            .iter()
+            .map(|t| Run {
+                planner: t.planner(),
+                key: key(t.train_seed),
+                train_seed: Some(t.train_seed),
+            })
+            .collect()
+    }
+}
+
+/// The per-episode CSV of an experiment: the columns of the current condition (`extra`,
+/// e.g. the obstacle speed), the planner and training seed, then the record.
+#[derive(Default)]
+pub struct EpisodesCsv {
+    text: String,
+    pub extra: Vec<(&'static str, String)>,
+}
+
+impl EpisodesCsv {
+    pub fn push(&mut self, planner: &str, train_seed: Option<u64>, records: &[EpisodeRecord]) {
+        let mut cols = self.extra.clone();
+        cols.push(("planner", planner.to_string()));
+        cols.push((
+            "train_seed",
+            train_seed.map_or(String::new(), |s| s.to_string()),
+        ));
+        let csv = planner::records_csv(records, &cols);
+        if self.text.is_empty() {
+            self.text = csv;
+        } else {
+            self.text
+                .extend(csv.lines().skip(1).map(|l| format!("{l}\n")));
+        }
+    }
+
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+}
+
+/// A recorded episode for figures.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Episode {
+    pub planner: String,
+    pub record: EpisodeRecord,
+    pub steps: Vec<TrajectoryStep>,
+    pub scenario: Scenario,
+}
+
+impl Episode {
+    pub fn path(&self) -> Vec<(f64, f64)> {
+        std::iter::once(self.scenario.start.position())
+            .chain(self.steps.iter().map(|s| s.pose.position()))
+            .map(|p| (p.x as f64, p.y as f64))
+            .collect()
+    }
+
+    /// Time stamps every `every` seconds along the path, at most eight of them: a
+    /// robot stuck for minutes would otherwise bury its path under labels.
+    pub fn marks(&self, dt: f32, every: f32) -> Vec<((f64, f64), String)> {
+        let stride = ((every / dt).round() as usize)
+            .max(self.steps.len().div_ceil(8))
+            .max(1);
+        self.steps
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| (i + 1) % stride == 0)
+            .map(|(_, s)| {
+                let p = s.pose.position();
+                (
+                    (p.x as f64, p.y as f64),
+                    format!("{:.0}s", s.step as f32 * dt),
+                )
+            })
+            .collect()
+    }
+
+    /// Total turning of the direction of travel (rad): how much a path zig-zags.
+    pub fn total_turning(&self) -> f64 {
+        let pts = self.path();
+        let dirs: Vec<f64> = pts
+            .windows(2)
+            .filter_map(|w| {
+                let (dx, dy) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
+                (dx.hypot(dy) > 1e-3).then(|| dy.atan2(dx))
+            })
+            .collect();
+        dirs.windows(2)
+            .map(|w| {
+                let d = w[1] - w[0];
+                (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+            })
+            .map(f64::abs)
+            .sum()
+    }
+
+    pub fn json(&self) -> Value {
+        let r = &self.record;
+        json!({
+            "planner": self.planner,
+            "seed": r.seed,
+            "success": r.success,
+            "collisions": r.collisions,
+            "targets_reached": r.targets_reached,
+            "targets": r.targets,
+            "steps": r.steps,
+            "reward": r.reward,
+            "path_length": r.path_length,
+            "mean_linear_speed": r.mean_linear_speed,
+            "total_turning_rad": self.total_turning(),
+            "error": r.error,
+        })
+    }
+}
+
+/// The map of a scenario with the given paths, mover snapshots at the given steps.
+pub fn map_of(
+    title: &str,
+    scenario: &Scenario,
+    paths: Vec<plot::PathDraw>,
+    snapshots: &[(&Episode, usize)],
+    dt: f32,
+) -> plot::MapChart {
+    let p = |v: glam::Vec2| (v.x as f64, v.y as f64);
+    let statics = scenario
+        .static_obstacles
+        .iter()
+        .flat_map(|s| s.parts().unwrap_or_default())
+        .map(|part| match part {
+            Part::Disc { center, radius } => plot::MapShape::Circle {
+                center: p(center),
+                radius: radius as f64,
+            },
+            Part::Convex(c) => {
+                plot::MapShape::Polygon(c.vertices().iter().map(|v| p(*v)).collect())
+            }
+        })
+        .collect();
+    let movers = scenario
+        .moving_obstacles
+        .iter()
+        .enumerate()
+        .map(|(i, m)| plot::MoverDraw {
+            segment: (p(m.start), p(m.end)),
+            radius: m.radius as f64,
+            snapshots: snapshots
+                .iter()
+                .filter_map(|(e, step)| {
+                    let s = e.steps.get(*step)?;
+                    Some((
+                        p(*s.movers.get(i)?),
+                        Some(format!("{:.0}s", (s.step as f32) * dt)),
+                    ))
+                })
+                .collect(),
+        })
+        .collect();
+    plot::MapChart {
+        title: title.to_string(),
+        bounds: (p(scenario.bounds.min), p(scenario.bounds.max)),
+        statics,
+        movers,
+        paths,
+        start: p(scenario.start.position()),
+        targets: scenario.targets.iter().map(|t| p(*t)).collect(),
+    }
+}
+/// The drawn paths of `episodes` on a map figure: each planner's route with a mark
+/// every 5 s (`dt` the step length).
+pub fn path_draws(episodes: &[Episode], dt: f32) -> Vec<plot::PathDraw> {
+    episodes
+        .iter()
+        .map(|e| plot::PathDraw {
+            name: e.planner.clone(),
+            points: e.path(),
+            marks: e.marks(dt, 5.0),
+        })
+        .collect()
+}

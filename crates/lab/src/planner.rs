@@ -1,0 +1,386 @@
+//! Naming a planner as data, building its controller, and running seeded episodes of
+//! it through the one harness on several threads: what `evaluate` and every
+//! experiment share.
+
+use crate::progress::Task;
+use anyhow::Context;
+use omninav_agent::checkpoint;
+use omninav_agent::{
+    ActionMode, Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic,
+    PolicyController, PolicyKind,
+};
+use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig};
+use omninav_env::harness::{Controller, EpisodeRecord, evaluate};
+use omninav_env::{ACTION_DIM, GoToGoal, ObservationLayout, OmniWheelConfig, RewardTerms};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// A trained policy on disk, identified by the hash of its model file so that cached
+/// evaluations of an older policy are never taken for this one. burn writes a random id
+/// per parameter into the file, so the same weights trained twice hash differently: a
+/// retrained policy is always evaluated again, never mistaken for another.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PolicyRef {
+    pub name: String,
+    pub kind: PolicyKind,
+    pub checkpoint: PathBuf,
+    pub steps: u64,
+    pub model_hash: String,
+    /// How it is scored. Left out of the serialised form when it is the mean action, so
+    /// that results cached before sampled scoring existed keep their keys.
+    #[serde(default, skip_serializing_if = "is_mean")]
+    pub actions: ActionMode,
+}
+
+fn is_mean(a: &ActionMode) -> bool {
+    *a == ActionMode::Mean
+}
+
+impl PolicyRef {
+    /// Opens the checkpoint folder `dir` (or its previous copy if a save was cut short).
+    pub fn open(dir: &Path, name: Option<&str>) -> anyhow::Result<Self> {
+        let dir = checkpoint::checkpoint_to_read(dir);
+        let state_path = dir.join(checkpoint::STATE_FILE);
+        let state = std::fs::read(&state_path)
+            .with_context(|| format!("reading {}", state_path.display()))?;
+        let head: serde_json::Value = serde_json::from_slice(&state)
+            .with_context(|| format!("parsing {}", state_path.display()))?;
+        let kind: PolicyKind = serde_json::from_value(head["config"]["policy"]["kind"].clone())
+            .with_context(|| format!("{}: no policy kind", state_path.display()))?;
+        let steps = head["steps"].as_u64().unwrap_or(0);
+        let weights = dir.join(checkpoint::MODEL_FILE);
+        let bytes =
+            std::fs::read(&weights).with_context(|| format!("reading {}", weights.display()))?;
+        let stack = head["config"]["policy"]["frame_stack"]
+            .as_u64()
+            .unwrap_or(1);
+        let default_name = match (kind, stack) {
+            (PolicyKind::Mlp, 1) => "PPO".to_string(),
+            (PolicyKind::Gru, 1) => "PPO-GRU".to_string(),
+            (PolicyKind::Mlp, k) => format!("PPO-stack{k}"),
+            (PolicyKind::Gru, k) => format!("PPO-GRU-stack{k}"),
+            (PolicyKind::Lstm, 1) => "PPO-LSTM".to_string(),
+            (PolicyKind::Lstm, k) => format!("PPO-LSTM-stack{k}"),
+        };
+        Ok(Self {
+            name: name.map(str::to_string).unwrap_or(default_name),
+            kind,
+            checkpoint: dir,
+            steps,
+            model_hash: format!("{:016x}", fnv1a(&bytes)),
+            actions: ActionMode::Mean,
+        })
+    }
+
+    /// The same policy scored with `actions`.
+    pub fn with_actions(mut self, actions: ActionMode) -> Self {
+        self.actions = actions;
+        self
+    }
+}
+
+/// One trained policy of one seed, with the folder its training wrote.
+#[derive(Clone, Debug)]
+pub struct Trained {
+    pub train_seed: u64,
+    pub dir: PathBuf,
+    pub policy: PolicyRef,
+}
+
+impl Trained {
+    pub fn planner(&self) -> Planner {
+        Planner::Policy(self.policy.clone())
+    }
+}
+
+/// 64-bit FNV-1a: enough to tell two sets of weights apart, with no dependency.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// A controller described as data: cheap to clone, shareable across threads, and
+/// serialisable into the key of a cached result.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Planner {
+    /// The scripted reference (SPEC §9), at the episode's speed limits.
+    GoToGoal,
+    Apf(ApfConfig),
+    AStar(AStarConfig),
+    Dwa(DwaConfig),
+    Policy(PolicyRef),
+}
+
+impl Planner {
+    pub fn name(&self) -> String {
+        match self {
+            Planner::GoToGoal => "go-to-goal".into(),
+            Planner::Apf(_) => "APF".into(),
+            Planner::AStar(_) => "A*".into(),
+            Planner::Dwa(_) => "DWA".into(),
+            Planner::Policy(p) => p.name.clone(),
+        }
+    }
+
+    /// A fresh controller for episodes of `env`. Each worker thread builds its own: burn
+    /// models and planner scratch space are not shared.
+    pub fn build(
+        &self,
+        backend: Backend,
+        env: &OmniWheelConfig,
+    ) -> anyhow::Result<Box<dyn Controller>> {
+        let obs_dim = ObservationLayout::of(env).dim();
+        Ok(match self {
+            Planner::GoToGoal => Box::new(GoToGoal::new(env.robot.limits)),
+            Planner::Apf(c) => Box::new(Apf::new(*c)),
+            Planner::AStar(c) => Box::new(AStar::new(*c)),
+            Planner::Dwa(c) => Box::new(Dwa::new(*c)),
+            Planner::Policy(p) => match p.kind {
+                PolicyKind::Mlp => policy::<MlpActorCritic>(p, obs_dim, backend)?,
+                PolicyKind::Gru => policy::<GruActorCritic>(p, obs_dim, backend)?,
+                PolicyKind::Lstm => policy::<LstmActorCritic>(p, obs_dim, backend)?,
+            },
+        })
+    }
+}
+
+/// The trained policy `p` refers to, named and scored as `p` says.
+fn policy<P: BuildPolicy + 'static>(
+    p: &PolicyRef,
+    obs_dim: usize,
+    backend: Backend,
+) -> anyhow::Result<Box<dyn Controller>> {
+    Ok(Box::new(
+        PolicyController::<P>::load(&p.checkpoint, obs_dim, ACTION_DIM, backend.device())?
+            .with_name(p.name.clone())
+            .with_actions(p.actions),
+    ))
+}
+
+/// One episode per seed of `planner` on `env`, spread over `jobs` threads. Episodes
+/// are independent (each resets the environment with its seed and the controller), so
+/// the records — timing fields aside — do not depend on `jobs`; they come back in
+/// seed order.
+pub fn run_episodes(
+    planner: &Planner,
+    env: &OmniWheelConfig,
+    seeds: &[u64],
+    backend: Backend,
+    jobs: usize,
+    bar: &dyn Task,
+) -> anyhow::Result<Vec<EpisodeRecord>> {
+    let jobs = jobs.clamp(1, seeds.len().max(1));
+    let wins = Mutex::new(0usize);
+    let done = Mutex::new(0usize);
+    let mut slots: Vec<Option<EpisodeRecord>> = vec![None; seeds.len()];
+    let results: Vec<anyhow::Result<Vec<(usize, EpisodeRecord)>>> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..jobs)
+            .map(|w| {
+                let (wins, done) = (&wins, &done);
+                s.spawn(move || -> anyhow::Result<Vec<(usize, EpisodeRecord)>> {
+                    let mut ctl = planner.build(backend, env)?;
+                    let mut out = Vec::new();
+                    for (i, &seed) in seeds.iter().enumerate().skip(w).step_by(jobs) {
+                        let e = evaluate(ctl.as_mut(), env, &[seed], false)?;
+                        let r = e.records.into_iter().next().expect("one seed, one record");
+                        let (mut k, mut n) = (wins.lock().unwrap(), done.lock().unwrap());
+                        *k += r.success as usize;
+                        *n += 1;
+                        bar.set_message(format!("success {:.1}%", 100.0 * *k as f64 / *n as f64));
+                        bar.inc(1);
+                        out.push((i, r));
+                    }
+                    Ok(out)
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|h| h.join().expect("evaluation worker panicked"))
+            .collect()
+    });
+    for r in results {
+        for (i, rec) in r? {
+            slots[i] = Some(rec);
+        }
+    }
+    Ok(slots
+        .into_iter()
+        .map(|r| r.expect("every seed ran"))
+        .collect())
+}
+
+/// `v` as one CSV field (RFC 4180): quoted when it holds a comma, a quote or a line
+/// break, as the arms' names of the protocol study do ("PPO-GRU, raw obs").
+pub fn csv_field(v: &str) -> std::borrow::Cow<'_, str> {
+    if v.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", v.replace('"', "\"\"")).into()
+    } else {
+        v.into()
+    }
+}
+
+/// Per-episode records as CSV, one row per episode, every reward term a column.
+pub fn records_csv(records: &[EpisodeRecord], extra: &[(&str, String)]) -> String {
+    let mut s = String::new();
+    for (k, _) in extra {
+        write!(s, "{k},").unwrap();
+    }
+    s.push_str(
+        "seed,success,collisions,contact_steps,mover_contact_steps,targets_reached,targets,steps,timed_out,idle_steps,reward,path_length,turning,mean_linear_speed,mean_heading_error,mean_plan_us,max_plan_us",
+    );
+    for n in RewardTerms::NAMES {
+        write!(s, ",{n}").unwrap();
+    }
+    s.push_str(",error\n");
+    for r in records {
+        for (_, v) in extra {
+            write!(s, "{},", csv_field(v)).unwrap();
+        }
+        write!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.4},{:.4},{:.2},{:.2}",
+            r.seed,
+            r.success,
+            r.collisions,
+            r.contact_steps,
+            r.mover_contact_steps,
+            r.targets_reached,
+            r.targets,
+            r.steps,
+            r.timed_out,
+            r.idle_steps,
+            r.reward,
+            r.path_length,
+            r.turning,
+            r.mean_linear_speed,
+            r.mean_heading_error,
+            r.mean_plan_us,
+            r.max_plan_us
+        )
+        .unwrap();
+        for t in r.terms.values() {
+            write!(s, ",{t:.3}").unwrap();
+        }
+        writeln!(s, ",{}", r.error.as_deref().unwrap_or("").replace(',', ";")).unwrap();
+    }
+    s
+}
+
+/// The CPU's model name as the OS reports it (`/proc/cpuinfo` on Linux), with the
+/// instruction-set extensions that change which kernels the matrix products take and
+/// the L1 data cache (size, associativity) that gemm sizes its blocks from.
+pub fn cpu_model() -> String {
+    let info = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let field = |key: &str| {
+        info.lines()
+            .find(|l| l.starts_with(key))
+            .and_then(|l| l.split_once(':'))
+            .map(|(_, v)| v.trim().to_string())
+    };
+    let name = field("model name").unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    let flags = field("flags").unwrap_or_default();
+    let simd: Vec<&str> = ["avx2", "fma", "avx512f"]
+        .into_iter()
+        .filter(|f| flags.split_whitespace().any(|x| x == *f))
+        .collect();
+    // gemm sizes its blocks from the L1d (docs/RELIABILITY.md), so a result names it.
+    let l1d = ["index0", "index1"].iter().find_map(|i| {
+        let dir = std::path::Path::new("/sys/devices/system/cpu/cpu0/cache").join(i);
+        let read = |f: &str| std::fs::read_to_string(dir.join(f)).ok();
+        if read("type")?.trim() != "Data" {
+            return None;
+        }
+        let ways = read("ways_of_associativity").unwrap_or_default();
+        Some(format!("L1d {} {}-way", read("size")?.trim(), ways.trim()))
+    });
+    let features: Vec<String> = simd.iter().map(|s| s.to_string()).chain(l1d).collect();
+    if features.is_empty() {
+        name
+    } else {
+        format!("{name} ({})", features.join(", "))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_do_not_depend_on_the_number_of_workers() {
+        let env = OmniWheelConfig::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/env/table6.ron"),
+        )
+        .unwrap();
+        let seeds: Vec<u64> = (0..5).collect();
+        let planner = Planner::Apf(ApfConfig::default());
+        let bar = crate::Quiet;
+        let strip = |mut rs: Vec<EpisodeRecord>| {
+            for r in &mut rs {
+                r.mean_plan_us = 0.0;
+                r.max_plan_us = 0.0;
+            }
+            rs
+        };
+        let one = strip(run_episodes(&planner, &env, &seeds, Backend::default(), 1, &bar).unwrap());
+        let three =
+            strip(run_episodes(&planner, &env, &seeds, Backend::default(), 3, &bar).unwrap());
+        assert_eq!(one, three);
+        assert_eq!(
+            one.iter().map(|r| r.seed).collect::<Vec<_>>(),
+            seeds,
+            "seed order"
+        );
+    }
+
+    #[test]
+    fn csv_has_one_row_per_record_and_the_extra_columns() {
+        let r = EpisodeRecord {
+            seed: 7,
+            success: true,
+            collisions: 0,
+            targets_reached: 1,
+            targets: 1,
+            steps: 10,
+            reward: 1.0,
+            terms: RewardTerms::default(),
+            path_length: 2.0,
+            timed_out: false,
+            contact_steps: 0,
+            mover_contact_steps: 0,
+            idle_steps: 3,
+            turning: 0.5,
+            mean_linear_speed: 1.0,
+            mean_heading_error: 0.1,
+            mean_plan_us: 1.0,
+            max_plan_us: 2.0,
+            error: Some("a, b".into()),
+        };
+        let csv = records_csv(&[r.clone(), r.clone()], &[("speed", "1.5".into())]);
+        let lines: Vec<_> = csv.lines().collect();
+        assert_eq!(lines.len(), 3);
+        assert!(lines[0].starts_with("speed,seed,success"));
+        assert!(lines[1].starts_with("1.5,7,true"));
+        assert_eq!(
+            lines[0].split(',').count(),
+            lines[1].split(',').count(),
+            "the comma in the error is escaped"
+        );
+        // A label with a comma is one quoted field.
+        let csv = records_csv(
+            std::slice::from_ref(&r),
+            &[("planner", "PPO, raw obs".into())],
+        );
+        assert!(
+            csv.lines()
+                .nth(1)
+                .unwrap()
+                .starts_with("\"PPO, raw obs\",7,true")
+        );
+        assert_eq!(csv_field("a \"b\""), "\"a \"\"b\"\"\"");
+        assert_eq!(csv_field("plain"), "plain");
+    }
+}

@@ -1,0 +1,459 @@
+//! Experiment profiles: every budget, episode count and grid of the paper's experiments
+//! and of the studies beyond it, read from `configs/experiments/<profile>.ron`, and the
+//! experiments themselves by name.
+//!
+//! This is the one module that knows every study: it reads the whole file (each
+//! section's type lives beside its study), builds the [`Ctx`] from the shared part, and
+//! runs an experiment, or all of the paper's in order ([`reproduce`]).
+
+use crate::ctx::Ctx;
+use crate::options::{RunOptions, configs_dir, shown};
+use crate::progress::Progress;
+use crate::report::{publish, write_overview};
+use crate::settings::{BaselineFiles, PolicyFiles, Settings};
+use crate::studies::{ablation, compare, dynamic, generalise, memory, protocol, sweep};
+use anyhow::Context;
+use omninav_agent::ActionMode;
+use omninav_env::config::{ConfigError, load_ron};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// One profile: every experiment's budget.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    /// Training seeds per learned policy; tables report mean and spread over them.
+    pub seeds: usize,
+    /// Episode k of an evaluation uses seed `first_seed + k`, for every planner.
+    #[serde(default)]
+    pub first_seed: u64,
+    /// Caps every evaluation episode (the smoke profile's shortcut); `None` keeps each
+    /// environment file's own limit.
+    #[serde(default)]
+    pub max_steps: Option<u32>,
+    /// How the learned policies are scored: `Mean` (the default) or `Sampled` (seeded per
+    /// episode). docs/AGENT.md says why the default is what it is.
+    #[serde(default)]
+    pub policy_actions: ActionMode,
+    pub policies: PolicyFiles,
+    /// A folder of pretrained policies (`<slug>-seed<k>/` with model.bpk, state.json,
+    /// env.ron, metrics.csv), relative to this file. A policy there of exactly the
+    /// profile's config and environment is used instead of training one (`--retrain`
+    /// trains anyway); a missing or different one is trained as usual.
+    #[serde(default)]
+    pub pretrained: Option<String>,
+    pub baselines: BaselineFiles,
+    pub ablation: ablation::Ablation,
+    pub compare_baselines: compare::CompareBaselines,
+    pub dynamic_test: dynamic::DynamicTest,
+    pub sweep_friction_inertia: sweep::SweepFrictionInertia,
+    /// The evaluation-protocol study (`cargo xtask protocol-study`); optional in a
+    /// profile of your own.
+    #[serde(default)]
+    pub protocol_study: Option<protocol::ProtocolStudy>,
+    /// The memory ablation (`cargo xtask memory-ablation`, issue 16); optional in a
+    /// profile of your own.
+    #[serde(default)]
+    pub memory_ablation: Option<memory::MemoryAblation>,
+    /// The generalisation study (`cargo xtask generalise`, issue 15); optional in a
+    /// profile of your own.
+    #[serde(default)]
+    pub generalise: Option<generalise::Generalise>,
+}
+
+impl Profile {
+    /// The part every study shares.
+    pub fn settings(&self) -> Settings {
+        Settings {
+            seeds: self.seeds,
+            first_seed: self.first_seed,
+            max_steps: self.max_steps,
+            policy_actions: self.policy_actions,
+            policies: self.policies.clone(),
+            pretrained: self.pretrained.clone(),
+            baselines: self.baselines.clone(),
+        }
+    }
+
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let p: Profile = load_ron(path)?;
+        p.validate(path)?;
+        Ok(p)
+    }
+
+    fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        let at_least_one = |field: &str, v: u64| {
+            if v == 0 {
+                Err(ConfigError::invalid(file, field, "must be at least 1"))
+            } else {
+                Ok(())
+            }
+        };
+        at_least_one("seeds", self.seeds as u64)?;
+        at_least_one("ablation.table_episodes", self.ablation.table_episodes)?;
+        at_least_one(
+            "compare_baselines.nonconvex_episodes",
+            self.compare_baselines.nonconvex_episodes,
+        )?;
+        at_least_one(
+            "compare_baselines.speed_episodes",
+            self.compare_baselines.speed_episodes,
+        )?;
+        at_least_one("dynamic_test.episodes", self.dynamic_test.episodes)?;
+        at_least_one(
+            "sweep_friction_inertia.episodes",
+            self.sweep_friction_inertia.episodes,
+        )?;
+        if self.max_steps == Some(0) {
+            return Err(ConfigError::invalid(
+                file,
+                "max_steps",
+                "must be at least 1",
+            ));
+        }
+        self.compare_baselines
+            .speeds
+            .validate(file, "compare_baselines.speeds")?;
+        if self.compare_baselines.speeds.from < 0.0 {
+            return Err(ConfigError::invalid(
+                file,
+                "compare_baselines.speeds",
+                "speeds must not be negative",
+            ));
+        }
+        if let Some(p) = &self.protocol_study {
+            p.validate(file)?;
+        }
+        if let Some(m) = &self.memory_ablation {
+            m.validate(file, &self.policies)?;
+        }
+        if let Some(g) = &self.generalise {
+            g.validate(file, &self.policies)?;
+        }
+        let s = &self.sweep_friction_inertia;
+        s.taus.validate(file, "sweep_friction_inertia.taus")?;
+        s.mus.validate(file, "sweep_friction_inertia.mus")?;
+        if s.taus.from <= 0.0 || s.mus.from <= 0.0 {
+            return Err(ConfigError::invalid(
+                file,
+                "sweep_friction_inertia",
+                "tau and mu must be positive",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The experiments a profile runs, each with its own command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Experiment {
+    /// E1a–E1c: Fig. 10–11 and Table 6.
+    Ablation,
+    /// E2a–E2d: Fig. 12–15.
+    CompareBaselines,
+    /// E3: Table 7, Fig. 16–18.
+    DynamicTest,
+    /// E4a–E4b: Fig. 19–23.
+    SweepFrictionInertia,
+    /// Not in the paper: observation normalisation on/off, mean vs sampled actions.
+    ProtocolStudy,
+    /// Not in the paper (issue 16): when does memory matter?
+    MemoryAblation,
+    /// Not in the paper (issue 15): a generalist among trap and corridor families.
+    Generalise,
+}
+
+impl Experiment {
+    /// The paper's experiments, in the order [`reproduce`] runs them.
+    pub const PAPER: [Experiment; 4] = [
+        Experiment::Ablation,
+        Experiment::CompareBaselines,
+        Experiment::DynamicTest,
+        Experiment::SweepFrictionInertia,
+    ];
+
+    /// Its command's and its results folder's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Experiment::Ablation => ablation::NAME,
+            Experiment::CompareBaselines => compare::NAME,
+            Experiment::DynamicTest => dynamic::NAME,
+            Experiment::SweepFrictionInertia => sweep::NAME,
+            Experiment::ProtocolStudy => protocol::NAME,
+            Experiment::MemoryAblation => memory::NAME,
+            Experiment::Generalise => generalise::NAME,
+        }
+    }
+}
+
+/// A profile opened for running: the context every study is handed and the whole file.
+pub struct Lab {
+    pub ctx: Ctx,
+    pub profile: Profile,
+}
+
+impl Lab {
+    /// Reads the profile `options` name (with its overrides applied) and sets up the run.
+    pub fn open(options: &RunOptions, progress: Arc<dyn Progress>) -> anyhow::Result<Self> {
+        if !options.backend.available() {
+            anyhow::bail!(
+                "backend {:?} is not compiled in: run with `cargo run --release -p xtask --features {} -- ...`",
+                options.backend,
+                options.backend.feature()
+            );
+        }
+        let (profile_path, profile_name) = match &options.config {
+            Some(p) => (
+                p.clone(),
+                p.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "custom".into()),
+            ),
+            None => {
+                let name = format!("{:?}", options.profile).to_lowercase();
+                (configs_dir().join(format!("experiments/{name}.ron")), name)
+            }
+        };
+        let mut profile = Profile::load(&profile_path)?;
+        if let Some(s) = options.seeds {
+            anyhow::ensure!(s >= 1, "--seeds must be at least 1");
+            profile.seeds = s;
+        }
+        if let Some(a) = options.actions {
+            profile.policy_actions = a;
+        }
+        let ctx = Ctx::new(
+            options,
+            profile_path,
+            profile_name,
+            profile.settings(),
+            serde_json::to_value(&profile)?,
+            progress,
+        );
+        Ok(Self { ctx, profile })
+    }
+
+    /// Runs one experiment (skipped when its folder is complete for its inputs).
+    pub fn run(&self, experiment: Experiment) -> anyhow::Result<()> {
+        let (ctx, p) = (&self.ctx, &self.profile);
+        let missing =
+            |section: &str| format!("{} has no {section} section", shown(&ctx.profile_path));
+        match experiment {
+            Experiment::Ablation => ablation::run(ctx, &p.ablation),
+            Experiment::CompareBaselines => compare::run(ctx, &p.compare_baselines),
+            Experiment::DynamicTest => dynamic::run(ctx, &p.dynamic_test),
+            Experiment::SweepFrictionInertia => sweep::run(ctx, &p.sweep_friction_inertia),
+            Experiment::ProtocolStudy => {
+                let sec = p
+                    .protocol_study
+                    .as_ref()
+                    .with_context(|| missing("protocol_study"))?;
+                protocol::run(ctx, sec)
+            }
+            Experiment::MemoryAblation => {
+                let sec = p
+                    .memory_ablation
+                    .as_ref()
+                    .with_context(|| missing("memory_ablation"))?;
+                memory::run(ctx, sec)
+            }
+            Experiment::Generalise => {
+                let sec = p
+                    .generalise
+                    .as_ref()
+                    .with_context(|| missing("generalise"))?;
+                generalise::run(ctx, sec)
+            }
+        }
+    }
+
+    /// Every experiment of the paper in order, sharing the trained policies, then the
+    /// overview of which claims hold (and, with `publish`, a copy of every report,
+    /// summary and figure with the overview as README.md). Returns the overview's path.
+    pub fn reproduce(&self, publish_to: Option<&Path>) -> anyhow::Result<PathBuf> {
+        for e in Experiment::PAPER {
+            self.run(e)?;
+        }
+        let ctx = &self.ctx;
+        let all = Experiment::PAPER.map(Experiment::name);
+        let profile = ctx.results_name();
+        let overview = ctx.options.out.join(format!("overview-{profile}.md"));
+        write_overview(ctx, &all, &overview, |e| format!("{e}/{profile}/report.md"))?;
+        ctx.note(&format!("overview: {}", overview.display()));
+        if let Some(dest) = publish_to {
+            publish(ctx, &all, dest)?;
+            ctx.note(&format!("published: {}", dest.display()));
+        }
+        Ok(overview)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shipped_profiles_load_and_the_paper_profile_has_the_papers_grids() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/experiments");
+        for name in ["smoke", "quick", "paper"] {
+            Profile::load(&dir.join(format!("{name}.ron"))).unwrap();
+        }
+        let paper = Profile::load(&dir.join("paper.ron")).unwrap();
+        assert_eq!(paper.ablation.table_episodes, 100);
+        assert_eq!(paper.dynamic_test.episodes, 200);
+        assert_eq!(paper.compare_baselines.map_seed, 1008);
+        assert_eq!(paper.compare_baselines.speed_episodes, 200);
+        assert_eq!(paper.compare_baselines.speeds.values().len(), 41);
+        let s = &paper.sweep_friction_inertia;
+        assert_eq!((s.taus.values().len(), s.mus.values().len()), (9, 8));
+        assert_eq!(s.episodes, 100);
+        // The memory ablation: its own seeds (issue 16 asks for at least 3), Table 6 first.
+        let quick = Profile::load(&dir.join("quick.ron")).unwrap();
+        for p in [&quick, &paper] {
+            let m = p.memory_ablation.as_ref().unwrap();
+            assert!(m.seeds >= 3);
+            assert_eq!(m.conditions[0].env, "../env/table6.ron");
+            assert_eq!(m.conditions.len(), 6);
+            assert_eq!(
+                m.policies[0].config, p.policies.ppo,
+                "PPO reuses the main policies"
+            );
+        }
+        let under = quick.memory_ablation.unwrap().trained_under;
+        let under: Vec<(&str, usize)> = under
+            .iter()
+            .map(|u| (u.condition.as_str(), u.policies.len()))
+            .collect();
+        assert_eq!(under, [("30% dropout", 4), ("120° FoV", 4)]);
+    }
+
+    #[test]
+    fn a_bad_memory_ablation_field_is_an_error_naming_it() {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/experiments/smoke.ron");
+        let smoke = Profile::load(&file).unwrap();
+        type Edit = dyn Fn(&mut memory::MemoryAblation);
+        let err = |edit: &Edit| {
+            let mut p = smoke.clone();
+            edit(p.memory_ablation.as_mut().unwrap());
+            p.validate(&file).unwrap_err().to_string()
+        };
+        let cases: [(&str, &Edit); 8] = [
+            ("memory_ablation.seeds", &|m| m.seeds = 0),
+            ("memory_ablation.episodes", &|m| m.episodes = 0),
+            ("memory_ablation.speeds", &|m| m.speeds.step = 0.0),
+            ("memory_ablation.conditions", &|m| m.conditions.clear()),
+            ("memory_ablation.policies", &|m| {
+                m.policies[1].slug = m.policies[0].slug.clone()
+            }),
+            // `ppo` is the main PPO's folder: another config there would fight over it.
+            ("memory_ablation.policies", &|m| {
+                m.policies[0].config = "../train/smoke-ppo-stack.ron".into()
+            }),
+            ("memory_ablation.trained_under[0].condition", &|m| {
+                m.trained_under[0].condition = "nowhere".into()
+            }),
+            // A second entry reusing the first one's folders.
+            ("memory_ablation.trained_under[1].policies", &|m| {
+                let again = m.trained_under[0].clone();
+                m.trained_under.push(again)
+            }),
+        ];
+        for (field, edit) in cases {
+            let e = err(edit);
+            assert!(e.contains(field), "{field}: {e}");
+        }
+        let text = std::fs::read_to_string(&file).unwrap().replace(
+            "speed_episodes: 2,\n        trained_under",
+            "speed_episodes: 2,\n        colour: 1,\n        trained_under",
+        );
+        assert!(text.contains("colour"));
+        let e = omninav_env::config::parse_ron::<Profile>(&text, &file).unwrap_err();
+        assert!(e.to_string().contains("colour"), "{e}");
+    }
+
+    #[test]
+    fn shipped_generalise_sections_load_with_their_configs() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/experiments");
+        for name in ["smoke", "quick", "paper"] {
+            let p = Profile::load(&dir.join(format!("{name}.ron"))).unwrap();
+            let g = p.generalise.as_ref().unwrap();
+            assert_eq!(g.open_map.config, p.policies.ppo_gru, "{name}");
+            if name != "smoke" {
+                assert!(g.seeds >= 3, "issue 15 asks for at least 3 training seeds");
+                assert_eq!(g.episodes, 100);
+            }
+            // Every file the section names loads, so a typo fails here, not an hour in.
+            let rel = |r: &str| dir.join(r);
+            let u = g.unseen.as_ref().unwrap();
+            for c in [&g.generalist.config, &g.open_map.config, &u.config] {
+                let path = rel(c);
+                let t = omninav_agent::TrainConfig::load(&path).unwrap();
+                omninav_env::OmniWheelConfig::load(&t.env_path(&path)).unwrap();
+            }
+            for f in &g.families {
+                omninav_env::OmniWheelConfig::load(&rel(&f.env)).unwrap();
+            }
+            omninav_env::OmniWheelConfig::load(&rel(&g.sweep.env)).unwrap();
+            let kinds: Vec<_> = g.families.iter().map(|f| f.kind).collect();
+            use generalise::FamilyKind::*;
+            assert_eq!(kinds, [Fixed, Trap, Trap, Trap, Corridor, Corridor, Open]);
+        }
+    }
+
+    #[test]
+    fn a_bad_generalise_field_is_an_error_naming_it() {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/experiments/smoke.ron");
+        let smoke = Profile::load(&file).unwrap();
+        type Edit = dyn Fn(&mut generalise::Generalise);
+        let err = |edit: &Edit| {
+            let mut p = smoke.clone();
+            edit(p.generalise.as_mut().unwrap());
+            p.validate(&file).unwrap_err().to_string()
+        };
+        let cases: [(&str, &Edit); 9] = [
+            ("generalise.seeds", &|g| g.seeds = 0),
+            ("generalise.episodes", &|g| g.episodes = 0),
+            ("generalise.sweep.episodes", &|g| g.sweep.episodes = 0),
+            ("generalise.sweep.taus", &|g| g.sweep.taus.step = 0.0),
+            ("generalise.families", &|g| g.families.clear()),
+            ("generalise.families", &|g| {
+                g.families[1].name = g.families[0].name.clone()
+            }),
+            // The open-map policy is the profile's PPO-GRU, in its folder.
+            ("generalise.open_map", &|g| {
+                g.open_map.config = "../train/smoke-ppo-gru-general.ron".into()
+            }),
+            ("generalise.generalist", &|g| {
+                g.generalist.slug = "ppo".into()
+            }),
+            ("generalise.unseen.left_out", &|g| {
+                g.unseen.as_mut().unwrap().left_out = vec!["nowhere".into()]
+            }),
+        ];
+        for (field, edit) in cases {
+            let e = err(edit);
+            assert!(e.contains(field), "{field}: {e}");
+        }
+        let text = std::fs::read_to_string(&file).unwrap().replace(
+            "generalise: Some(\n        seeds: 1,",
+            "generalise: Some(\n        seeds: 1,\n        colour: 1,",
+        );
+        assert!(text.contains("colour"));
+        let e = omninav_env::config::parse_ron::<Profile>(&text, &file).unwrap_err();
+        assert!(e.to_string().contains("colour"), "{e}");
+    }
+
+    #[test]
+    fn a_bad_grid_is_an_error_naming_the_field() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/experiments");
+        let text = std::fs::read_to_string(dir.join("smoke.ron"))
+            .unwrap()
+            // The first is sweep_friction_inertia's; the generalise section has one too.
+            .replacen("mus: (from: 0.2", "mus: (from: -0.2", 1);
+        let file = dir.join("smoke.ron");
+        let p: Profile = omninav_env::config::parse_ron(&text, &file).unwrap();
+        let err = p.validate(&file).unwrap_err().to_string();
+        assert!(err.contains("sweep_friction_inertia"), "{err}");
+    }
+}

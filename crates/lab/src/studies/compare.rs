@@ -1,0 +1,616 @@
+//! `cargo xtask compare-baselines`: PPO-GRU against the classical planners (§4.3).
+//! E2a the U-trap (Fig. 12), E2b maps of non-convex obstacles, E2c the 50 × 50 m
+//! three-target scene (Fig. 13), E2d success against obstacle speed (Fig. 15).
+
+use crate::ctx::Ctx;
+use crate::episodes::{Episode, EpisodesCsv, Run, map_of, path_draws};
+use crate::markdown::{md_figure, md_table};
+use crate::planner::Planner;
+use crate::planner::Trained;
+use crate::policies::Agent;
+use crate::report::{Outputs, Verdict, md_verdicts};
+use crate::settings::Grid;
+use crate::stats::{Row, success_bars};
+use omninav_plot as plot;
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+pub const NAME: &str = "compare-baselines";
+
+/// E2a–E2d.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CompareBaselines {
+    pub u_trap_env: String,
+    pub nonconvex_env: String,
+    pub nonconvex_episodes: u64,
+    pub map_env: String,
+    /// The E2c scene's seed (the paper's figure: 1008).
+    pub map_seed: u64,
+    pub speed_env: String,
+    pub speeds: Grid,
+    pub speed_episodes: u64,
+}
+
+/// E2b (Conclusion 4): success on maps with non-convex obstacles.
+const PAPER_E2B: [(&str, f64); 2] = [("APF", 0.42), ("PPO-GRU", 0.96)];
+
+fn episode_rows(episodes: &[Episode], dt: f32) -> Vec<Vec<String>> {
+    episodes
+        .iter()
+        .map(|e| {
+            let end = e
+                .steps
+                .last()
+                .map(|s| s.pose.position())
+                .unwrap_or_default();
+            vec![
+                e.planner.clone(),
+                if e.record.success { "yes" } else { "no" }.into(),
+                e.record.collisions.to_string(),
+                format!("{}/{}", e.record.targets_reached, e.record.targets),
+                format!("{:.1}", e.record.path_length),
+                format!("{:.1}", e.steps.len() as f32 * dt),
+                format!("({:.1}, {:.1})", end.x, end.y),
+                format!("{:.2}", e.total_turning()),
+                e.record.error.clone().unwrap_or_default(),
+            ]
+        })
+        .collect()
+}
+
+const EPISODE_HEADER: [&str; 9] = [
+    "planner",
+    "success",
+    "collisions",
+    "targets",
+    "path (m)",
+    "time (s)",
+    "final position",
+    "total turning (rad)",
+    "error",
+];
+
+pub fn run(ctx: &Ctx, sec: &CompareBaselines) -> anyhow::Result<()> {
+    let gru = ctx.policies(Agent::PpoGru)?;
+    let used: Vec<&Trained> = gru.iter().collect();
+    let Some((mut out, inputs)) = ctx.begin(NAME, sec, &used)? else {
+        return Ok(());
+    };
+    let (apf, astar, dwa) = (ctx.apf()?, ctx.astar()?, ctx.dwa()?);
+    let policy = gru[0].planner();
+
+    let (e2a, dt) = fig12_u_trap(ctx, sec, &mut out, &gru, [&apf, &astar, &dwa])?;
+    let e2b_rows = e2b_nonconvex(ctx, sec, &mut out, &gru, [&apf, &astar, &dwa])?;
+    e2b_example_map(ctx, sec, &mut out, &policy, dt)?;
+    let e2c = fig13_map50(ctx, sec, &mut out, [&astar, &dwa, &policy], dt)?;
+    let per_speed = fig15_success_vs_speed(ctx, sec, &mut out, &dwa, &gru)?;
+
+    let verdicts = verdicts(&e2a, &e2b_rows, &e2c, &speed_rows(&per_speed));
+    let elapsed = out.elapsed_s();
+    let mut s = crate::report::report_header(
+        ctx,
+        NAME,
+        "PPO-GRU against APF, A* and DWA (E2a–E2d)",
+        elapsed,
+    );
+    s.push_str(&md_verdicts(&verdicts));
+    s.push_str(&e2a_report(&e2a, dt));
+    s.push_str(&e2b_report(sec, &e2b_rows));
+    s.push_str(&e2c_report(sec, &e2c, dt));
+    s.push_str(&e2d_report(sec, &per_speed));
+    let results = json!({
+        "verdicts": verdicts,
+        "e2a": e2a.iter().map(Episode::json).collect::<Vec<_>>(),
+        "e2b": { "episodes": sec.nonconvex_episodes, "rows": e2b_rows,
+                 "paper": PAPER_E2B.iter().map(|(n, v)| json!({"planner": n, "success_rate": v})).collect::<Vec<_>>() },
+        "e2c": { "seed": sec.map_seed, "episodes": e2c.iter().map(Episode::json).collect::<Vec<_>>() },
+        "e2d": { "episodes_per_speed": sec.speed_episodes, "speeds": per_speed },
+    });
+    out.finish(ctx, NAME, inputs, results, &s)
+}
+
+/// E2a (Fig. 12): APF, every training seed of PPO-GRU, A* and DWA in the U-trap. Also
+/// returns the U-trap's time step, which every map and episode table of E2 is drawn
+/// with (E2's environment files share it).
+fn fig12_u_trap(
+    ctx: &Ctx,
+    sec: &CompareBaselines,
+    out: &mut Outputs,
+    gru: &[Trained],
+    [apf, astar, dwa]: [&Planner; 3],
+) -> anyhow::Result<(Vec<Episode>, f32)> {
+    let env = ctx.env(&sec.u_trap_env)?;
+    let dt = env.episode.dt;
+    let seed = ctx.settings.first_seed;
+    // Every training seed drives the U-trap: one seed's single episode is no verdict on
+    // the policy.
+    let mut e2a = vec![ctx.trajectory(apf, &env, seed)?];
+    for t in gru {
+        let mut e = ctx.trajectory(&t.planner(), &env, seed)?;
+        if gru.len() > 1 {
+            e.planner = format!("{} seed {}", e.planner, t.train_seed);
+        }
+        e2a.push(e);
+    }
+    for p in [astar, dwa] {
+        e2a.push(ctx.trajectory(p, &env, seed)?);
+    }
+    let map = map_of(
+        "E2a (Fig. 12): U-trap, start (2, 10), target (18, 10)",
+        &e2a[0].scenario,
+        path_draws(&e2a, dt),
+        &[],
+        dt,
+    );
+    out.figure("fig12_u_trap", |stem| plot::map_chart(stem, &map))?;
+    Ok((e2a, dt))
+}
+
+/// E2b: the rows of APF, A*, DWA and PPO-GRU on the non-convex maps, their episodes
+/// and success bars.
+fn e2b_nonconvex(
+    ctx: &Ctx,
+    sec: &CompareBaselines,
+    out: &mut Outputs,
+    gru: &[Trained],
+    [apf, astar, dwa]: [&Planner; 3],
+) -> anyhow::Result<Vec<Row>> {
+    let env = ctx.env(&sec.nonconvex_env)?;
+    let seeds = ctx.seeds(sec.nonconvex_episodes);
+    let mut e2b_rows = Vec::new();
+    let mut csv = EpisodesCsv::default();
+    for (p, key) in [(apf, "apf"), (astar, "astar"), (dwa, "dwa")] {
+        let runs = Run::planner(p, format!("e2b-{key}"));
+        e2b_rows.push(
+            ctx.row(&out.dir, &p.name(), &runs, &env, &seeds, &mut csv)?
+                .0,
+        );
+    }
+    let runs = Run::policies(gru, |s| format!("e2b-ppo-gru-seed{s}"));
+    e2b_rows.push(
+        ctx.row(&out.dir, "PPO-GRU", &runs, &env, &seeds, &mut csv)?
+            .0,
+    );
+    out.text("e2b_episodes.csv", csv.text())?;
+    let bars = success_bars(&e2b_rows, |name| {
+        PAPER_E2B.iter().find(|p| p.0 == name).map(|p| p.1)
+    });
+    out.figure("e2b_nonconvex_success", |stem| {
+        plot::bar_chart(
+            stem,
+            &plot::BarChart {
+                title: "E2b: success on maps of non-convex obstacles (markers: paper)".into(),
+                y_label: "success rate (%)".into(),
+                bars,
+                y_range: Some((0.0, 100.0)),
+            },
+        )
+    })?;
+    Ok(e2b_rows)
+}
+
+/// E2b: PPO-GRU's path on the first non-convex map.
+fn e2b_example_map(
+    ctx: &Ctx,
+    sec: &CompareBaselines,
+    out: &mut Outputs,
+    policy: &Planner,
+    dt: f32,
+) -> anyhow::Result<()> {
+    let env = ctx.env(&sec.nonconvex_env)?;
+    let seeds = ctx.seeds(sec.nonconvex_episodes);
+    let e2b_map = ctx.trajectory(policy, &env, seeds[0])?;
+    let map = map_of(
+        "E2b: one of the non-convex maps (PPO-GRU)",
+        &e2b_map.scenario,
+        path_draws(std::slice::from_ref(&e2b_map), dt),
+        &[],
+        dt,
+    );
+    out.figure("e2b_example_map", |stem| plot::map_chart(stem, &map))
+}
+
+/// E2c (Fig. 13): A*, DWA and PPO-GRU in the 50 × 50 m three-target scene, the movers
+/// drawn at three times of PPO-GRU's run.
+fn fig13_map50(
+    ctx: &Ctx,
+    sec: &CompareBaselines,
+    out: &mut Outputs,
+    planners: [&Planner; 3],
+    dt: f32,
+) -> anyhow::Result<Vec<Episode>> {
+    let env = ctx.env(&sec.map_env)?;
+    let e2c: Vec<Episode> = planners
+        .iter()
+        .map(|p| ctx.trajectory(p, &env, sec.map_seed))
+        .collect::<anyhow::Result<_>>()?;
+    let snaps: Vec<(&Episode, usize)> = {
+        let e = &e2c[2];
+        let n = e.steps.len();
+        [n / 4, n / 2, 3 * n / 4]
+            .into_iter()
+            .filter(|&i| i < n)
+            .map(|i| (e, i))
+            .collect()
+    };
+    let map = map_of(
+        &format!(
+            "E2c (Fig. 13): 50 x 50 m, 3 targets, 5 movers at 1.4 m/s, seed {}",
+            sec.map_seed
+        ),
+        &e2c[0].scenario,
+        path_draws(&e2c, dt),
+        &snaps,
+        dt,
+    );
+    out.figure("fig13_map50", |stem| plot::map_chart(stem, &map))?;
+    Ok(e2c)
+}
+
+/// E2d (Fig. 15): DWA's and PPO-GRU's rows at each obstacle speed, as
+/// `{ "speed", "rows": [DWA, PPO-GRU] }`.
+fn fig15_success_vs_speed(
+    ctx: &Ctx,
+    sec: &CompareBaselines,
+    out: &mut Outputs,
+    dwa: &Planner,
+    gru: &[Trained],
+) -> anyhow::Result<Vec<Value>> {
+    let env = ctx.env(&sec.speed_env)?;
+    let seeds = ctx.seeds(sec.speed_episodes);
+    let speeds = sec.speeds.values();
+    let mut csv = EpisodesCsv::default();
+    let mut per_speed = Vec::new();
+    let (mut dwa_pts, mut dwa_band, mut gru_pts, mut gru_band) = (vec![], vec![], vec![], vec![]);
+    for &v in &speeds {
+        let env_v = env.with_mover_speed(v);
+        csv.extra = vec![("speed", format!("{v}"))];
+        let runs = Run::planner(dwa, format!("e2d-dwa-{v:.2}"));
+        let dwa_row = ctx.row(&out.dir, "DWA", &runs, &env_v, &seeds, &mut csv)?.0;
+        let runs = Run::policies(gru, |s| format!("e2d-ppo-gru-seed{s}-{v:.2}"));
+        let gru_row = ctx
+            .row(&out.dir, "PPO-GRU", &runs, &env_v, &seeds, &mut csv)?
+            .0;
+        let x = v as f64;
+        for (row, pts, band) in [
+            (&dwa_row, &mut dwa_pts, &mut dwa_band),
+            (&gru_row, &mut gru_pts, &mut gru_band),
+        ] {
+            pts.push((x, 100.0 * row.success_rate.mean));
+            let ci = row.pooled.success_rate.ci95;
+            band.push((x, 100.0 * ci.0, 100.0 * ci.1));
+        }
+        per_speed.push(json!({ "speed": v, "rows": [dwa_row, gru_row] }));
+    }
+    out.text("e2d_episodes.csv", csv.text())?;
+    out.figure("fig15_success_vs_speed", |stem| {
+        plot::line_chart(
+            stem,
+            &plot::LineChart {
+                title: "E2d (Fig. 15): success against obstacle speed (bands: pooled 95% CI)"
+                    .into(),
+                x_label: "obstacle speed (m/s)".into(),
+                y_label: "success rate (%)".into(),
+                series: vec![
+                    plot::Series {
+                        name: "DWA".into(),
+                        points: dwa_pts,
+                        band: dwa_band,
+                    },
+                    plot::Series {
+                        name: "PPO-GRU".into(),
+                        points: gru_pts,
+                        band: gru_band,
+                    },
+                ],
+                y_range: Some((0.0, 100.0)),
+                hlines: vec![],
+            },
+        )
+    })?;
+    Ok(per_speed)
+}
+
+/// Each speed with its rows (DWA, PPO-GRU), read back from E2d's records: the verdicts
+/// judge the numbers summary.json publishes.
+fn speed_rows(per_speed: &[Value]) -> Vec<(f32, Vec<Row>)> {
+    per_speed
+        .iter()
+        .map(|p| {
+            (
+                p["speed"].as_f64().unwrap_or(f64::NAN) as f32,
+                serde_json::from_value(p["rows"].clone()).unwrap_or_default(),
+            )
+        })
+        .collect()
+}
+
+fn e2a_report(e2a: &[Episode], dt: f32) -> String {
+    let mut s = String::from("## E2a — U-trap (Fig. 12)\n\n");
+    s.push_str(&md_table(&EPISODE_HEADER, &episode_rows(e2a, dt)));
+    s.push_str(
+        "Paper: APF is caught in the trap near x ≈ 6 (its attraction and the back wall's repulsion \
+         cancel); PPO-GRU goes round. Each training seed of PPO-GRU drives the trap once (a policy's \
+         mean action is deterministic); A* and DWA are shown for completeness.\n\n",
+    );
+    s.push_str(&md_figure("fig12_u_trap", "U-trap trajectories"));
+    s
+}
+
+fn e2b_report(sec: &CompareBaselines, e2b_rows: &[Row]) -> String {
+    let mut s = String::from("## E2b — non-convex obstacles\n\n");
+    let rows: Vec<Vec<String>> = e2b_rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.planner.clone(),
+                r.success_text(),
+                PAPER_E2B
+                    .iter()
+                    .find(|p| p.0 == r.planner)
+                    .map_or("—".into(), |p| format!("{:.0}%", 100.0 * p.1)),
+                Row::pm(&r.collisions, &r.pooled.collisions, 2),
+                Row::pm(&r.path_length, &r.pooled.path_length, 1),
+            ]
+        })
+        .collect();
+    s.push_str(&md_table(
+        &[
+            "planner",
+            "success (ours)",
+            "paper",
+            "collisions / episode",
+            "path (m)",
+        ],
+        &rows,
+    ));
+    s.push_str(&format!(
+        "{} maps from `{}`, the same for every planner. Each holds four traps across the \
+         start–target line with their mouths toward the robot, the situation that catches APF \
+         in E2a; the paper does not describe its maps.\n\n",
+        sec.nonconvex_episodes, sec.nonconvex_env
+    ));
+    s.push_str(&md_figure(
+        "e2b_nonconvex_success",
+        "Success on non-convex maps",
+    ));
+    s.push_str(&md_figure(
+        "e2b_example_map",
+        "The first map, PPO-GRU's path",
+    ));
+    s
+}
+
+fn e2c_report(sec: &CompareBaselines, e2c: &[Episode], dt: f32) -> String {
+    let mut s = String::from("## E2c — the 50 × 50 m scene (Fig. 13)\n\n");
+    s.push_str(&md_table(&EPISODE_HEADER, &episode_rows(e2c, dt)));
+    s.push_str(&format!(
+        "Paper: A* collides (it plans once on the static map and cannot see the movers); DWA succeeds \
+         with a Z-shaped swerve; PPO-GRU succeeds smoothly. Our seed {} is our generator's scene, not \
+         the paper's.\n\n",
+        sec.map_seed
+    ));
+    s.push_str(&md_figure(
+        "fig13_map50",
+        "Trajectories; movers drawn at three times of PPO-GRU's run",
+    ));
+    s
+}
+
+fn e2d_report(sec: &CompareBaselines, per_speed: &[Value]) -> String {
+    let mut s = String::from("## E2d — success against obstacle speed (Fig. 15)\n\n");
+    let rows: Vec<Vec<String>> = per_speed
+        .iter()
+        .map(|p| {
+            let rows: Vec<Row> = serde_json::from_value(p["rows"].clone()).unwrap_or_default();
+            let mut r = vec![format!("{:.1}", p["speed"].as_f64().unwrap_or(f64::NAN))];
+            r.extend(rows.iter().map(Row::success_text));
+            r
+        })
+        .collect();
+    s.push_str(&md_table(&["speed (m/s)", "DWA", "PPO-GRU"], &rows));
+    s.push_str(&format!(
+        "{} episodes per speed from `{}`. Paper: both 100% up to 0.5 m/s; DWA drops after 0.8 m/s to \
+         about 65%; PPO-GRU keeps 80–90% at 4.0 m/s.\n\n",
+        sec.speed_episodes, sec.speed_env
+    ));
+    s.push_str(&md_figure(
+        "fig15_success_vs_speed",
+        "Success against obstacle speed",
+    ));
+    s
+}
+
+/// The paper's claims of E2a–E2d. `e2a` is APF, PPO-GRU (one per training seed), A*,
+/// DWA; `e2c` A*, DWA, PPO-GRU; each speed's rows are DWA then PPO-GRU.
+fn verdicts(
+    e2a: &[Episode],
+    e2b: &[Row],
+    e2c: &[Episode],
+    speeds: &[(f32, Vec<Row>)],
+) -> Vec<Verdict> {
+    let outcome = |e: &Episode| {
+        let c = e.record.collisions;
+        let verb = if e.record.success {
+            "succeeds"
+        } else {
+            "fails"
+        };
+        format!("{verb}, {c} collision{}", if c == 1 { "" } else { "s" })
+    };
+    let apf_end = e2a[0].steps.last().map_or(f32::NAN, |s| s.pose.x);
+    let gru_a: Vec<&Episode> = e2a
+        .iter()
+        .filter(|e| e.planner.starts_with("PPO-GRU"))
+        .collect();
+    let find = |name: &str| e2b.iter().find(|r| r.planner == name);
+    let rate = |r: Option<&Row>| r.map_or(f64::NAN, |r| r.success_rate.mean);
+    let (apf_b, gru_b) = (rate(find("APF")), rate(find("PPO-GRU")));
+    let gru_beats_apf = matches!(
+        (find("PPO-GRU"), find("APF")),
+        (Some(g), Some(a)) if g.clearly_above(a)
+    );
+    let slow: Vec<&(f32, Vec<Row>)> = speeds.iter().filter(|(v, _)| *v <= 0.5 + 1e-4).collect();
+    let slow_min = slow
+        .iter()
+        .flat_map(|(_, rows)| rows.iter().map(|r| r.success_rate.mean))
+        .fold(f64::INFINITY, f64::min);
+    let fastest = speeds.last();
+    let at_top = |i: usize| fastest.map_or(f64::NAN, |(_, rows)| rows[i].success_rate.mean);
+    let gru_beats_dwa = fastest.is_some_and(|(_, rows)| rows[1].clearly_above(&rows[0]));
+    let dwa_slow = slow
+        .iter()
+        .map(|(_, rows)| rows[0].success_rate.mean)
+        .fold(f64::NAN, f64::max);
+    let top = fastest.map_or(f32::NAN, |(v, _)| *v);
+    vec![
+        Verdict::new(
+            "E2a",
+            "APF is caught in the U-trap",
+            "stuck near x ≈ 6",
+            format!("{}, ends at x = {apf_end:.1}", outcome(&e2a[0])),
+            !e2a[0].record.success,
+        ),
+        Verdict::new(
+            "E2a",
+            "PPO-GRU gets round the U-trap (most training seeds)",
+            "succeeds",
+            gru_a
+                .iter()
+                .map(|e| format!("{}: {}", e.planner, outcome(e)))
+                .collect::<Vec<_>>()
+                .join("; "),
+            2 * gru_a.iter().filter(|e| e.record.success).count() > gru_a.len(),
+        ),
+        Verdict::new(
+            "E2b",
+            "PPO-GRU succeeds more often than APF among non-convex obstacles (pooled 95% intervals apart)",
+            "96% vs 42%",
+            format!("{:.1}% vs {:.1}%", 100.0 * gru_b, 100.0 * apf_b),
+            gru_beats_apf,
+        ),
+        Verdict::new(
+            "E2c",
+            "A* collides with a mover",
+            "collides",
+            outcome(&e2c[0]),
+            e2c[0].record.collisions > 0,
+        ),
+        Verdict::new(
+            "E2c",
+            "DWA reaches every target",
+            "succeeds (Z-shaped swerve)",
+            outcome(&e2c[1]),
+            e2c[1].record.success,
+        ),
+        Verdict::new(
+            "E2c",
+            "PPO-GRU reaches every target",
+            "succeeds smoothly",
+            outcome(&e2c[2]),
+            e2c[2].record.success,
+        ),
+        Verdict::new(
+            "E2d",
+            "both succeed always at obstacle speeds up to 0.5 m/s",
+            "100%",
+            if slow.is_empty() {
+                "no speed ≤ 0.5 m/s in this grid".into()
+            } else {
+                format!("lowest {:.1}%", 100.0 * slow_min)
+            },
+            !slow.is_empty() && slow_min >= 0.95,
+        ),
+        Verdict::new(
+            "E2d",
+            "DWA's success falls as obstacles speed up",
+            "100% → ≈65% beyond 0.8 m/s",
+            format!(
+                "{:.1}% → {:.1}% at {top} m/s",
+                100.0 * dwa_slow,
+                100.0 * at_top(0)
+            ),
+            at_top(0) <= dwa_slow - 0.2,
+        ),
+        Verdict::new(
+            "E2d",
+            "PPO-GRU beats DWA at the highest speed (pooled 95% intervals apart)",
+            "80–90% vs ≈65% at 4.0 m/s",
+            format!(
+                "{:.1}% vs {:.1}% at {top} m/s",
+                100.0 * at_top(1),
+                100.0 * at_top(0)
+            ),
+            gru_beats_dwa,
+        ),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use omninav_env::{Env, OmniWheel, OmniWheelConfig, ScenarioSource};
+
+    fn env(name: &str) -> OmniWheelConfig {
+        OmniWheelConfig::load(&crate::options::configs_dir().join(format!("env/{name}.ron")))
+            .unwrap()
+    }
+
+    #[test]
+    fn the_speed_override_reaches_every_mover() {
+        for v in [0.0, 2.5] {
+            let mut e = OmniWheel::new(env("speed-sweep").with_mover_speed(v)).unwrap();
+            for seed in 0..5 {
+                e.reset(Some(seed)).unwrap();
+                let movers = &e.scenario().moving_obstacles;
+                assert_eq!(movers.len(), 6);
+                assert!(movers.iter().all(|m| m.speed == v));
+            }
+        }
+    }
+
+    #[test]
+    fn the_speed_sweep_puts_movers_near_the_route() {
+        let mut e = OmniWheel::new(env("speed-sweep")).unwrap();
+        e.reset(Some(3)).unwrap();
+        let s = e.scenario();
+        let (a, b) = (s.start.position(), s.targets[0]);
+        for m in &s.moving_obstacles {
+            let c = (m.start + m.end) / 2.0;
+            let t = ((c - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+            let off = (a + (b - a) * t - c).length();
+            assert!(off <= 3.0 + 1e-3, "segment centre {off} m from the route");
+        }
+    }
+
+    #[test]
+    fn nonconvex_maps_hold_traps_and_no_movers() {
+        let mut e = OmniWheel::new(env("nonconvex")).unwrap();
+        for seed in 0..5 {
+            e.reset(Some(seed)).unwrap();
+            let s = e.scenario();
+            assert_eq!(s.static_obstacles.len(), 4);
+            assert!(s.moving_obstacles.is_empty());
+            assert!(
+                s.static_obstacles
+                    .iter()
+                    .all(|o| o.parts().unwrap().len() >= 2)
+            );
+        }
+    }
+
+    #[test]
+    fn the_crossing_disc_meets_the_straight_line_route() {
+        let e = OmniWheel::new(env("crossing")).unwrap();
+        let ScenarioSource::Fixed(s) = &e.config().scenario else {
+            panic!("crossing is a fixed scene")
+        };
+        let m = &s.moving_obstacles[0];
+        // A robot driving straight at 3.26 m/s is at x = 10 after about 3.1 s.
+        let (p, _) = m.state_at(10.0 / 3.26);
+        assert!(
+            p.y.abs() < m.radius + 1.0,
+            "disc at {p} when the robot arrives"
+        );
+    }
+}

@@ -1,0 +1,401 @@
+//! `cargo xtask generalise`: one policy for traps, dead ends and unknown physics? (issue 15.)
+//!
+//! Not an experiment of the paper. A generalist PPO-GRU, trained on the mixture of worlds
+//! with randomised physics, is scored beside the paper-style policy trained on open maps
+//! only (the main experiments' PPO-GRU, same folders), an optional generalist trained
+//! with some layouts left out (the "unseen" set), and APF, A* and DWA, on the same seeded
+//! episodes of each family of layouts; then over the E4a friction × lag grid. The
+//! issue's targets are checked by the code and, where missed, the report says by how much
+//! and how the failing episodes failed.
+
+use crate::ctx::Ctx;
+use crate::episodes::{EpisodesCsv, Run, map_of, path_draws};
+use crate::markdown::{md_figure, md_table};
+use crate::planner::Planner;
+use crate::planner::Trained;
+use crate::policies::Policy;
+use crate::report::{Outputs, Verdict, md_verdicts};
+use crate::settings::{Grid, PolicyFiles};
+use crate::stats::{FailureKinds, Row};
+use omninav_env::config::ConfigError;
+use omninav_env::harness::EpisodeRecord;
+use omninav_plot as plot;
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+use std::path::Path;
+
+mod analysis;
+mod report;
+
+use analysis::{
+    Grid2, Trajectories, Versus, e4a_grids, fig_success_per_family, fig_trajectories, versus_astar,
+};
+use report::{
+    e4a_report, families_report, intro, summary_report, trajectories_report, unseen_report,
+    verdicts, versus_report,
+};
+
+pub const NAME: &str = "generalise";
+
+/// What a family of layouts counts toward in the issue's targets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FamilyKind {
+    /// Generated traps: pooled for the U-trap target and the generalist-against-open-map claim.
+    Trap,
+    /// Dead-end corridors: pooled for the corridor target.
+    Corridor,
+    /// Open maps (Table 6): the first one is the "no worse than the open-map policy" check.
+    Open,
+    /// One fixed map (E2a): its own target, pooled with nothing, since a deterministic
+    /// planner drives every one of its episodes alike and would swamp a pool.
+    Fixed,
+}
+
+/// One family of evaluation layouts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Family {
+    pub name: String,
+    /// Environment file, relative to the profile file.
+    pub env: String,
+    pub kind: FamilyKind,
+}
+
+/// A generalist trained with some families' layouts left out of its mixture.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Unseen {
+    pub name: String,
+    pub slug: String,
+    pub config: String,
+    /// Names of `families` whose kind of layout its training never showed.
+    pub left_out: Vec<String>,
+}
+
+/// The E4a grid the generalist and the open-map policy are driven through.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeneraliseSweep {
+    pub env: String,
+    pub taus: Grid,
+    pub mus: Grid,
+    /// Episodes per training seed and cell.
+    pub episodes: u64,
+}
+
+/// The study's part of a profile.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Generalise {
+    /// Training seeds per learned policy (the section's own; `--seeds` overrides it too).
+    pub seeds: usize,
+    pub generalist: Policy,
+    /// The paper-style policy trained on open maps: the profile's PPO-GRU.
+    pub open_map: Policy,
+    #[serde(default)]
+    pub unseen: Option<Unseen>,
+    pub families: Vec<Family>,
+    /// Episodes per training seed on each family.
+    pub episodes: u64,
+    pub sweep: GeneraliseSweep,
+}
+
+impl Generalise {
+    pub fn validate(&self, file: &Path, main: &PolicyFiles) -> Result<(), ConfigError> {
+        let bad = |field: &str, why: &str| {
+            Err(ConfigError::invalid(
+                file,
+                format!("generalise.{field}"),
+                why,
+            ))
+        };
+        if self.seeds == 0 {
+            return bad("seeds", "must be at least 1");
+        }
+        if self.episodes == 0 {
+            return bad("episodes", "must be at least 1");
+        }
+        if self.sweep.episodes == 0 {
+            return bad("sweep.episodes", "must be at least 1");
+        }
+        self.sweep.taus.validate(file, "generalise.sweep.taus")?;
+        self.sweep.mus.validate(file, "generalise.sweep.mus")?;
+        if self.sweep.taus.from <= 0.0 || self.sweep.mus.from <= 0.0 {
+            return bad("sweep", "tau and mu must be positive");
+        }
+        let mut policies = vec![
+            ("generalist", &self.generalist),
+            ("open_map", &self.open_map),
+        ];
+        let unseen = self.unseen.as_ref().map(|u| Policy {
+            name: u.name.clone(),
+            slug: u.slug.clone(),
+            config: u.config.clone(),
+        });
+        if let Some(u) = &unseen {
+            policies.push(("unseen", u));
+        }
+        for (k, (field, p)) in policies.iter().enumerate() {
+            if p.name.is_empty() || p.slug.is_empty() {
+                return bad(field, "needs a non-empty name and slug");
+            }
+            if policies[..k]
+                .iter()
+                .any(|(_, q)| q.name == p.name || q.slug == p.slug)
+            {
+                return bad(
+                    field,
+                    "every policy needs its own name and slug (a slug is its folder)",
+                );
+            }
+            if let Some(why) = p.folder_conflict(main) {
+                return bad(field, &why);
+            }
+        }
+        if self.open_map.config != main.ppo_gru {
+            return bad(
+                "open_map",
+                &format!(
+                    "the open-map policy is the profile's PPO-GRU: config must be `{}`",
+                    main.ppo_gru
+                ),
+            );
+        }
+        if self.families.is_empty() {
+            return bad("families", "needs at least one family");
+        }
+        let mut names: Vec<&str> = self.families.iter().map(|f| f.name.as_str()).collect();
+        names.sort_unstable();
+        if names.iter().any(|n| n.is_empty()) || names.windows(2).any(|w| w[0] == w[1]) {
+            return bad("families", "every family needs its own non-empty name");
+        }
+        if let Some(u) = &self.unseen {
+            if u.left_out.is_empty() {
+                return bad("unseen.left_out", "needs at least one family");
+            }
+            if let Some(n) = u.left_out.iter().find(|n| !names.contains(&n.as_str())) {
+                return bad(
+                    "unseen.left_out",
+                    &format!("`{n}` is not the name of a family"),
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Who is scored: the learned policies (one run per training seed), then the planners.
+struct Contestant {
+    name: String,
+    slug: String,
+    trained: Option<Vec<Trained>>,
+    planner: Option<Planner>,
+}
+
+impl Contestant {
+    fn runs(&self, tag: &str) -> Vec<Run> {
+        match (&self.trained, &self.planner) {
+            (Some(t), _) => Run::policies(t, |s| format!("{tag}-{}-seed{s}", self.slug)),
+            (None, Some(p)) => Run::planner(p, format!("{tag}-{}", self.slug)),
+            (None, None) => unreachable!("a contestant is a policy or a planner"),
+        }
+    }
+
+    /// Training seed 0 (or the planner) for the trajectory figures.
+    fn first(&self) -> Planner {
+        match (&self.trained, &self.planner) {
+            (Some(t), _) => t[0].planner(),
+            (None, Some(p)) => p.clone(),
+            (None, None) => unreachable!("a contestant is a policy or a planner"),
+        }
+    }
+}
+
+/// Indices into the contestants of the policies the targets speak of.
+const GENERALIST: usize = 0;
+const OPEN_MAP: usize = 1;
+const UNSEEN: usize = 2;
+
+/// Every contestant on one family: rows and records, `[contestant][training seed]`.
+struct FamilyScores {
+    dt: f32,
+    rows: Vec<Row>,
+    records: Vec<Vec<Vec<EpisodeRecord>>>,
+}
+
+pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
+    let mut sec = sec.clone();
+    if let Some(s) = ctx.options.seeds {
+        sec.seeds = s;
+    }
+    let train = |p: &Policy| ctx.trained_seeds(&p.name, &p.slug, &p.config, sec.seeds);
+    let general = train(&sec.generalist)?;
+    let open = train(&sec.open_map)?;
+    let unseen = match &sec.unseen {
+        Some(u) => Some(ctx.trained_seeds(&u.name, &u.slug, &u.config, sec.seeds)?),
+        None => None,
+    };
+    let used: Vec<&Trained> = general
+        .iter()
+        .chain(&open)
+        .chain(unseen.iter().flatten())
+        .collect();
+    let Some((mut out, inputs)) = ctx.begin(NAME, &sec, &used)? else {
+        return Ok(());
+    };
+    let learned = |p: &Policy, t: Vec<Trained>| Contestant {
+        name: p.name.clone(),
+        slug: p.slug.clone(),
+        trained: Some(t),
+        planner: None,
+    };
+    let mut who = vec![
+        learned(&sec.generalist, general),
+        learned(&sec.open_map, open),
+    ];
+    if let (Some(u), Some(t)) = (&sec.unseen, unseen) {
+        who.push(Contestant {
+            name: u.name.clone(),
+            slug: u.slug.clone(),
+            trained: Some(t),
+            planner: None,
+        });
+    }
+    for (p, slug) in [
+        (ctx.apf()?, "apf"),
+        (ctx.astar()?, "astar"),
+        (ctx.dwa()?, "dwa"),
+    ] {
+        who.push(Contestant {
+            name: p.name(),
+            slug: slug.into(),
+            trained: None,
+            planner: Some(p),
+        });
+    }
+    let astar = who
+        .iter()
+        .position(|c| c.slug == "astar")
+        .expect("A* is a contestant");
+
+    let scores = score_families(ctx, &mut out, &sec, &who)?;
+    fig_success_per_family(&mut out, &sec, &who, &scores)?;
+    let grids = e4a_grids(ctx, &mut out, &sec, &who[..2])?;
+    let traj = [
+        fig_trajectories(ctx, &mut out, &sec, &who, FamilyKind::Trap, "u_trap")?,
+        fig_trajectories(ctx, &mut out, &sec, &who, FamilyKind::Corridor, "corridor")?,
+    ];
+    let versus = versus_astar(&sec, &who, &scores, astar);
+    let verdicts = verdicts(&sec, &who, &scores, &grids);
+
+    let elapsed = out.elapsed_s();
+    let mut s = crate::report::report_header_seeds(
+        ctx,
+        NAME,
+        "Generalisation: traps, dead ends, unknown physics (issue 15)",
+        elapsed,
+        sec.seeds,
+    );
+    s.push_str(&intro(&sec, &who));
+    s.push_str(&md_verdicts(&verdicts));
+    s.push_str(&summary_report(&sec, &who, &scores));
+    s.push_str(&versus_report(&versus));
+    if let Some(u) = &sec.unseen {
+        s.push_str(&unseen_report(&sec, u, &who, &scores));
+    }
+    s.push_str(&e4a_report(&sec, &grids));
+    s.push_str(&trajectories_report(&traj));
+    s.push_str(&families_report(&sec, &scores));
+    let results = json!({
+        "verdicts": verdicts,
+        "seeds": sec.seeds,
+        "families": sec.families.iter().zip(&scores).map(|(f, sc)| json!({
+            "name": f.name, "env": f.env, "kind": f.kind,
+            "episodes_per_seed": sec.episodes, "rows": sc.rows,
+        })).collect::<Vec<_>>(),
+        "pooled": {
+            "trap": pooled_rows(&sec, &who, &scores, |f| f.kind == FamilyKind::Trap),
+            "corridor": pooled_rows(&sec, &who, &scores, |f| f.kind == FamilyKind::Corridor),
+        },
+        "versus_astar": versus,
+        "e4a": grids.iter().map(|g| json!({
+            "policy": g.policy, "taus": g.taus, "mus": g.mus,
+            "episodes_per_cell": sec.sweep.episodes, "success_rate": g.values,
+            "worst": { "success_rate": g.worst().2, "mu": g.mus[g.worst().0], "tau": g.taus[g.worst().1] },
+            "mean": g.mean(), "cells": g.cells,
+        })).collect::<Vec<_>>(),
+        "trajectories": traj.iter().flatten().map(|t| json!({
+            "family": t.family, "figure": t.stem,
+            "episodes": t.episodes.iter().map(|e| e.json()).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+    });
+    out.finish(ctx, NAME, inputs, results, &s)
+}
+
+/// Every contestant on every family's seeded episodes, into one episodes.csv.
+fn score_families(
+    ctx: &Ctx,
+    out: &mut Outputs,
+    sec: &Generalise,
+    who: &[Contestant],
+) -> anyhow::Result<Vec<FamilyScores>> {
+    let seeds = ctx.seeds(sec.episodes);
+    let mut csv = EpisodesCsv::default();
+    let mut all = Vec::new();
+    for (f, fam) in sec.families.iter().enumerate() {
+        let env = ctx.env(&fam.env)?;
+        csv.extra = vec![("family", fam.name.clone())];
+        let (mut rows, mut records) = (Vec::new(), Vec::new());
+        for c in who {
+            // Families by index, so two of the same environment are still two entries.
+            let runs = c.runs(&format!("f{f}"));
+            let (row, recs) = ctx.row(&out.dir, &c.name, &runs, &env, &seeds, &mut csv)?;
+            rows.push(row);
+            records.push(recs);
+        }
+        all.push(FamilyScores {
+            dt: env.episode.dt,
+            rows,
+            records,
+        });
+    }
+    out.text("episodes.csv", csv.text())?;
+    Ok(all)
+}
+
+/// Each contestant's row over the families `pick` selects, training seed by training
+/// seed (so the spread is still over seeds), or `None` when it selects none.
+fn pooled_rows(
+    sec: &Generalise,
+    who: &[Contestant],
+    scores: &[FamilyScores],
+    pick: impl Fn(&Family) -> bool,
+) -> Option<Vec<Row>> {
+    let chosen: Vec<&FamilyScores> = sec
+        .families
+        .iter()
+        .zip(scores)
+        .filter(|(f, _)| pick(f))
+        .map(|(_, s)| s)
+        .collect();
+    if chosen.is_empty() {
+        return None;
+    }
+    Some(
+        who.iter()
+            .enumerate()
+            .map(|(c, con)| {
+                let n = chosen[0].records[c].len();
+                let runs: Vec<Vec<EpisodeRecord>> = (0..n)
+                    .map(|k| {
+                        chosen
+                            .iter()
+                            .flat_map(|s| s.records[c][k].iter().cloned())
+                            .collect()
+                    })
+                    .collect();
+                Row::of(&con.name, &runs)
+            })
+            .collect(),
+    )
+}

@@ -1,0 +1,179 @@
+//! A training run on disk: PPO, PPO-GRU or PPO-LSTM on an OmniWheel scenario, its
+//! per-update metrics (`metrics.csv`), resolved configs, checkpoints and exact resume,
+//! with progress reported as it goes. `cargo xtask train` and the experiments' policies
+//! both train through [`train`].
+
+use crate::progress::Progress;
+use anyhow::Context;
+use omninav_agent::checkpoint;
+use omninav_agent::{
+    Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic, PolicyKind, TrainConfig,
+    Trainer, UpdateMetrics,
+};
+use omninav_env::{Env, EnvError, FrameStack, OmniWheel, OmniWheelConfig, Snapshot, StepInfo};
+use std::io::Write;
+use std::path::Path;
+
+const CSV_HEADER: &str = "update,steps,episodes,mean_return,success_rate,steps_per_second,actor_lr,log_std_mean,policy_loss,value_loss,entropy,approx_kl,clip_fraction,grad_norm,explained_variance,epochs_run";
+
+fn csv_row(m: &UpdateMetrics) -> String {
+    let p = &m.ppo;
+    format!(
+        "{},{},{},{:.3},{:.4},{:.1},{:.3e},{:.4},{:.5},{:.5},{:.4},{:.6},{:.4},{:.4},{:.4},{}",
+        m.update,
+        m.steps,
+        m.episodes,
+        m.mean_return,
+        m.success_rate,
+        m.steps_per_second,
+        m.actor_lr,
+        m.log_std_mean,
+        p.policy_loss,
+        p.value_loss,
+        p.entropy,
+        p.approx_kl,
+        p.clip_fraction,
+        p.grad_norm,
+        p.explained_variance,
+        p.epochs_run
+    )
+}
+
+/// Trains `config` on `env_config` into `out` (metrics.csv, config.ron, env.ron,
+/// checkpoint/), continuing from `out/checkpoint` when `resume` is set and one exists.
+pub fn train(
+    config: TrainConfig,
+    env_config: OmniWheelConfig,
+    out: &Path,
+    backend: Backend,
+    resume: bool,
+    progress: &dyn Progress,
+) -> anyhow::Result<()> {
+    // A frame-stacked policy trains on environments that stack their observations; the
+    // plain ones keep the bare environment (and its checkpoints' format).
+    let k = config.policy.frame_stack;
+    let plain = |c: &OmniWheelConfig| OmniWheel::new(c.clone());
+    let stacked = |c: &OmniWheelConfig| OmniWheel::new(c.clone()).map(|e| FrameStack::new(e, k));
+    match (config.policy.kind, k > 1) {
+        (PolicyKind::Mlp, false) => {
+            run_with::<MlpActorCritic, _>(config, env_config, out, backend, resume, progress, plain)
+        }
+        (PolicyKind::Gru, false) => {
+            run_with::<GruActorCritic, _>(config, env_config, out, backend, resume, progress, plain)
+        }
+        (PolicyKind::Lstm, false) => run_with::<LstmActorCritic, _>(
+            config, env_config, out, backend, resume, progress, plain,
+        ),
+        (PolicyKind::Mlp, true) => run_with::<MlpActorCritic, _>(
+            config, env_config, out, backend, resume, progress, stacked,
+        ),
+        (PolicyKind::Gru, true) => run_with::<GruActorCritic, _>(
+            config, env_config, out, backend, resume, progress, stacked,
+        ),
+        (PolicyKind::Lstm, true) => run_with::<LstmActorCritic, _>(
+            config, env_config, out, backend, resume, progress, stacked,
+        ),
+    }
+}
+
+fn run_with<P: BuildPolicy, E>(
+    config: TrainConfig,
+    env_config: OmniWheelConfig,
+    out: &Path,
+    backend: Backend,
+    resume: bool,
+    progress: &dyn Progress,
+    make: impl Fn(&OmniWheelConfig) -> Result<E, EnvError>,
+) -> anyhow::Result<()>
+where
+    E: Env<Info = StepInfo> + Snapshot + Send,
+{
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let checkpoint = out.join("checkpoint");
+    let envs = || -> anyhow::Result<Vec<E>> {
+        (0..config.ppo.num_envs)
+            .map(|_| make(&env_config).map_err(Into::into))
+            .collect()
+    };
+    let device = backend.device();
+    let resuming = resume
+        && checkpoint::checkpoint_to_read(&checkpoint)
+            .join(checkpoint::STATE_FILE)
+            .exists();
+    let mut trainer = if resuming {
+        let mut t = Trainer::<P, E>::resume(&checkpoint, envs()?, device)?;
+        t.config.total_steps = config.total_steps;
+        t
+    } else {
+        Trainer::<P, E>::new(config.clone(), envs()?, device)?
+    };
+    let pretty = ron::ser::PrettyConfig::default();
+    std::fs::write(
+        out.join("config.ron"),
+        ron::ser::to_string_pretty(&trainer.config, pretty)?,
+    )?;
+    std::fs::write(
+        out.join("env.ron"),
+        ron::ser::to_string_pretty(&env_config, ron::ser::PrettyConfig::default())?,
+    )?;
+
+    let metrics_path = out.join("metrics.csv");
+    // Rows written after the checkpoint a resumed run starts from are dropped: the
+    // resumed run writes them again, identically.
+    let kept: Vec<String> = if resuming {
+        std::fs::read_to_string(&metrics_path)
+            .unwrap_or_default()
+            .lines()
+            .skip(1)
+            .filter(|l| {
+                l.split(',')
+                    .next()
+                    .and_then(|u| u.parse::<usize>().ok())
+                    .is_some_and(|u| u <= trainer.updates())
+            })
+            .map(str::to_string)
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut metrics = std::fs::File::create(&metrics_path)?;
+    writeln!(metrics, "{CSV_HEADER}")?;
+    for row in kept {
+        writeln!(metrics, "{row}")?;
+    }
+
+    let total = trainer.total_updates() as u64;
+    let bar = progress.updates(total);
+    bar.set_position(trainer.updates() as u64);
+    progress.note(&format!(
+        "training {:?} policy for {} steps ({} updates of {} transitions) on {}",
+        trainer.config.policy.kind,
+        trainer.config.total_steps,
+        total,
+        trainer.config.ppo.rollout_len() * trainer.config.ppo.num_envs,
+        out.display()
+    ));
+    let start = std::time::Instant::now();
+    let first_step = trainer.steps();
+    while !trainer.is_done() {
+        let m = trainer.train_update()?;
+        writeln!(metrics, "{}", csv_row(&m))?;
+        let overall = (m.steps - first_step) as f64 / start.elapsed().as_secs_f64();
+        bar.set_message(format!(
+            "{:.0} steps/s  return {:.0}  success {:.0}%  kl {:.4}",
+            overall,
+            m.mean_return,
+            100.0 * m.success_rate,
+            m.ppo.approx_kl
+        ));
+        bar.inc(1);
+        if trainer.updates() % trainer.config.checkpoint_every.max(1) == 0 {
+            trainer.save(&checkpoint)?;
+        }
+    }
+    trainer.save(&checkpoint)?;
+    bar.finish();
+    progress.note(&format!("metrics:    {}", metrics_path.display()));
+    progress.note(&format!("checkpoint: {}", checkpoint.display()));
+    Ok(())
+}
