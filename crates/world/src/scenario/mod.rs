@@ -1,0 +1,55 @@
+//! Scenarios as data: a fixed layout, or a generator config plus a seed (SPEC §5).
+//!
+//! - [`bounds`]: the map rectangle;
+//! - [`fixed`]: one concrete layout and its validation;
+//! - [`generator`]: the generator's config, as a config file writes it, and its
+//!   validation;
+//! - [`layouts`]: the trap or dead-end corridor laid across the first leg;
+//! - [`placement`]: drawing a scenario from the generator and a seed;
+//! - [`fit`]: whether the robot fits a scenario or every scenario drawn.
+
+mod bounds;
+mod fit;
+mod fixed;
+mod generator;
+mod layouts;
+mod placement;
+
+pub use bounds::Bounds;
+pub use fixed::Scenario;
+pub use generator::{
+    CorridorGen, Heading, Layout, MoverGen, Placement, ScenarioGenerator, Span, StaticGen,
+    StaticKind, TargetGen, TrapGen, TrapStart, TrapTarget,
+};
+pub use layouts::segment_hits;
+
+use thiserror::Error;
+
+/// Why a scenario or a generator config is unusable.
+#[derive(Debug, Error, PartialEq)]
+pub enum ScenarioError {
+    #[error("{field}: {rule}")]
+    Invalid { field: String, rule: String },
+    #[error(
+        "could not place {what} after {tries} tries; loosen the generator's clearances or lower its counts"
+    )]
+    Placement { what: String, tries: u32 },
+}
+
+fn invalid(field: impl Into<String>, rule: impl Into<String>) -> ScenarioError {
+    ScenarioError::Invalid {
+        field: field.into(),
+        rule: rule.into(),
+    }
+}
+
+fn check_positive(field: &str, v: f32) -> Result<(), ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("must be positive and finite, got {v}"),
+        ))
+    }
+}
