@@ -8,12 +8,15 @@
 //!   compression ([`Lidar`], [`World::scan`]);
 //! - footprint queries: clearance to each obstacle, the nearest one, collision;
 //! - scenarios as data: a fixed layout ([`Scenario`]) or a seeded generator
-//!   ([`ScenarioGenerator`]) that gives the same scenario for the same seed.
+//!   ([`ScenarioGenerator`]) that gives the same scenario for the same seed;
+//! - whether the robot's footprint fits a scenario or every scenario a generator draws
+//!   ([`Scenario::validate_robot`], [`ScenarioGenerator::validate_robot`]).
 //!
 //! Architecture invariant: the world knows nothing of rewards, goals-as-incentives,
 //! episodes or learning. It answers "what is where at time t" and "what does the
 //! sensor see", and never reads files (scenario structs are parsed by the caller).
 
+mod fit;
 mod lidar;
 mod mover;
 mod scenario;

@@ -1,5 +1,5 @@
 //! One concrete layout (the scenario an episode runs in) and the checks on its points,
-//! shapes and movers. The robot's fit is checked in `fit`.
+//! shapes and movers. The robot's fit is checked in `crate::fit`.
 
 use super::{Bounds, ScenarioError, check_positive, invalid};
 use crate::mover::MoverSpec;

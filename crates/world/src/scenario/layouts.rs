@@ -13,20 +13,20 @@ use rand_chacha::ChaCha8Rng;
 use std::f32::consts::PI;
 
 /// A trap or a corridor in common terms, with the field names errors use.
-pub(super) struct TrapGeometry<'a> {
+pub(crate) struct TrapGeometry<'a> {
     kinds: &'a [StaticKind],
     depth: Span,
     mouth: Span,
     thickness: f32,
     start: TrapStart,
     target: TrapTarget,
-    pub(super) wall_clearance: f32,
+    pub(crate) wall_clearance: f32,
     depth_field: &'static str,
     mouth_field: &'static str,
 }
 
 impl Layout {
-    pub(super) fn geometry(&self) -> Option<TrapGeometry<'_>> {
+    pub(crate) fn geometry(&self) -> Option<TrapGeometry<'_>> {
         match self {
             Layout::Open => None,
             Layout::Trap(t) => Some(TrapGeometry {

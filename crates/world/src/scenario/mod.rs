@@ -1,15 +1,18 @@
 //! Scenarios as data: a fixed layout, or a generator config plus a seed (SPEC §5).
 //!
+//! Everything here is plain data and the rules it must obey; nothing needs a built
+//! [`World`](crate::World), which is made from a [`Scenario`]. Whether the robot's
+//! footprint fits a layout does need one, so those checks live above both, in
+//! `crate::fit`.
+//!
 //! - [`bounds`]: the map rectangle;
 //! - [`fixed`]: one concrete layout and its validation;
 //! - [`generator`]: the generator's config, as a config file writes it, and its
 //!   validation;
 //! - [`layouts`]: the trap or dead-end corridor laid across the first leg;
-//! - [`placement`]: drawing a scenario from the generator and a seed;
-//! - [`fit`]: whether the robot fits a scenario or every scenario drawn.
+//! - [`placement`]: drawing a scenario from the generator and a seed.
 
 mod bounds;
-mod fit;
 mod fixed;
 mod generator;
 mod layouts;
@@ -36,7 +39,7 @@ pub enum ScenarioError {
     Placement { what: String, tries: u32 },
 }
 
-fn invalid(field: impl Into<String>, rule: impl Into<String>) -> ScenarioError {
+pub(crate) fn invalid(field: impl Into<String>, rule: impl Into<String>) -> ScenarioError {
     ScenarioError::Invalid {
         field: field.into(),
         rule: rule.into(),

@@ -1,8 +1,9 @@
 //! Whether the robot fits a scenario, or every scenario a generator draws: its
-//! footprint clear at the start and every target reachable, checked on a built
-//! [`World`].
+//! footprint clear at the start and every target reachable. These checks query a built
+//! [`World`], so they sit above both the scenario data and the world made from it, and
+//! the scenario module needs nothing from `world`.
 
-use super::{Bounds, Heading, Scenario, ScenarioError, ScenarioGenerator, invalid};
+use crate::scenario::{Bounds, Heading, Scenario, ScenarioError, ScenarioGenerator, invalid};
 use crate::world::{ObstacleId, World};
 use glam::Vec2;
 use omninav_kinematics::{Footprint, Pose};
