@@ -43,6 +43,9 @@ pub use realism::{LagModel, RealismConfig};
 pub use reward::{RewardConfig, RewardTerms};
 pub use scripted::GoToGoal;
 pub use vec_env::{VecEnv, VecEnvState, derive_seed};
+// The environment hands out world types (its scenario, the world, LiDAR scans), so a
+// crate built on env alone names them through it rather than declaring the world crate.
+pub use omninav_world as world;
 
 use omninav_world::{ScenarioError, WorldError};
 use thiserror::Error;

@@ -4,7 +4,7 @@
 
 use glam::Vec2;
 use omninav_env::OmniWheel;
-use omninav_world::{Bounds, Part};
+use omninav_env::world::{Bounds, Part};
 use tiny_skia::{Color, FillRule, LineCap, Paint, Path, PathBuilder, Pixmap, Stroke, Transform};
 
 type Rgb = [u8; 3];
