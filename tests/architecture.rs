@@ -93,6 +93,7 @@ fn every_source_path_the_map_names_exists() {
                 .unwrap()
                 .to_string_lossy()
                 .replace('\\', "/");
+            known.insert(format!("src/{rel}"));
             known.insert(rel);
             known.insert(full);
         }

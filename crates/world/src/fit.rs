@@ -59,7 +59,7 @@ impl Scenario {
             return Err(invalid(
                 "start",
                 format!(
-                    "the robot's footprint ({} x {} m at heading {} rad) touches {}{};                      move the start or the obstacle",
+                    "the robot's footprint ({} x {} m at heading {} rad) touches {}{}; move the start or the obstacle",
                     footprint.length,
                     footprint.width,
                     self.start.theta,
@@ -74,7 +74,7 @@ impl Scenario {
                 return Err(invalid(
                     format!("targets[{k}]"),
                     format!(
-                        "the robot cannot reach it: no pose of its footprint ({} x {} m) with                          the centre within the target radius ({reach} m) is clear of {}",
+                        "the robot cannot reach it: no pose of its footprint ({} x {} m) with the centre within the target radius ({reach} m) is clear of {}",
                         footprint.length,
                         footprint.width,
                         obstacle_name(n.obstacle)
