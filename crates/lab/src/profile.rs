@@ -330,7 +330,7 @@ mod tests {
 
     #[test]
     fn a_bad_memory_ablation_field_is_an_error_naming_it() {
-        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/experiments/smoke.ron");
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/experiments/smoke.ron");
         let smoke = Profile::load(&file).unwrap();
         type Edit = dyn Fn(&mut memory::MemoryAblation);
         let err = |edit: &Edit| {
@@ -403,7 +403,7 @@ mod tests {
 
     #[test]
     fn a_bad_generalise_field_is_an_error_naming_it() {
-        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/experiments/smoke.ron");
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/experiments/smoke.ron");
         let smoke = Profile::load(&file).unwrap();
         type Edit = dyn Fn(&mut generalise::Generalise);
         let err = |edit: &Edit| {
