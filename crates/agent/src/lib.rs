@@ -4,9 +4,11 @@
 //! - the actor-critics ([`policy`]): separate actor and critic MLPs (the paper's PPO)
 //!   and one shared GRU feeding actor and critic heads (PPO-GRU), and the same with an
 //!   LSTM (PPO-LSTM, ours), all with a Gaussian policy of state-independent log-σ;
+//! - the training engine that runs them on flat parameter vectors ([`host`]);
 //! - rollouts from a [`omninav_env::VecEnv`], GAE that bootstraps truncated episodes
 //!   ([`gae`]), the PPO update in the paper's order ([`ppo`]), observation
-//!   normalisation and reward scaling ([`normalize`]);
+//!   normalisation and reward scaling ([`normalize`]), and the update's burn reference
+//!   that the engine is tested against ([`reference`]);
 //! - the training loop with metrics and exact resume ([`train`]), and the checkpoint
 //!   folder it writes and the controller reads ([`checkpoint`]);
 //! - a trained policy as a deterministic controller ([`controller`]);
@@ -26,6 +28,7 @@ pub mod host;
 pub mod normalize;
 pub mod policy;
 pub mod ppo;
+pub mod reference;
 pub mod tasks;
 pub mod train;
 

@@ -129,7 +129,7 @@ fn a_nan_in_an_update_keeps_the_last_good_parameters_and_says_where() {
     let mut t =
         Trainer::<MlpActorCritic, CueMemory>::new(config(PolicyKind::Mlp), envs(), dev()).unwrap();
     t.train_update().unwrap();
-    let before = omninav_agent::ppo::parameter_norm(t.model());
+    let before = omninav_agent::reference::parameter_norm(t.model());
     let mut batch = t.collect().unwrap();
     batch.advantages[3] = f32::NAN; // the injected fault
     let err = t.update_with(&batch).unwrap_err();
@@ -138,7 +138,7 @@ fn a_nan_in_an_update_keeps_the_last_good_parameters_and_says_where() {
         msg.contains("update 2") && msg.contains("loss") && msg.contains("NaN"),
         "{msg}"
     );
-    assert_eq!(omninav_agent::ppo::parameter_norm(t.model()), before);
+    assert_eq!(omninav_agent::reference::parameter_norm(t.model()), before);
     assert_eq!(t.updates(), 1);
     // Training goes on from the kept parameters.
     t.train_update().unwrap();

@@ -6,6 +6,7 @@ use burn::module::{ModuleMapper, Param};
 use burn::optim::GradientsParams;
 use burn::tensor::Tensor;
 use omninav_agent::ppo::{self, Batch, Minibatch};
+use omninav_agent::reference;
 use omninav_agent::{
     ActorCritic, Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic,
     PolicyConfig, PolicyKind, PpoConfig,
@@ -105,7 +106,7 @@ fn compare<P: BuildPolicy>(
     }
     model = model.with_host_params(&p);
 
-    let loss = ppo::reference_loss(&model, b, mb, &cfg, &dev);
+    let loss = reference::reference_loss(&model, b, mb, &cfg, &dev);
     let want = |t: Tensor<1>| t.into_scalar::<f32>();
     let (w_total, w_policy, w_value) = (
         want(loss.total.clone()),
@@ -121,18 +122,18 @@ fn compare<P: BuildPolicy>(
 
     let shard_data = ppo::shard_data(b, mb, shards);
     let got = net.minibatch_gradient(&p, &shard_data, &cfg);
-    let [total, policy, value, _entropy, kl, clip] = got.terms;
+    let t = got.terms;
     let close = |x: f32, y: f32, what: &str| {
         assert!(
             (x - y).abs() <= 1e-4 * (1.0 + y.abs()),
             "{what}: engine {x}, burn {y}"
         );
     };
-    close(total, w_total, "total loss");
-    close(policy, w_policy, "policy loss");
-    close(value, w_value, "value loss");
-    close(kl, w_kl, "approx KL");
-    close(clip, w_clip, "clip fraction");
+    close(t.total, w_total, "total loss");
+    close(t.policy, w_policy, "policy loss");
+    close(t.value, w_value, "value loss");
+    close(t.approx_kl, w_kl, "approx KL");
+    close(t.clip_fraction, w_clip, "clip fraction");
     let mut worst = 0.0f64;
     for seg in &net.layout().segments {
         let r = seg.range();

@@ -3,7 +3,8 @@
 
 use burn::nn::LstmState;
 use burn::tensor::{Distribution, Tensor};
-use omninav_agent::ppo::replay;
+use omninav_agent::policy::RecurrentCell;
+use omninav_agent::reference::replay;
 use omninav_agent::tasks::CueMemory;
 use omninav_agent::{
     Backend, BuildPolicy, GruActorCritic, LstmActorCritic, PolicyConfig, PolicyKind, TrainConfig,
@@ -32,7 +33,9 @@ fn masked_cell_matches_burns_gru_when_nothing_resets() {
     );
     let x = Tensor::<3>::random([4, 7, 5], Distribution::Normal(0.0, 1.0), &dev);
     let h0 = Tensor::<2>::random([4, 16], Distribution::Normal(0.0, 0.5), &dev);
-    let ours = p.hidden_states(x.clone(), Tensor::zeros([4, 7], &dev), Some(h0.clone()));
+    let ours = p
+        .gru()
+        .seq(x.clone(), Tensor::zeros([4, 7], &dev), Some(h0.clone()));
     let theirs = p.gru().forward(x, Some(h0));
     let diff: f32 = (ours - theirs).abs().max().into_scalar::<f32>();
     assert!(diff < 1e-5, "max difference {diff}");
@@ -61,7 +64,9 @@ fn masked_cell_matches_burns_lstm_when_nothing_resets() {
     let h0 = Tensor::<2>::random([4, 16], Distribution::Normal(0.0, 0.5), &dev);
     let c0 = Tensor::<2>::random([4, 16], Distribution::Normal(0.0, 0.5), &dev);
     let s0 = Tensor::cat(vec![h0.clone(), c0.clone()], 1);
-    let ours = p.states(x.clone(), Tensor::zeros([4, 7], &dev), Some(s0));
+    let ours = p
+        .lstm()
+        .seq(x.clone(), Tensor::zeros([4, 7], &dev), Some(s0));
     let (theirs, last) = p.lstm().forward(x, Some(LstmState::new(c0, h0)));
     let diff: f32 = (ours.clone().narrow(2, 0, 16) - theirs)
         .abs()
@@ -90,10 +95,10 @@ fn a_start_inside_a_sequence_zeroes_the_hidden_state() {
     let mut s = vec![0.0f32; 12];
     s[3] = 1.0; // env 0 starts an episode at t = 3
     let starts = Tensor::<2>::from_data(burn::tensor::TensorData::new(s, [2, 6]), &dev);
-    let masked = p.hidden_states(x.clone(), starts, Some(h0));
+    let masked = p.gru().seq(x.clone(), starts, Some(h0));
     // From t = 3 on, env 0 must equal a fresh run of its tail from zero.
     let tail = x.clone().narrow(0, 0, 1).narrow(1, 3, 3);
-    let fresh = p.hidden_states(tail, Tensor::zeros([1, 3], &dev), None);
+    let fresh = p.gru().seq(tail, Tensor::zeros([1, 3], &dev), None);
     let got = masked.narrow(0, 0, 1).narrow(1, 3, 3);
     let diff: f32 = (got - fresh).abs().max().into_scalar::<f32>();
     assert!(diff < 1e-6, "{diff}");

@@ -1,8 +1,8 @@
-//! The linear actor and critic heads on a recurrent layer's output, and log σ: the part
-//! the GRU and LSTM nets share.
+//! The linear actor and critic heads on a recurrent layer's output: the part of a
+//! recurrent net that does not depend on its cell.
 
-use super::linalg::{add_bias, add_column_sums, matmul};
-use super::{Layout, Segment};
+use super::layout::{Layout, Param, Part, Tower};
+use super::linalg::{add_bias, add_column_sums, matmul, matmul_nt, matmul_nt_add, matmul_tn};
 
 #[derive(Clone, Debug)]
 pub struct Heads {
@@ -15,34 +15,27 @@ pub struct Heads {
 }
 
 impl Heads {
-    /// Appends the actor head, log σ, then the critic head to the layout `s`; returns the
-    /// heads and where the critic group starts.
-    pub fn push(s: &mut Vec<Segment>, hidden: usize, act_dim: usize) -> (Self, usize) {
-        let actor_w = Layout::push(s, "actor_head.weight".into(), vec![hidden, act_dim]);
-        let actor_b = Layout::push(s, "actor_head.bias".into(), vec![act_dim]);
-        Layout::push(s, "log_std".into(), vec![act_dim]);
-        let critic_start = Layout::end(s);
-        let critic_w = Layout::push(s, "critic_head.weight".into(), vec![hidden, 1]);
-        let critic_b = Layout::push(s, "critic_head.bias".into(), vec![1]);
-        let heads = Self {
+    /// The heads of `layout`, on hidden states of width `hidden`.
+    pub fn new(layout: &Layout, hidden: usize, act_dim: usize) -> Self {
+        let at = |t, p| layout.offset(Param::Head(t, p));
+        Self {
             hidden,
             act_dim,
-            actor_w,
-            actor_b,
-            critic_w,
-            critic_b,
-        };
-        (heads, critic_start)
+            actor_w: at(Tower::Actor, Part::Weight),
+            actor_b: at(Tower::Actor, Part::Bias),
+            critic_w: at(Tower::Critic, Part::Weight),
+            critic_b: at(Tower::Critic, Part::Bias),
+        }
     }
 
     /// Means `[rows, A]` and values `[rows]` from hidden states `[rows, H]`.
     pub fn forward(&self, p: &[f32], hs: &[f32], rows: usize, mean: &mut [f32], value: &mut [f32]) {
         let (h, a) = (self.hidden, self.act_dim);
         let aw = &p[self.actor_w..self.actor_w + h * a];
-        matmul(mean, hs, aw, rows, h, a, false, false, false);
+        matmul(mean, hs, aw, rows, h, a);
         add_bias(mean, &p[self.actor_b..self.actor_b + a]);
         let cw = &p[self.critic_w..self.critic_w + h];
-        matmul(value, hs, cw, rows, h, 1, false, false, false);
+        matmul(value, hs, cw, rows, h, 1);
         add_bias(value, &p[self.critic_b..self.critic_b + 1]);
     }
 
@@ -61,33 +54,13 @@ impl Heads {
         let (h, a) = (self.hidden, self.act_dim);
         let aw = self.actor_w..self.actor_w + h * a;
         let cw = self.critic_w..self.critic_w + h;
-        matmul(
-            &mut grad[aw.clone()],
-            hs,
-            d_mean,
-            h,
-            rows,
-            a,
-            true,
-            false,
-            false,
-        );
+        matmul_tn(&mut grad[aw.clone()], hs, d_mean, h, rows, a);
         add_column_sums(&mut grad[self.actor_b..self.actor_b + a], d_mean, a);
-        matmul(
-            &mut grad[cw.clone()],
-            hs,
-            d_value,
-            h,
-            rows,
-            1,
-            true,
-            false,
-            false,
-        );
+        matmul_tn(&mut grad[cw.clone()], hs, d_value, h, rows, 1);
         add_column_sums(&mut grad[self.critic_b..self.critic_b + 1], d_value, 1);
         let mut d_out = vec![0.0f32; rows * h];
-        matmul(&mut d_out, d_mean, &p[aw], rows, a, h, false, true, false);
-        matmul(&mut d_out, d_value, &p[cw], rows, 1, h, false, true, true);
+        matmul_nt(&mut d_out, d_mean, &p[aw], rows, a, h);
+        matmul_nt_add(&mut d_out, d_value, &p[cw], rows, 1, h);
         d_out
     }
 }

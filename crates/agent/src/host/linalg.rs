@@ -9,11 +9,33 @@
 
 use multiversion::multiversion;
 
+/// `C[m, n] = A[m, k] · B[k, n]`.
+pub fn matmul(c: &mut [f32], a: &[f32], b: &[f32], m: usize, k: usize, n: usize) {
+    product(c, a, b, m, k, n, false, false, false);
+}
+
+/// `C[m, n] = Aᵀ · B`, `a` holding `A` as `[k, m]`: a weight's gradient from a layer's
+/// inputs and the gradient of its outputs.
+pub fn matmul_tn(c: &mut [f32], a: &[f32], b: &[f32], m: usize, k: usize, n: usize) {
+    product(c, a, b, m, k, n, true, false, false);
+}
+
+/// `C[m, n] = A · Bᵀ`, `b` holding `B` as `[n, k]`: the gradient w.r.t. a layer's inputs
+/// through its weight.
+pub fn matmul_nt(c: &mut [f32], a: &[f32], b: &[f32], m: usize, k: usize, n: usize) {
+    product(c, a, b, m, k, n, false, true, false);
+}
+
+/// `C[m, n] += A · Bᵀ`: [`matmul_nt`] for an input that feeds more than one layer.
+pub fn matmul_nt_add(c: &mut [f32], a: &[f32], b: &[f32], m: usize, k: usize, n: usize) {
+    product(c, a, b, m, k, n, false, true, true);
+}
+
 /// `C[m, n] (+)= op(A) · op(B)`, every matrix row-major. `op(A)` is `[m, k]`: `a` holds it
 /// as `[m, k]`, or as `[k, m]` when `ta`. Likewise `op(B)` is `[k, n]`, held as `[n, k]`
 /// when `tb`. With `accumulate` the product is added to `c`; otherwise `c` is overwritten.
 #[allow(clippy::too_many_arguments)]
-pub fn matmul(
+fn product(
     c: &mut [f32],
     a: &[f32],
     b: &[f32],
@@ -85,7 +107,7 @@ pub fn matmul(
     }
 }
 
-/// The deepest block of a product's summation (see [`matmul`]).
+/// The deepest block of a product's summation (see [`product`]).
 const DEPTH_BLOCK: usize = 512;
 
 /// Adds each row of `x` (`[rows, cols]`) into `out` (`[cols]`), rows in order.
@@ -210,20 +232,27 @@ mod tests {
         let want = naive(&a, &b, m, k, n);
         let at = transpose(&a, m, k);
         let bt = transpose(&b, k, n);
-        for (ta, tb) in [(false, false), (true, false), (false, true), (true, true)] {
-            let aa = if ta { &at } else { &a };
-            let bb = if tb { &bt } else { &b };
+        let tol = 1e-5 * (k as f32).sqrt();
+        let close = |c: &[f32], scale: f32, what: &str| {
+            for (x, y) in c.iter().zip(&want) {
+                assert!((x - scale * y).abs() < scale * tol, "{what}: {x} vs {y}");
+            }
+        };
+        type Product = fn(&mut [f32], &[f32], &[f32], usize, usize, usize);
+        let plain: [(Product, &[f32], &[f32], &str); 3] = [
+            (matmul as Product, &a[..], &b[..], "A·B"),
+            (matmul_tn, &at[..], &b[..], "Aᵀ·B"),
+            (matmul_nt, &a[..], &bt[..], "A·Bᵀ"),
+        ];
+        for (f, aa, bb, what) in plain {
+            // The destination's old values are overwritten.
             let mut c = vec![1.0; m * n];
-            matmul(&mut c, aa, bb, m, k, n, ta, tb, false);
-            let tol = 1e-5 * (k as f32).sqrt();
-            for (x, y) in c.iter().zip(&want) {
-                assert!((x - y).abs() < tol, "{ta} {tb}: {x} vs {y}");
-            }
-            matmul(&mut c, aa, bb, m, k, n, ta, tb, true);
-            for (x, y) in c.iter().zip(&want) {
-                assert!((x - 2.0 * y).abs() < 2.0 * tol);
-            }
+            f(&mut c, aa, bb, m, k, n);
+            close(&c, 1.0, what);
         }
+        let mut c = want.clone();
+        matmul_nt_add(&mut c, &a, &bt, m, k, n);
+        close(&c, 2.0, "C + A·Bᵀ");
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! PPO's loss (Eq. 14–19) on host buffers, with its gradient w.r.t. the action means,
 //! log σ and the values worked out by hand.
 //!
-//! The same loss as [`crate::ppo::ppo_loss`] on burn tensors (which the tests compare
+//! The same loss as [`crate::reference::ppo_loss`] on burn tensors (which the tests compare
 //! against): advantages normalised over the whole minibatch, the clipped surrogate, the
 //! squared value error and the Gaussian's entropy.
 
@@ -136,21 +136,37 @@ pub fn shard_loss(
     sums
 }
 
-/// The minibatch's loss terms from the summed shards: `(total, policy, value, entropy,
-/// approx_kl, clip_fraction)`.
-pub fn totals(sums: &LossSums, log_std: &[f32], minibatch: usize, cfg: &PpoConfig) -> [f32; 6] {
+/// The terms of Eq. 19 for one minibatch, with the update's diagnostics.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LossTerms {
+    /// `−L_CLIP + c1·L_VF − c2·S`.
+    pub total: f32,
+    /// `−L_CLIP`: the negated clipped surrogate (Eq. 14–15).
+    pub policy: f32,
+    /// `L_VF`: mean squared error of the value (Eq. 17).
+    pub value: f32,
+    /// `S`: the policy's entropy (Eq. 18).
+    pub entropy: f32,
+    /// `mean((r − 1) − log r)`, an estimate of KL(old ‖ new).
+    pub approx_kl: f32,
+    /// Fraction of samples whose ratio left `[1 − ε, 1 + ε]`.
+    pub clip_fraction: f32,
+}
+
+/// The minibatch's loss terms from the summed shards.
+pub fn totals(sums: &LossSums, log_std: &[f32], minibatch: usize, cfg: &PpoConfig) -> LossTerms {
     let n = minibatch as f64;
     let a = log_std.len() as f64;
     let policy = -sums.surrogate / n;
     let value = sums.squared_error / n;
     let entropy = log_std.iter().map(|s| *s as f64).sum::<f64>() + 0.5 * a * (1.0 + LN_2PI);
     let total = policy + cfg.value_coef as f64 * value - cfg.entropy_coef as f64 * entropy;
-    [
-        total as f32,
-        policy as f32,
-        value as f32,
-        entropy as f32,
-        (sums.kl / n) as f32,
-        (sums.clipped / n) as f32,
-    ]
+    LossTerms {
+        total: total as f32,
+        policy: policy as f32,
+        value: value as f32,
+        entropy: entropy as f32,
+        approx_kl: (sums.kl / n) as f32,
+        clip_fraction: (sums.clipped / n) as f32,
+    }
 }

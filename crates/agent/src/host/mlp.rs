@@ -1,10 +1,11 @@
 //! Separate actor and critic MLPs on flat parameters: forward with the activations kept,
 //! and the backward pass that turns output gradients into parameter gradients.
 
+use super::layout::{Layout, Param, Part, Tower as Side};
 use super::linalg::{
-    add_bias, add_column_sums, matmul, relu_backward, relu_in_place, tanh_backward, tanh_in_place,
+    add_bias, add_column_sums, matmul, matmul_nt, matmul_tn, relu_backward, relu_in_place,
+    tanh_backward, tanh_in_place,
 };
-use super::{Layout, Segment};
 
 /// One MLP body + head, as offsets into the flat parameter vector.
 #[derive(Clone, Debug)]
@@ -24,7 +25,6 @@ pub struct MlpNet {
     relu: bool,
     actor: Tower,
     critic: Tower,
-    log_std: usize,
     layout: Layout,
 }
 
@@ -35,50 +35,37 @@ pub struct MlpCache {
     critic: Vec<Vec<f32>>,
 }
 
-fn tower(
-    segs: &mut Vec<Segment>,
-    prefix: &str,
-    hidden: &[usize],
-    d_in: usize,
-    out: usize,
-) -> Tower {
-    let mut layers = Vec::new();
-    let mut d = d_in;
-    for (i, &h) in hidden.iter().enumerate() {
-        let w = Layout::push(segs, format!("{prefix}.{i}.weight"), vec![d, h]);
-        let b = Layout::push(segs, format!("{prefix}.{i}.bias"), vec![h]);
-        layers.push((w, b, d, h));
-        d = h;
-    }
-    let head_w = Layout::push(segs, format!("{prefix}.head.weight"), vec![d, out]);
-    let head_b = Layout::push(segs, format!("{prefix}.head.bias"), vec![out]);
-    Tower {
-        layers,
-        head_w,
-        head_b,
-        head_out: out,
+impl Tower {
+    /// The offsets of `side`'s layers (widths `hidden`) and head in `layout`.
+    fn of(layout: &Layout, side: Side, hidden: &[usize], d_in: usize, out: usize) -> Self {
+        let mut layers = Vec::new();
+        let mut d = d_in;
+        for (i, &h) in hidden.iter().enumerate() {
+            let w = layout.offset(Param::MlpLayer(side, i, Part::Weight));
+            let b = layout.offset(Param::MlpLayer(side, i, Part::Bias));
+            layers.push((w, b, d, h));
+            d = h;
+        }
+        Tower {
+            layers,
+            head_w: layout.offset(Param::MlpHead(side, Part::Weight)),
+            head_b: layout.offset(Param::MlpHead(side, Part::Bias)),
+            head_out: out,
+        }
     }
 }
 
 impl MlpNet {
-    /// Layout: actor layers, actor head, log σ, then (critic group) critic layers and head.
+    /// On the parameters of [`Layout::mlp`].
     pub fn new(obs_dim: usize, act_dim: usize, hidden: &[usize], relu: bool) -> Self {
-        let mut segs = Vec::new();
-        let actor = tower(&mut segs, "actor", hidden, obs_dim, act_dim);
-        let log_std = Layout::push(&mut segs, "log_std".into(), vec![act_dim]);
-        let critic_start = Layout::end(&segs);
-        let critic = tower(&mut segs, "critic", hidden, obs_dim, 1);
+        let layout = Layout::mlp(obs_dim, act_dim, hidden);
         Self {
             obs_dim,
             act_dim,
             relu,
-            actor,
-            critic,
-            log_std,
-            layout: Layout {
-                segments: segs,
-                critic_start,
-            },
+            actor: Tower::of(&layout, Side::Actor, hidden, obs_dim, act_dim),
+            critic: Tower::of(&layout, Side::Critic, hidden, obs_dim, 1),
+            layout,
         }
     }
 
@@ -88,10 +75,6 @@ impl MlpNet {
 
     pub fn layout(&self) -> &Layout {
         &self.layout
-    }
-
-    pub fn log_std_offset(&self) -> usize {
-        self.log_std
     }
 
     fn activate(&self, x: &mut [f32]) {
@@ -114,17 +97,7 @@ impl MlpNet {
         for &(w, b, d_in, d_out) in &t.layers {
             let input = ys.last().map(|v| v.as_slice()).unwrap_or(x);
             let mut y = vec![0.0f32; rows * d_out];
-            matmul(
-                &mut y,
-                input,
-                &p[w..w + d_in * d_out],
-                rows,
-                d_in,
-                d_out,
-                false,
-                false,
-                false,
-            );
+            matmul(&mut y, input, &p[w..w + d_in * d_out], rows, d_in, d_out);
             add_bias(&mut y, &p[b..b + d_out]);
             self.activate(&mut y);
             ys.push(y);
@@ -134,17 +107,7 @@ impl MlpNet {
             _ => (x, self.obs_dim),
         };
         let o = t.head_out;
-        matmul(
-            out,
-            last,
-            &p[t.head_w..t.head_w + d * o],
-            rows,
-            d,
-            o,
-            false,
-            false,
-            false,
-        );
+        matmul(out, last, &p[t.head_w..t.head_w + d * o], rows, d, o);
         add_bias(out, &p[t.head_b..t.head_b + o]);
         ys
     }
@@ -183,16 +146,13 @@ impl MlpNet {
             (Some(y), Some(&(_, _, _, d))) => (y.as_slice(), d),
             _ => (x, self.obs_dim),
         };
-        matmul(
+        matmul_tn(
             &mut grad[t.head_w..t.head_w + d * o],
             last,
             d_out,
             d,
             rows,
             o,
-            true,
-            false,
-            false,
         );
         add_column_sums(&mut grad[t.head_b..t.head_b + o], d_out, o);
         if t.layers.is_empty() {
@@ -200,17 +160,7 @@ impl MlpNet {
         }
         // g: gradient w.r.t. the current layer's output.
         let mut g = vec![0.0f32; rows * d];
-        matmul(
-            &mut g,
-            d_out,
-            &p[t.head_w..t.head_w + d * o],
-            rows,
-            o,
-            d,
-            false,
-            true,
-            false,
-        );
+        matmul_nt(&mut g, d_out, &p[t.head_w..t.head_w + d * o], rows, o, d);
         for (l, &(w, b, d_in, d_o)) in t.layers.iter().enumerate().rev() {
             if self.relu {
                 relu_backward(&mut g, &ys[l]);
@@ -218,31 +168,11 @@ impl MlpNet {
                 tanh_backward(&mut g, &ys[l]);
             }
             let input = if l == 0 { x } else { ys[l - 1].as_slice() };
-            matmul(
-                &mut grad[w..w + d_in * d_o],
-                input,
-                &g,
-                d_in,
-                rows,
-                d_o,
-                true,
-                false,
-                false,
-            );
+            matmul_tn(&mut grad[w..w + d_in * d_o], input, &g, d_in, rows, d_o);
             add_column_sums(&mut grad[b..b + d_o], &g, d_o);
             if l > 0 {
                 let mut gi = vec![0.0f32; rows * d_in];
-                matmul(
-                    &mut gi,
-                    &g,
-                    &p[w..w + d_in * d_o],
-                    rows,
-                    d_o,
-                    d_in,
-                    false,
-                    true,
-                    false,
-                );
+                matmul_nt(&mut gi, &g, &p[w..w + d_in * d_o], rows, d_o, d_in);
                 g = gi;
             }
         }

@@ -5,7 +5,12 @@
 //! units) its per-op bookkeeping, scalar activations and one-core products cost 3–4× the
 //! arithmetic (docs/PERFORMANCE.md has the profile). The networks stay burn modules —
 //! checkpoints, evaluation and the tests' reference gradients are burn's — and
-//! [`crate::policy::ActorCritic`] converts between a module and its flat parameters.
+//! [`crate::policy::ActorCritic`] converts between a module and its flat parameters,
+//! placed as [`layout`] says.
+//!
+//! Two networks: the MLPs ([`mlp`]), and one recurrent layer with heads ([`recurrent`]:
+//! the masked time loop, BPTT and the weight-gradient products, written once) whose cell
+//! is the GRU's ([`gru`]) or the LSTM's ([`lstm`]).
 //!
 //! Determinism: a minibatch is cut into a fixed number of shards (`PpoConfig::shards`,
 //! not the thread count); each shard's gradient is computed on one thread with
@@ -14,81 +19,26 @@
 
 pub mod gru;
 mod heads;
+pub mod layout;
 pub mod linalg;
 pub mod loss;
 pub mod lstm;
 pub mod mlp;
+pub mod recurrent;
 pub mod small;
 
 use crate::config::PpoConfig;
-use loss::{AdvantageScale, LossInput, LossSums};
+pub use layout::{Layout, Param, Segment};
+use loss::{AdvantageScale, LossInput, LossSums, LossTerms};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-
-/// One named parameter tensor inside the flat vector.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Segment {
-    pub name: String,
-    pub offset: usize,
-    pub shape: Vec<usize>,
-}
-
-impl Segment {
-    pub fn len(&self) -> usize {
-        self.shape.iter().product()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    pub fn range(&self) -> std::ops::Range<usize> {
-        self.offset..self.offset + self.len()
-    }
-}
-
-/// Where each parameter tensor lives in the flat vector. Parameters at and after
-/// `critic_start` are trained with the critic's learning rate.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Layout {
-    pub segments: Vec<Segment>,
-    pub critic_start: usize,
-}
-
-impl Layout {
-    fn end(segs: &[Segment]) -> usize {
-        segs.last().map(|s| s.offset + s.len()).unwrap_or(0)
-    }
-
-    fn push(segs: &mut Vec<Segment>, name: String, shape: Vec<usize>) -> usize {
-        let offset = Self::end(segs);
-        segs.push(Segment {
-            name,
-            offset,
-            shape,
-        });
-        offset
-    }
-
-    pub fn len(&self) -> usize {
-        Self::end(&self.segments)
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    pub fn segment(&self, name: &str) -> Option<&Segment> {
-        self.segments.iter().find(|s| s.name == name)
-    }
-}
 
 /// The architecture of an actor-critic, as the engine runs it.
 #[derive(Clone, Debug)]
 pub enum HostNet {
     Mlp(mlp::MlpNet),
-    Gru(gru::GruNet),
-    Lstm(lstm::LstmNet),
+    /// A GRU or LSTM layer (its [`recurrent::Cell`]) feeding linear heads.
+    Recurrent(recurrent::RecurrentNet),
 }
 
 /// The rows of one shard: `steps × batch` samples, time-major (`row = t·batch + b`).
@@ -114,34 +64,27 @@ impl ShardData {
 /// A minibatch's gradient and loss terms.
 pub struct MinibatchResult {
     pub grad: Vec<f32>,
-    /// `total, policy, value, entropy, approx_kl, clip_fraction`.
-    pub terms: [f32; 6],
+    pub terms: LossTerms,
 }
 
 impl HostNet {
     pub fn layout(&self) -> &Layout {
         match self {
             HostNet::Mlp(n) => n.layout(),
-            HostNet::Gru(n) => n.layout(),
-            HostNet::Lstm(n) => n.layout(),
+            HostNet::Recurrent(n) => n.layout(),
         }
     }
 
     /// Where log σ lies in the flat parameters.
     pub fn log_std_range(&self) -> std::ops::Range<usize> {
-        let seg = self
-            .layout()
-            .segment("log_std")
-            .expect("every net has log σ");
-        seg.range()
+        self.layout().range(Param::LogStd)
     }
 
     /// Size of the observation the network takes.
     pub fn obs_dim(&self) -> usize {
         match self {
             HostNet::Mlp(n) => n.obs_dim(),
-            HostNet::Gru(n) => n.obs_dim(),
-            HostNet::Lstm(n) => n.obs_dim(),
+            HostNet::Recurrent(n) => n.obs_dim(),
         }
     }
 
@@ -155,8 +98,7 @@ impl HostNet {
     pub fn hidden(&self) -> usize {
         match self {
             HostNet::Mlp(_) => 0,
-            HostNet::Gru(n) => n.hidden(),
-            HostNet::Lstm(n) => n.state_size(),
+            HostNet::Recurrent(n) => n.state_size(),
         }
     }
 
@@ -175,8 +117,7 @@ impl HostNet {
             HostNet::Mlp(n) => {
                 n.forward(p, obs, batch, mean, value);
             }
-            HostNet::Gru(n) => n.step(p, obs, hidden, batch, mean, value),
-            HostNet::Lstm(n) => n.step(p, obs, hidden, batch, mean, value),
+            HostNet::Recurrent(n) => n.step(p, obs, hidden, batch, mean, value),
         }
     }
 
@@ -219,12 +160,7 @@ impl HostNet {
             HostNet::Mlp(n) => {
                 n.forward(p, &s.obs, s.rows(), &mut mean, &mut value);
             }
-            HostNet::Gru(n) => {
-                n.forward(
-                    p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
-                );
-            }
-            HostNet::Lstm(n) => {
+            HostNet::Recurrent(n) => {
                 n.forward(
                     p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
                 );
@@ -282,15 +218,7 @@ impl HostNet {
                 n.backward(p, &s.obs, &cache, &d_mean, &d_value, &mut grad);
                 sums
             }
-            HostNet::Gru(n) => {
-                let cache = n.forward(
-                    p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
-                );
-                let sums = loss_of(&mean, &value, &mut d_mean, &mut d_value, &mut d_log_std);
-                n.backward(p, &s.obs, &s.starts, &cache, &d_mean, &d_value, &mut grad);
-                sums
-            }
-            HostNet::Lstm(n) => {
+            HostNet::Recurrent(n) => {
                 let cache = n.forward(
                     p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
                 );

@@ -1,6 +1,7 @@
-//! Products of a few rows with a weight matrix packed once: the GRU's per-step
-//! `[B, H] × [H, 3H]` (forward) and `[B, 3H] × [3H, H]` (backward), B ≈ 5–10, repeated
-//! for every step of a sequence against the same weights.
+//! Products of a few rows with a weight matrix packed once: a recurrent layer's per-step
+//! `[B, H] × [H, G·H]` (forward) and `[B, G·H] × [G·H, H]` (backward), B ≈ 5–10 and `G`
+//! gates (3 for the GRU, 4 for the LSTM), repeated for every step of a sequence against
+//! the same weights.
 //!
 //! A general GEMM re-examines and re-packs its operands on every call and sizes its
 //! register tiles for many rows; here the weights are laid out once per forward or
