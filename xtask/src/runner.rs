@@ -5,10 +5,7 @@
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use omninav_agent::checkpoint;
-use omninav_agent::{
-    ActionMode, Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic,
-    PolicyController, PolicyKind,
-};
+use omninav_agent::{ActionMode, AnyController, Backend, PolicyKind};
 use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig};
 use omninav_env::harness::{Controller, EpisodeRecord, evaluate};
 use omninav_env::{ACTION_DIM, GoToGoal, ObservationLayout, OmniWheelConfig, RewardTerms};
@@ -60,33 +57,16 @@ impl PolicyRef {
     /// Opens the checkpoint folder `dir` (or its previous copy if a save was cut short).
     pub fn open(dir: &Path, name: Option<&str>) -> anyhow::Result<Self> {
         let dir = checkpoint::checkpoint_to_read(dir);
-        let state_path = dir.join(checkpoint::STATE_FILE);
-        let state = std::fs::read(&state_path)
-            .with_context(|| format!("reading {}", state_path.display()))?;
-        let head: serde_json::Value = serde_json::from_slice(&state)
-            .with_context(|| format!("parsing {}", state_path.display()))?;
-        let kind: PolicyKind = serde_json::from_value(head["config"]["policy"]["kind"].clone())
-            .with_context(|| format!("{}: no policy kind", state_path.display()))?;
-        let steps = head["steps"].as_u64().unwrap_or(0);
+        let state = checkpoint::read_state(&dir)?;
         let weights = dir.join(checkpoint::MODEL_FILE);
         let bytes =
             std::fs::read(&weights).with_context(|| format!("reading {}", weights.display()))?;
-        let stack = head["config"]["policy"]["frame_stack"]
-            .as_u64()
-            .unwrap_or(1);
-        let default_name = match (kind, stack) {
-            (PolicyKind::Mlp, 1) => "PPO".to_string(),
-            (PolicyKind::Gru, 1) => "PPO-GRU".to_string(),
-            (PolicyKind::Mlp, k) => format!("PPO-stack{k}"),
-            (PolicyKind::Gru, k) => format!("PPO-GRU-stack{k}"),
-            (PolicyKind::Lstm, 1) => "PPO-LSTM".to_string(),
-            (PolicyKind::Lstm, k) => format!("PPO-LSTM-stack{k}"),
-        };
+        let policy = &state.config.policy;
         Ok(Self {
-            name: name.map(str::to_string).unwrap_or(default_name),
-            kind,
+            name: name.map(str::to_string).unwrap_or_else(|| policy.label()),
+            kind: policy.kind,
             checkpoint: dir,
-            steps,
+            steps: state.steps,
             model_hash: format!("{:016x}", fnv1a(&bytes)),
             actions: ActionMode::Mean,
         })
@@ -142,26 +122,13 @@ impl Planner {
             Planner::Apf(c) => Box::new(Apf::new(*c)),
             Planner::AStar(c) => Box::new(AStar::new(*c)),
             Planner::Dwa(c) => Box::new(Dwa::new(*c)),
-            Planner::Policy(p) => match p.kind {
-                PolicyKind::Mlp => policy::<MlpActorCritic>(p, obs_dim, backend)?,
-                PolicyKind::Gru => policy::<GruActorCritic>(p, obs_dim, backend)?,
-                PolicyKind::Lstm => policy::<LstmActorCritic>(p, obs_dim, backend)?,
-            },
+            Planner::Policy(p) => Box::new(
+                AnyController::load(&p.checkpoint, obs_dim, ACTION_DIM, backend.device())?
+                    .with_name(p.name.clone())
+                    .with_actions(p.actions),
+            ),
         })
     }
-}
-
-/// The trained policy `p` refers to, named and scored as `p` says.
-fn policy<P: BuildPolicy + 'static>(
-    p: &PolicyRef,
-    obs_dim: usize,
-    backend: Backend,
-) -> anyhow::Result<Box<dyn Controller>> {
-    Ok(Box::new(
-        PolicyController::<P>::load(&p.checkpoint, obs_dim, ACTION_DIM, backend.device())?
-            .with_name(p.name.clone())
-            .with_actions(p.actions),
-    ))
 }
 
 /// The episode-count progress bar every command shows.

@@ -4,10 +4,7 @@
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use omninav_agent::checkpoint;
-use omninav_agent::{
-    Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic, PolicyKind, TrainConfig,
-    Trainer, UpdateMetrics,
-};
+use omninav_agent::{AnyTrainer, Backend, TrainConfig, UpdateMetrics};
 use omninav_env::{Env, EnvError, FrameStack, OmniWheel, OmniWheelConfig, Snapshot, StepInfo};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -104,29 +101,14 @@ pub fn train(
     let k = config.policy.frame_stack;
     let plain = |c: &OmniWheelConfig| OmniWheel::new(c.clone());
     let stacked = |c: &OmniWheelConfig| OmniWheel::new(c.clone()).map(|e| FrameStack::new(e, k));
-    match (config.policy.kind, k > 1) {
-        (PolicyKind::Mlp, false) => {
-            run_with::<MlpActorCritic, _>(config, env_config, out, backend, resume, plain)
-        }
-        (PolicyKind::Gru, false) => {
-            run_with::<GruActorCritic, _>(config, env_config, out, backend, resume, plain)
-        }
-        (PolicyKind::Lstm, false) => {
-            run_with::<LstmActorCritic, _>(config, env_config, out, backend, resume, plain)
-        }
-        (PolicyKind::Mlp, true) => {
-            run_with::<MlpActorCritic, _>(config, env_config, out, backend, resume, stacked)
-        }
-        (PolicyKind::Gru, true) => {
-            run_with::<GruActorCritic, _>(config, env_config, out, backend, resume, stacked)
-        }
-        (PolicyKind::Lstm, true) => {
-            run_with::<LstmActorCritic, _>(config, env_config, out, backend, resume, stacked)
-        }
+    if k > 1 {
+        run_with(config, env_config, out, backend, resume, stacked)
+    } else {
+        run_with(config, env_config, out, backend, resume, plain)
     }
 }
 
-fn run_with<P: BuildPolicy, E>(
+fn run_with<E>(
     config: TrainConfig,
     env_config: OmniWheelConfig,
     out: &Path,
@@ -150,16 +132,16 @@ where
             .join(checkpoint::STATE_FILE)
             .exists();
     let mut trainer = if resuming {
-        let mut t = Trainer::<P, E>::resume(&checkpoint, envs()?, device)?;
-        t.config.total_steps = config.total_steps;
+        let mut t = AnyTrainer::<E>::resume(&checkpoint, envs()?, device)?;
+        t.config_mut().total_steps = config.total_steps;
         t
     } else {
-        Trainer::<P, E>::new(config.clone(), envs()?, device)?
+        AnyTrainer::<E>::new(config.clone(), envs()?, device)?
     };
     let pretty = ron::ser::PrettyConfig::default();
     std::fs::write(
         out.join("config.ron"),
-        ron::ser::to_string_pretty(&trainer.config, pretty)?,
+        ron::ser::to_string_pretty(trainer.config(), pretty)?,
     )?;
     std::fs::write(
         out.join("env.ron"),
@@ -202,10 +184,10 @@ where
     bar.set_position(trainer.updates() as u64);
     println!(
         "training {:?} policy for {} steps ({} updates of {} transitions) on {}",
-        trainer.config.policy.kind,
-        trainer.config.total_steps,
+        trainer.config().policy.kind,
+        trainer.config().total_steps,
         total,
-        trainer.config.ppo.rollout_len() * trainer.config.ppo.num_envs,
+        trainer.config().ppo.rollout_len() * trainer.config().ppo.num_envs,
         out.display()
     );
     let start = std::time::Instant::now();
@@ -222,7 +204,7 @@ where
             m.ppo.approx_kl
         ));
         bar.inc(1);
-        if trainer.updates() % trainer.config.checkpoint_every.max(1) == 0 {
+        if trainer.updates() % trainer.config().checkpoint_every.max(1) == 0 {
             trainer.save(&checkpoint)?;
         }
     }

@@ -1,10 +1,17 @@
-//! The checkpoint folder: its file names, the errors of reading and writing it, and
-//! which folder holds the newest complete save.
+//! The checkpoint folder: its file names, what its `state.json` holds
+//! ([`CheckpointState`], [`read_state`]), the errors of reading and writing it, and which
+//! folder holds the newest complete save.
 //!
 //! Apart from the trainer so that the controller, which only reads checkpoints, does not
 //! depend on the training loop.
 
+use crate::config::TrainConfig;
+use crate::normalize::{ObsNormalizer, RewardScaler};
 use omninav_env::EnvError;
+use rand_chacha::ChaCha8Rng;
+use serde::de::{DeserializeOwned, IgnoredAny};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -34,6 +41,51 @@ pub enum TrainError {
         value: f32,
         minibatch: usize,
     },
+}
+
+/// What `state.json` holds: everything of a run besides the network's and the
+/// optimiser's files. The trainer writes it and resumes from it; studies read it with
+/// [`read_state`], which leaves the environments' state `envs` unread (`S` =
+/// [`IgnoredAny`]), so that a study names these fields and a renamed one fails to compile.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CheckpointState<S = IgnoredAny> {
+    /// The run's config, as resolved when it started (a resumed run keeps it).
+    pub config: TrainConfig,
+    /// Environment steps taken.
+    pub steps: u64,
+    /// PPO updates done.
+    pub updates: usize,
+    /// Episodes finished.
+    pub episodes: u64,
+    /// The trainer's generator (action noise, minibatch order), where it stopped.
+    pub rng: ChaCha8Rng,
+    /// The running observation statistics (mean, var, count) and whether they are used.
+    pub obs_norm: ObsNormalizer,
+    pub reward_scaler: RewardScaler,
+    /// Every environment's recurrent state, `[N, S]` (empty for an MLP).
+    pub hidden: Vec<f32>,
+    /// Whether each environment's next observation starts an episode.
+    pub starts: Vec<bool>,
+    /// The raw return so far of each environment's running episode.
+    pub episode_returns: Vec<f64>,
+    /// `(raw return, success)` of the last `stats_window` episodes.
+    pub recent: VecDeque<(f32, bool)>,
+    pub envs: S,
+}
+
+/// The state of the checkpoint in `dir` (the folder itself: pass it through
+/// [`checkpoint_to_read`] to fall back on the previous save of an interrupted one).
+pub fn read_state(dir: &Path) -> Result<CheckpointState, TrainError> {
+    read_state_with(dir)
+}
+
+/// [`read_state`] with the environments' state read as `S`.
+pub(crate) fn read_state_with<S: DeserializeOwned>(
+    dir: &Path,
+) -> Result<CheckpointState<S>, TrainError> {
+    let path = dir.join(STATE_FILE);
+    let text = std::fs::read(&path).map_err(|e| ck_err(&path, e))?;
+    serde_json::from_slice(&text).map_err(|e| ck_err(&path, e))
 }
 
 pub(crate) fn ck_err(path: &Path, e: impl std::fmt::Display) -> TrainError {

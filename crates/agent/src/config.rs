@@ -65,6 +65,22 @@ impl Default for PolicyConfig {
     }
 }
 
+impl PolicyConfig {
+    /// The policy's name in reports: `PPO`, `PPO-GRU` or `PPO-LSTM`, with `-stack<k>` for a
+    /// frame stack of `k > 1`.
+    pub fn label(&self) -> String {
+        let base = match self.kind {
+            PolicyKind::Mlp => "PPO",
+            PolicyKind::Gru => "PPO-GRU",
+            PolicyKind::Lstm => "PPO-LSTM",
+        };
+        match self.frame_stack {
+            1 => base.to_string(),
+            k => format!("{base}-stack{k}"),
+        }
+    }
+}
+
 /// PPO. Defaults: Table 4 (lr 1e-4 actor / 2e-4 critic, 4096 steps per update from 20
 /// envs, batch 2048, γ 0.99, λ 0.95, ε 0.1, c2 0.01) and SPEC §7's decisions (c1 0.5,
 /// 10 epochs, global grad-norm clip 0.5, Adam ε 1e-5).
@@ -253,5 +269,29 @@ impl TrainConfig {
             .parent()
             .unwrap_or(Path::new("."))
             .join(&self.env)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reports and cached results carry these names.
+    #[test]
+    fn policy_labels() {
+        let label = |kind, frame_stack| {
+            PolicyConfig {
+                kind,
+                frame_stack,
+                ..Default::default()
+            }
+            .label()
+        };
+        assert_eq!(label(PolicyKind::Mlp, 1), "PPO");
+        assert_eq!(label(PolicyKind::Gru, 1), "PPO-GRU");
+        assert_eq!(label(PolicyKind::Lstm, 1), "PPO-LSTM");
+        assert_eq!(label(PolicyKind::Mlp, 4), "PPO-stack4");
+        assert_eq!(label(PolicyKind::Gru, 2), "PPO-GRU-stack2");
+        assert_eq!(label(PolicyKind::Lstm, 3), "PPO-LSTM-stack3");
     }
 }

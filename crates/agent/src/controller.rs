@@ -6,8 +6,8 @@
 //! produced the rollouts the policy was trained on, and a few times faster than burn's
 //! per-op path at batch 1.
 
-use crate::checkpoint::{MODEL_FILE, STATE_FILE, TrainError};
-use crate::config::{PolicyConfig, TrainConfig};
+use crate::checkpoint::{CheckpointState, MODEL_FILE, TrainError, read_state};
+use crate::config::PolicyConfig;
 use crate::host::HostNet;
 use crate::normalize::ObsNormalizer;
 use crate::policy::{ActorCritic, BuildPolicy};
@@ -194,19 +194,18 @@ impl<P: BuildPolicy> PolicyController<P> {
         act_dim: usize,
         device: Device,
     ) -> Result<Self, TrainError> {
-        let state_path = dir.join(STATE_FILE);
-        let err = |e: &dyn std::fmt::Display| TrainError::Checkpoint {
-            path: state_path.clone(),
-            message: e.to_string(),
-        };
-        let text = std::fs::read(&state_path).map_err(|e| err(&e))?;
-        #[derive(serde::Deserialize)]
-        struct Head {
-            config: TrainConfig,
-            obs_norm: ObsNormalizer,
-        }
-        let head: Head = serde_json::from_slice(&text).map_err(|e| err(&e))?;
-        let policy: &PolicyConfig = &head.config.policy;
+        Self::from_checkpoint(dir, read_state(dir)?, obs_dim, act_dim, device)
+    }
+
+    /// [`PolicyController::load`] with the folder's state already read.
+    pub(crate) fn from_checkpoint(
+        dir: &Path,
+        state: CheckpointState,
+        obs_dim: usize,
+        act_dim: usize,
+        device: Device,
+    ) -> Result<Self, TrainError> {
+        let policy: &PolicyConfig = &state.config.policy;
         let model_path = dir.join(MODEL_FILE);
         let model = P::build(policy, obs_dim * policy.frame_stack, act_dim, 0, &device)
             .try_load_file(&model_path)
@@ -214,7 +213,7 @@ impl<P: BuildPolicy> PolicyController<P> {
                 path: model_path.clone(),
                 message: e.to_string(),
             })?;
-        Ok(Self::new(model, head.obs_norm, device).with_frame_stack(policy.frame_stack))
+        Ok(Self::new(model, state.obs_norm, device).with_frame_stack(policy.frame_stack))
     }
 }
 

@@ -11,7 +11,9 @@
 //!   that the engine is tested against ([`reference`]);
 //! - the training loop with metrics and exact resume ([`train`]), and the checkpoint
 //!   folder it writes and the controller reads ([`checkpoint`]);
-//! - a trained policy as a deterministic controller ([`controller`]);
+//! - a trained policy as a controller, its mean action or a seeded sample ([`controller`]);
+//! - the choice of actor-critic at run time, from a config or a checkpoint
+//!   ([`any_policy`]);
 //! - configuration with Table 4's defaults ([`config`]) and the backend choice
 //!   ([`backend`]); small diagnostic tasks ([`tasks`]).
 //!
@@ -19,6 +21,7 @@
 //! trait; it knows nothing of geometry, LiDAR or rewards' terms. It never names a burn
 //! backend outside [`backend`].
 
+pub mod any_policy;
 pub mod backend;
 pub mod checkpoint;
 pub mod config;
@@ -32,8 +35,9 @@ pub mod reference;
 pub mod tasks;
 pub mod train;
 
+pub use any_policy::{AnyController, AnyPolicy, AnyTrainer};
 pub use backend::Backend;
-pub use checkpoint::TrainError;
+pub use checkpoint::{CheckpointState, TrainError, read_state};
 pub use config::{Activation, PolicyConfig, PolicyKind, PpoConfig, TrainConfig};
 pub use controller::{ActionMode, PolicyController};
 pub use policy::{ActorCritic, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic};

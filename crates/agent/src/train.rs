@@ -2,7 +2,8 @@
 //! metrics, checkpoints and exact resume.
 
 use crate::checkpoint::{
-    ADAM_FILE, MODEL_FILE, STATE_FILE, TrainError, checkpoint_to_read, ck_err,
+    ADAM_FILE, CheckpointState, MODEL_FILE, STATE_FILE, TrainError, checkpoint_to_read, ck_err,
+    read_state_with,
 };
 use crate::config::TrainConfig;
 use crate::gae::{self, GaeInput};
@@ -45,23 +46,6 @@ pub struct UpdateMetrics {
     pub log_std_mean: f32,
     #[serde(flatten)]
     pub ppo: UpdateStats,
-}
-
-/// What is saved besides the network and optimiser files.
-#[derive(Serialize, Deserialize)]
-struct TrainerState<S> {
-    config: TrainConfig,
-    steps: u64,
-    updates: usize,
-    episodes: u64,
-    rng: ChaCha8Rng,
-    obs_norm: ObsNormalizer,
-    reward_scaler: RewardScaler,
-    hidden: Vec<f32>,
-    starts: Vec<bool>,
-    episode_returns: Vec<f64>,
-    recent: VecDeque<(f32, bool)>,
-    envs: VecEnvState<S>,
 }
 
 /// PPO training of policy `P` on environment `E`.
@@ -364,7 +348,7 @@ where
         self.adam
             .save(&adam_path)
             .map_err(|e| ck_err(&adam_path, e))?;
-        let state = TrainerState {
+        let state = CheckpointState {
             config: self.config.clone(),
             steps: self.steps,
             updates: self.updates,
@@ -400,10 +384,7 @@ where
     /// environment config; their state is overwritten by the checkpoint's.
     pub fn resume(dir: &Path, envs: Vec<E>, device: Device) -> Result<Self, TrainError> {
         let dir = &checkpoint_to_read(dir);
-        let state_path = dir.join(STATE_FILE);
-        let text = std::fs::read(&state_path).map_err(|e| ck_err(&state_path, e))?;
-        let state: TrainerState<E::State> =
-            serde_json::from_slice(&text).map_err(|e| ck_err(&state_path, e))?;
+        let state: CheckpointState<VecEnvState<E::State>> = read_state_with(dir)?;
         let mut t = Self::new(state.config.clone(), envs, device)?;
         let model_path = dir.join(MODEL_FILE);
         t.model = t

@@ -2,8 +2,8 @@
 
 use omninav_agent::tasks::CueMemory;
 use omninav_agent::{
-    Backend, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic, PolicyConfig,
-    PolicyController, PolicyKind, TrainConfig, Trainer,
+    AnyController, AnyTrainer, Backend, BuildPolicy, GruActorCritic, LstmActorCritic,
+    MlpActorCritic, PolicyConfig, PolicyController, PolicyKind, TrainConfig, Trainer, read_state,
 };
 
 fn config(kind: PolicyKind) -> TrainConfig {
@@ -246,4 +246,37 @@ fn sampled_actions_are_seeded_per_episode_and_spread_by_sigma() {
     let sigma = t.controller().action_std()[0];
     assert!((m - mean).abs() < 4.0 * sigma / n.sqrt(), "{m} vs {mean}");
     assert!((sd / sigma - 1.0).abs() < 0.05, "{sd} vs σ {sigma}");
+}
+
+/// The kind a config or a checkpoint names picks the network at run time: the trainer
+/// built from a config saves a checkpoint whose typed state, controller and resumed run
+/// are of that kind and continue it exactly.
+#[test]
+fn any_trainer_and_controller_take_the_kind_from_the_config_and_the_checkpoint() {
+    for kind in [PolicyKind::Mlp, PolicyKind::Gru, PolicyKind::Lstm] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut t = AnyTrainer::<CueMemory>::new(config(kind), envs(), dev()).unwrap();
+        assert_eq!(t.kind(), kind);
+        t.train_update().unwrap();
+        t.save(dir.path()).unwrap();
+
+        let state = read_state(dir.path()).unwrap();
+        assert_eq!(state.config, *t.config());
+        assert_eq!((state.steps, state.updates), (t.steps(), t.updates()));
+        assert_eq!(state.obs_norm.stats.mean.len(), 2, "the task's observation");
+
+        let mut a = t.controller();
+        let mut b = AnyController::load(dir.path(), 2, 1, dev()).unwrap();
+        assert_eq!(b.kind(), kind);
+        for step in 0..4 {
+            let obs = [if step == 0 { 1.0 } else { 0.0 }, step as f32 / 3.0];
+            assert_eq!(a.act(&obs), b.act(&obs), "{kind:?} step {step}");
+        }
+
+        let mut r = AnyTrainer::<CueMemory>::resume(dir.path(), envs(), dev()).unwrap();
+        assert_eq!((r.kind(), r.updates()), (kind, 1));
+        let (want, got) = (t.train_update().unwrap(), r.train_update().unwrap());
+        assert_eq!(got.ppo.policy_loss, want.ppo.policy_loss, "{kind:?}");
+        assert_eq!(got.mean_return, want.mean_return, "{kind:?}");
+    }
 }
