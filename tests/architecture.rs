@@ -108,6 +108,9 @@ fn every_source_path_the_map_names_exists() {
     }
     for c in std::fs::read_dir(root().join("crates")).unwrap() {
         let c = c.unwrap().path();
+        if c.join("build.rs").exists() {
+            known.insert("build.rs".to_string());
+        }
         for sub in ["tests", "benches", "examples"] {
             if c.join(sub).is_dir() {
                 rs_files(&c.join(sub), &mut others);

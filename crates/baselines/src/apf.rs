@@ -1,6 +1,6 @@
 //! Artificial potential field.
 
-use crate::omni_command;
+use crate::command::omni_command;
 use glam::Vec2;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
 use omninav_kinematics::BodyTwist;

@@ -1,7 +1,7 @@
 //! A* on an inflated occupancy grid of the static map, tracked by omnidirectional pure
 //! pursuit.
 
-use crate::omni_command;
+use crate::command::omni_command;
 use glam::Vec2;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
 use omninav_kinematics::BodyTwist;

@@ -5,7 +5,7 @@
 //! [`FrameHistory`] is the stack itself, which a trained policy keeps while it acts;
 //! [`FrameStack`] wraps an environment in one for training.
 
-use crate::{Env, EnvError, Snapshot, Step};
+use crate::interface::{Env, EnvError, Snapshot, Step};
 use serde::{Deserialize, Serialize};
 
 /// The last `k` observations of `dim` values, oldest first.

@@ -2,9 +2,9 @@
 //! that scores any controller on the same seeded OmniWheel episodes.
 
 use crate::config::OmniWheelConfig;
+use crate::interface::{Env, EnvError};
 use crate::omniwheel::{OmniWheel, StepInfo};
 use crate::reward::RewardTerms;
-use crate::{Env, EnvError};
 use glam::Vec2;
 use omninav_kinematics::{BodyTwist, Footprint, Pose, SpeedLimits};
 use omninav_world::{Bounds, LidarScan, ObstacleId, ShapeSpec};

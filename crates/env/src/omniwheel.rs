@@ -1,9 +1,10 @@
 //! `OmniWheel`, the paper's OmniWheel-v0 environment.
 
 use crate::config::{EpisodeMode, OmniWheelConfig};
+use crate::interface::{Env, EnvError, Snapshot, Step};
 use crate::realism::{RealismConfig, RealismStep};
 use crate::reward::{self, EventFlags, RewardTerms};
-use crate::{Env, EnvError, Snapshot, Step, derive_seed};
+use crate::vec_env::derive_seed;
 use glam::Vec2;
 use omninav_kinematics::{BodyTwist, Pose, saturate, world_to_body};
 use omninav_world::{

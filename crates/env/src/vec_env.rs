@@ -1,6 +1,6 @@
 //! N environment copies stepped together, with automatic reset.
 
-use crate::{Env, EnvError, Snapshot};
+use crate::interface::{Env, EnvError, Snapshot};
 use rayon::prelude::*;
 
 /// A well-mixed seed for copy `index` of a run seeded with `base` (SplitMix64), so

@@ -10,7 +10,6 @@ use omninav_agent::TrainConfig;
 use omninav_agent::checkpoint;
 use omninav_env::OmniWheelConfig;
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// The two learned policies of the paper.
@@ -78,7 +77,13 @@ struct Found {
 }
 
 impl Found {
-    fn read(state: &Path, env_file: &Path, config: &TrainConfig, env: &OmniWheelConfig) -> Self {
+    /// `checkpoint` is the folder holding state.json (a checkpoint or a shipped policy).
+    fn read(
+        checkpoint: &Path,
+        env_file: &Path,
+        config: &TrainConfig,
+        env: &OmniWheelConfig,
+    ) -> Self {
         // Compared as values, not as text: a field added to a config struct since the
         // policy was trained reads back with its default and must not force retraining.
         // (Plain `ron::from_str`: the file is ron's own output, newtype variants wrapped.)
@@ -86,15 +91,9 @@ impl Found {
             .ok()
             .and_then(|t| ron::from_str::<OmniWheelConfig>(&t).ok())
             .is_some_and(|e| e == *env);
-        let head: Option<Value> = std::fs::read(state)
-            .ok()
-            .and_then(|b| serde_json::from_slice(&b).ok());
-        let same_config = head.as_ref().is_some_and(|h| {
-            serde_json::from_value::<TrainConfig>(h["config"].clone()).is_ok_and(|c| c == *config)
-        });
-        let complete = head
-            .as_ref()
-            .is_some_and(|h| h["steps"].as_u64().unwrap_or(0) >= config.total_steps);
+        let head = checkpoint::read_state(checkpoint).ok();
+        let same_config = head.as_ref().is_some_and(|h| h.config == *config);
+        let complete = head.as_ref().is_some_and(|h| h.steps >= config.total_steps);
         Self {
             started: head.is_some(),
             same_config,
@@ -166,8 +165,12 @@ impl Ctx {
             std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
         }
         let checkpoint = dir.join("checkpoint");
-        let state = checkpoint::checkpoint_to_read(&checkpoint).join(checkpoint::STATE_FILE);
-        let found = Found::read(&state, &dir.join("env.ron"), &config, &env_config);
+        let found = Found::read(
+            &checkpoint::checkpoint_to_read(&checkpoint),
+            &dir.join("env.ron"),
+            &config,
+            &env_config,
+        );
         let (same_config, same_env, complete, head) = (
             found.same_config,
             found.same_env,
@@ -238,12 +241,7 @@ impl Ctx {
     fn shipped(&self, slug: &str, config: &TrainConfig, env: &OmniWheelConfig) -> Option<PathBuf> {
         let root = self.resolve(self.settings.pretrained.as_deref()?);
         let dir = root.join(format!("{slug}-seed{}", config.seed));
-        let f = Found::read(
-            &dir.join(checkpoint::STATE_FILE),
-            &dir.join("env.ron"),
-            config,
-            env,
-        );
+        let f = Found::read(&dir, &dir.join("env.ron"), config, env);
         (f.same_config && f.same_env && f.complete && dir.join(checkpoint::MODEL_FILE).exists())
             .then_some(dir)
     }

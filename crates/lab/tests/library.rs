@@ -67,8 +67,5 @@ fn a_program_runs_the_smoke_ablation_and_hears_where_its_outputs_went() {
     recorder.notes.lock().unwrap().clear();
     lab.run(Experiment::Ablation).unwrap();
     let notes = recorder.notes.lock().unwrap().clone();
-    assert!(
-        notes.iter().any(|n| n.contains("up to date")),
-        "{notes:#?}"
-    );
+    assert!(notes.iter().any(|n| n.contains("up to date")), "{notes:#?}");
 }

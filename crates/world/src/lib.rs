@@ -16,6 +16,7 @@
 //! episodes or learning. It answers "what is where at time t" and "what does the
 //! sensor see", and never reads files (scenario structs are parsed by the caller).
 
+mod error;
 mod fit;
 mod lidar;
 mod mover;
@@ -23,6 +24,7 @@ mod scenario;
 mod shapes;
 mod world;
 
+pub use error::WorldError;
 pub use lidar::{Lidar, LidarConfig, LidarScan};
 pub use mover::MoverSpec;
 pub use scenario::{
@@ -35,14 +37,3 @@ pub use world::{
     ByKind, MoverState, Nearest, ObstacleId, SWEEP_MARGIN, SWEEP_MAX_STEPS, World, disc_clearance,
     wall_clearance,
 };
-
-use thiserror::Error;
-
-/// A world that cannot be built as described.
-#[derive(Debug, Error, Clone, PartialEq)]
-pub enum WorldError {
-    #[error("invalid shape: {0}")]
-    InvalidShape(String),
-    #[error("invalid LiDAR configuration: {0}")]
-    InvalidLidar(String),
-}

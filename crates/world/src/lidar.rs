@@ -1,6 +1,6 @@
 //! The simulated 2-D LiDAR: beam layout, sector compression and the ray primitives.
 
-use crate::WorldError;
+use crate::error::WorldError;
 use glam::Vec2;
 use serde::{Deserialize, Serialize};
 use std::f32::consts::{PI, TAU};

@@ -1,7 +1,7 @@
 //! Static obstacle shapes: how a scenario describes them and the convex parts the
 //! queries run on.
 
-use crate::WorldError;
+use crate::error::WorldError;
 use glam::Vec2;
 use parry2d::shape::ConvexPolygon;
 use serde::{Deserialize, Serialize};

@@ -1,7 +1,7 @@
 //! The world at one instant: map walls, static parts, movers; LiDAR and footprint
 //! queries against it.
 
-use crate::WorldError;
+use crate::error::WorldError;
 use crate::lidar::{Lidar, LidarScan, beam_window, ray_to_disc, ray_to_walls};
 use crate::mover::MoverSpec;
 use crate::scenario::{Bounds, Scenario};

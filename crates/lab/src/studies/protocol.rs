@@ -18,7 +18,7 @@ use crate::planner::{self, Planner, PolicyRef};
 use crate::report::Outputs;
 use crate::stats::{Failures, Row, Spread};
 use anyhow::Context;
-use omninav_agent::checkpoint;
+use omninav_agent::checkpoint::{self, CheckpointState};
 use omninav_agent::{ActionMode, TrainConfig};
 use omninav_env::harness::EpisodeRecord;
 use omninav_env::{ObservationLayout, OmniWheelConfig};
@@ -181,12 +181,9 @@ fn train_seed(ctx: &Ctx, sec: &ProtocolStudy, arm: &Arm, k: usize) -> anyhow::Re
             }
             std::fs::rename(&tmp, &snap)?;
         }
-        let state: Value =
-            serde_json::from_slice(&std::fs::read(snap.join(checkpoint::STATE_FILE))?)?;
-        let trained: TrainConfig = serde_json::from_value(state["config"].clone())
-            .with_context(|| format!("{}: no training config", snap.display()))?;
+        let state = checkpoint::read_state(&snap)?;
         anyhow::ensure!(
-            trained == chunk,
+            state.config == chunk,
             "{} was trained with another config than {} (seed {}, {target} steps): remove the \
              folder or pass --retrain",
             snap.display(),
@@ -194,7 +191,7 @@ fn train_seed(ctx: &Ctx, sec: &ProtocolStudy, arm: &Arm, k: usize) -> anyhow::Re
             config.seed
         );
         snapshots.push(Snapshot {
-            steps: state["steps"].as_u64().unwrap_or(target),
+            steps: state.steps,
             policy: PolicyRef::open(&snap, Some(&arm.name))?,
             dir: snap,
         });
@@ -208,10 +205,9 @@ fn train_seed(ctx: &Ctx, sec: &ProtocolStudy, arm: &Arm, k: usize) -> anyhow::Re
 
 /// The observation normaliser's running mean and std, summarised by observation group
 /// (Eq. 3's order: goal distance, goal bearing, the LiDAR sectors, v_x, v_y, ω).
-fn normaliser_groups(state: &Value, sectors: usize) -> Option<Value> {
-    let stats = &state["obs_norm"]["stats"];
-    let mean: Vec<f64> = serde_json::from_value(stats["mean"].clone()).ok()?;
-    let var: Vec<f64> = serde_json::from_value(stats["var"].clone()).ok()?;
+fn normaliser_groups(state: &CheckpointState, sectors: usize) -> Option<Value> {
+    let stats = &state.obs_norm.stats;
+    let (mean, var) = (&stats.mean, &stats.var);
     let layout = ObservationLayout { sectors };
     if mean.len() != layout.dim() {
         return None;
@@ -234,8 +230,8 @@ fn normaliser_groups(state: &Value, sectors: usize) -> Option<Value> {
         .fold(f64::INFINITY, f64::min);
     Some(json!({
         "lidar_min_std": lidar_min_std,
-        "enabled": state["obs_norm"]["enabled"],
-        "count": stats["count"],
+        "enabled": state.obs_norm.enabled,
+        "count": stats.count,
         "goal_distance": group(d, d + 1),
         "goal_bearing": group(b, b + 1),
         "lidar_sectors": group(s0, l),
@@ -609,8 +605,7 @@ fn normaliser_table(
             .into_iter()
             .flatten()
         {
-            let state: Value =
-                serde_json::from_slice(&std::fs::read(s.dir.join(checkpoint::STATE_FILE))?)?;
+            let state = checkpoint::read_state(&s.dir)?;
             let Some(g) = normaliser_groups(&state, sectors) else {
                 continue;
             };

@@ -274,9 +274,9 @@ fn random_polygon(rng: &mut ChaCha8Rng, at: Vec2, size: f32, angle: f32) -> Shap
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::World;
     use crate::scenario::layouts::distance_to_parts;
     use crate::scenario::{MoverGen, Span, StaticGen, TargetGen};
+    use crate::world::World;
 
     #[test]
     fn traps_near_the_route_open_toward_the_robot() {

@@ -18,7 +18,6 @@ use crate::settings::{Grid, PolicyFiles};
 use crate::stats::{Row, Spread};
 use anyhow::Context;
 use omninav_agent::TrainConfig;
-use omninav_agent::config::PolicyKind;
 use omninav_env::config::ConfigError;
 use omninav_env::harness::{EpisodeRecord, Stat};
 use omninav_plot as plot;
@@ -193,7 +192,7 @@ impl Scored {
 /// Whether a policy has no memory: an MLP on the current observation only.
 fn memoryless(ctx: &Ctx, p: &Policy) -> anyhow::Result<bool> {
     let c = TrainConfig::load(&ctx.resolve(&p.config))?;
-    Ok(matches!(c.policy.kind, PolicyKind::Mlp) && c.policy.frame_stack <= 1)
+    Ok(c.policy.is_memoryless())
 }
 
 /// The first of `idx` with the highest `f` (ties go to the earlier, so an all-equal
