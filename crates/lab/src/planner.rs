@@ -284,7 +284,7 @@ mod tests {
         .unwrap();
         let seeds: Vec<u64> = (0..5).collect();
         let planner = Planner::Apf(ApfConfig::default());
-        let bar = crate::Quiet;
+        let bar = crate::progress::Quiet;
         let strip = |mut rs: Vec<EpisodeRecord>| {
             for r in &mut rs {
                 r.mean_plan_us = 0.0;

@@ -73,7 +73,7 @@ pub struct BaselineFiles {
     pub dwa: String,
 }
 
-/// The profile's part that is not one study's: what [`crate::Ctx`] knows.
+/// The profile's part that is not one study's: what [`crate::ctx::Ctx`] knows.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Settings {
     /// Training seeds per learned policy; tables report mean and spread over them.
