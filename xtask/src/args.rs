@@ -4,16 +4,6 @@ use omninav_agent::{ActionMode, Backend};
 use omninav_lab::{ProfileName, RunOptions, default_results};
 use std::path::PathBuf;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum ProfileArg {
-    /// Seconds: checks the pipeline (tests, CI).
-    Smoke,
-    /// Minutes per experiment on 2 cores.
-    Quick,
-    /// The paper's budgets (hours).
-    Paper,
-}
-
 /// `--actions`: how the learned policies are scored.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum ActionsArg {
@@ -37,7 +27,7 @@ impl From<ActionsArg> for ActionMode {
 pub struct ExperimentArgs {
     /// Budget profile: configs/experiments/<profile>.ron.
     #[arg(long, value_enum, default_value = "quick")]
-    pub profile: ProfileArg,
+    pub profile: ProfileName,
     /// A profile file of your own instead; outputs are named after its file stem.
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -71,11 +61,7 @@ pub struct ExperimentArgs {
 impl ExperimentArgs {
     pub fn options(&self) -> RunOptions {
         RunOptions {
-            profile: match self.profile {
-                ProfileArg::Smoke => ProfileName::Smoke,
-                ProfileArg::Quick => ProfileName::Quick,
-                ProfileArg::Paper => ProfileName::Paper,
-            },
+            profile: self.profile,
             config: self.config.clone(),
             seeds: self.seeds,
             out: self.out.clone(),

@@ -5,8 +5,10 @@
 use omninav_agent::{ActionMode, Backend};
 use std::path::{Path, PathBuf};
 
-/// A shipped profile: `configs/experiments/<name>.ron`.
+/// A shipped profile: `configs/experiments/<name>.ron`. With the `clap` feature it is
+/// also the command line's `--profile` value, so the two cannot drift apart.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum ProfileName {
     /// Seconds: checks the pipeline (tests, CI).
     Smoke,

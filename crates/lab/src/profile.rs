@@ -4,7 +4,7 @@
 //!
 //! This is the one module that knows every study: it reads the whole file (each
 //! section's type lives beside its study), builds the [`Ctx`] from the shared part, and
-//! runs an experiment, or all of the paper's in order ([`reproduce`]).
+//! runs an experiment, or all of the paper's in order ([`Lab::reproduce`]).
 
 use crate::ctx::Ctx;
 use crate::options::{RunOptions, configs_dir, shown};
