@@ -9,7 +9,7 @@ use omninav_env::config::load_ron;
 use omninav_env::harness::Summary;
 use omninav_lab::Progress;
 use omninav_lab::planner::{self, Planner, PolicyRef};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub enum PlannerArg {
@@ -56,25 +56,36 @@ pub struct EvaluateArgs {
     out: Option<PathBuf>,
 }
 
-fn planner(args: &EvaluateArgs) -> anyhow::Result<Planner> {
+/// The controller `kind` names: a planner with its parameters (`params`, or the paper's
+/// values in `configs/baselines/`), or the policy in `checkpoint`.
+pub fn planner_of(
+    kind: PlannerArg,
+    params: Option<&Path>,
+    checkpoint: Option<&Path>,
+    actions: ActionsArg,
+) -> anyhow::Result<Planner> {
     let params = |default: &str| {
-        args.params
-            .clone()
-            .unwrap_or_else(|| omninav_lab::repo_root().join(default))
+        params.map_or_else(|| omninav_lab::repo_root().join(default), Path::to_path_buf)
     };
-    Ok(match args.planner {
+    Ok(match kind {
         PlannerArg::GoToGoal => Planner::GoToGoal,
         PlannerArg::Apf => Planner::Apf(load_ron(&params("configs/baselines/apf.ron"))?),
         PlannerArg::Astar => Planner::AStar(load_ron(&params("configs/baselines/astar.ron"))?),
         PlannerArg::Dwa => Planner::Dwa(load_ron(&params("configs/baselines/dwa.ron"))?),
         PlannerArg::Policy => {
-            let dir = args
-                .checkpoint
-                .as_deref()
-                .context("--planner policy needs --checkpoint DIR")?;
-            Planner::Policy(PolicyRef::open(dir, None)?.with_actions(args.actions.into()))
+            let dir = checkpoint.context("--planner policy needs --checkpoint DIR")?;
+            Planner::Policy(PolicyRef::open(dir, None)?.with_actions(actions.into()))
         }
     })
+}
+
+fn planner(args: &EvaluateArgs) -> anyhow::Result<Planner> {
+    planner_of(
+        args.planner,
+        args.params.as_deref(),
+        args.checkpoint.as_deref(),
+        args.actions,
+    )
 }
 
 pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {

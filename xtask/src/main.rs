@@ -10,6 +10,7 @@ mod args;
 mod bench_training;
 mod demo;
 mod evaluate;
+mod replay;
 mod term;
 mod train;
 
@@ -34,6 +35,9 @@ enum Command {
     Train(train::TrainArgs),
     /// Score a planner or a trained policy on seeded episodes through the one harness.
     Evaluate(evaluate::EvaluateArgs),
+    /// Watch an episode: one seeded episode driven by one or more controllers (`--vs`),
+    /// written as one self-contained HTML player (no network needed).
+    Replay(replay::ReplayArgs),
     /// E1a-E1c: train PPO and PPO-GRU, training curves (Fig. 10), crossing-obstacle
     /// trajectories (Fig. 11) and Table 6.
     Ablation(ExperimentArgs),
@@ -88,6 +92,7 @@ fn main() -> anyhow::Result<()> {
         Command::Train(args) => train::run(&args),
         Command::BenchTraining(args) => bench_training::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
+        Command::Replay(args) => replay::run(&args),
         Command::Ablation(args) => experiment(&args, Experiment::Ablation),
         Command::CompareBaselines(args) => experiment(&args, Experiment::CompareBaselines),
         Command::DynamicTest(args) => experiment(&args, Experiment::DynamicTest),

@@ -117,6 +117,80 @@ pub struct EpisodeRecord {
     pub error: Option<String>,
 }
 
+/// How a failed episode failed. The kinds overlap: an episode can touch a mover and
+/// later time out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureKind {
+    /// The controller could not start.
+    Error,
+    /// Some step in contact with a mover.
+    TouchedMover,
+    /// Some step in contact with a wall or a static obstacle.
+    TouchedFixed,
+    /// Ran out of steps.
+    TimedOut,
+    /// Every target was reached, but with a contact on the way.
+    AllTargetsReached,
+}
+
+impl FailureKind {
+    pub const ALL: [FailureKind; 5] = [
+        FailureKind::Error,
+        FailureKind::TouchedMover,
+        FailureKind::TouchedFixed,
+        FailureKind::TimedOut,
+        FailureKind::AllTargetsReached,
+    ];
+
+    /// What a report calls it.
+    pub fn label(self) -> &'static str {
+        match self {
+            FailureKind::Error => "could not start",
+            FailureKind::TouchedMover => "touched a mover",
+            FailureKind::TouchedFixed => "touched a wall or static obstacle",
+            FailureKind::TimedOut => "timed out",
+            FailureKind::AllTargetsReached => "every target reached, but a contact",
+        }
+    }
+
+    /// A short name for files and keys.
+    pub fn slug(self) -> &'static str {
+        match self {
+            FailureKind::Error => "error",
+            FailureKind::TouchedMover => "touched-mover",
+            FailureKind::TouchedFixed => "touched-fixed",
+            FailureKind::TimedOut => "timed-out",
+            FailureKind::AllTargetsReached => "all-targets-contact",
+        }
+    }
+
+    /// Whether a failed episode's record shows this kind.
+    pub fn shown_by(self, r: &EpisodeRecord) -> bool {
+        match self {
+            FailureKind::Error => r.error.is_some(),
+            FailureKind::TouchedMover => r.mover_contact_steps > 0,
+            FailureKind::TouchedFixed => r.contact_steps > r.mover_contact_steps,
+            FailureKind::TimedOut => r.timed_out,
+            FailureKind::AllTargetsReached => r.targets_reached == r.targets,
+        }
+    }
+}
+
+impl EpisodeRecord {
+    /// The kinds of failure the episode shows, in [`FailureKind::ALL`]'s order; empty
+    /// for a success.
+    pub fn failure_kinds(&self) -> Vec<FailureKind> {
+        if self.success {
+            return Vec::new();
+        }
+        FailureKind::ALL
+            .into_iter()
+            .filter(|k| k.shown_by(self))
+            .collect()
+    }
+}
+
 /// Below this linear speed (m/s) and [`IDLE_ANGULAR`] a step counts as idle.
 pub const IDLE_LINEAR: f32 = 0.05;
 /// Below this yaw rate (rad/s) and [`IDLE_LINEAR`] a step counts as idle.
@@ -138,6 +212,16 @@ pub struct TrajectoryStep {
     /// The target current after this step.
     pub target_index: usize,
     pub movers: Vec<Vec2>,
+    /// The robot touched an obstacle or the wall at this step, and whether the nearest
+    /// obstacle then was a mover.
+    #[serde(default)]
+    pub in_contact: bool,
+    #[serde(default)]
+    pub mover_contact: bool,
+    /// The LiDAR's per-sector minima after the step (m): what the observation holds,
+    /// for a replay's ray fan.
+    #[serde(default)]
+    pub sectors: Vec<f32>,
 }
 
 /// Mean, standard deviation and a 95% confidence interval.
@@ -336,6 +420,9 @@ pub fn evaluate(
                     clearance: i.clearance,
                     target_index: env.current_target(),
                     movers: env.world().movers().iter().map(|m| m.position).collect(),
+                    in_contact: i.in_contact,
+                    mover_contact: i.in_contact && matches!(i.nearest, ObstacleId::Mover(_)),
+                    sectors: env.scan().sectors.clone(),
                 });
             }
             last = s.info;

@@ -23,9 +23,9 @@ use crate::progress::Progress;
 use crate::settings::Settings;
 use crate::stats::Row;
 use omninav_agent::ActionMode;
+use omninav_env::OmniWheelConfig;
 use omninav_env::config::load_ron;
-use omninav_env::harness::{EpisodeRecord, evaluate};
-use omninav_env::{Env, OmniWheel, OmniWheelConfig};
+use omninav_env::harness::EpisodeRecord;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::{Value, json};
@@ -194,16 +194,7 @@ impl Ctx {
         env: &OmniWheelConfig,
         seed: u64,
     ) -> anyhow::Result<Episode> {
-        let mut ctl = planner.build(self.options.backend, env)?;
-        let e = evaluate(ctl.as_mut(), env, &[seed], true)?;
-        let mut probe = OmniWheel::new(env.clone())?;
-        probe.reset(Some(seed))?;
-        Ok(Episode {
-            planner: planner.name(),
-            record: e.records.into_iter().next().expect("one seed"),
-            steps: e.trajectories.into_iter().next().unwrap_or_default(),
-            scenario: probe.scenario().clone(),
-        })
+        Episode::record(planner, env, seed, self.options.backend)
     }
 
     fn collect_files(&self, v: &Value, out: &mut serde_json::Map<String, Value>) {

@@ -4,7 +4,9 @@
 
 use crate::planner::Trained;
 use crate::planner::{self, Planner};
-use omninav_env::harness::{EpisodeRecord, TrajectoryStep};
+use omninav_agent::Backend;
+use omninav_env::harness::{EpisodeRecord, TrajectoryStep, evaluate};
+use omninav_env::{Env, OmniWheel, OmniWheelConfig};
 use omninav_plot as plot;
 use omninav_world::{Part, Scenario};
 use serde::{Deserialize, Serialize};
@@ -82,6 +84,26 @@ pub struct Episode {
 }
 
 impl Episode {
+    /// One episode of `planner` on `env` with episode seed `seed`, recorded step by step,
+    /// with the scenario it ran on.
+    pub fn record(
+        planner: &Planner,
+        env: &OmniWheelConfig,
+        seed: u64,
+        backend: Backend,
+    ) -> anyhow::Result<Self> {
+        let mut ctl = planner.build(backend, env)?;
+        let e = evaluate(ctl.as_mut(), env, &[seed], true)?;
+        let mut probe = OmniWheel::new(env.clone())?;
+        probe.reset(Some(seed))?;
+        Ok(Episode {
+            planner: planner.name(),
+            record: e.records.into_iter().next().expect("one seed"),
+            steps: e.trajectories.into_iter().next().unwrap_or_default(),
+            scenario: probe.scenario().clone(),
+        })
+    }
+
     pub fn path(&self) -> Vec<(f64, f64)> {
         std::iter::once(self.scenario.start.position())
             .chain(self.steps.iter().map(|s| s.pose.position()))

@@ -20,7 +20,8 @@
 //! inputs and whose files all exist is skipped.
 //!
 //! Layout: the shared machinery is one concern to a module ([`ctx`], [`settings`],
-//! [`policies`], [`planner`], [`episodes`], [`stats`], [`report`], [`train`]); each
+//! [`policies`], [`planner`], [`episodes`], [`stats`], [`report`], [`replays`],
+//! [`train`]); each
 //! study lives in `studies/` with its profile section beside it, and imports only the
 //! shared modules, never another study; [`profile`] alone knows every study.
 
@@ -35,6 +36,7 @@ pub mod planner;
 pub mod policies;
 pub mod profile;
 pub mod progress;
+pub mod replays;
 pub mod report;
 pub mod settings;
 pub mod stats;

@@ -287,6 +287,9 @@ pub fn publish(ctx: &Ctx, experiments: &[&str], dest: &Path) -> anyhow::Result<(
             .filter(|f| !f.ends_with(".csv"))
             .chain(["summary.json"]);
         for f in published {
+            if let Some(parent) = to.join(f).parent() {
+                std::fs::create_dir_all(parent)?;
+            }
             std::fs::copy(src.join(f), to.join(f)).with_context(|| {
                 format!("copying {} to {}", src.join(f).display(), to.display())
             })?;

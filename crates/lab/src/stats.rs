@@ -3,7 +3,7 @@
 //! failed, and success bars for a row's figure.
 
 use crate::markdown::md_table;
-use omninav_env::harness::{EpisodeRecord, Stat, Summary};
+use omninav_env::harness::{EpisodeRecord, FailureKind, Stat, Summary};
 use omninav_plot as plot;
 use serde::{Deserialize, Serialize};
 
@@ -114,7 +114,7 @@ pub struct FailureShares {
 impl Failures {
     pub fn of(records: &[EpisodeRecord]) -> Self {
         let failed: Vec<&EpisodeRecord> = records.iter().filter(|r| !r.success).collect();
-        let count = |f: &dyn Fn(&EpisodeRecord) -> bool| failed.iter().filter(|r| f(r)).count();
+        let count = |k: FailureKind| failed.iter().filter(|r| k.shown_by(r)).count();
         let n = failed.len().max(1) as f64;
         let mean = |g: &dyn Fn(&EpisodeRecord) -> f64| {
             if failed.is_empty() {
@@ -127,11 +127,11 @@ impl Failures {
             kinds: FailureKinds {
                 episodes: records.len(),
                 failed: failed.len(),
-                all_targets_reached: count(&|r| r.targets_reached == r.targets),
-                touched_mover: count(&|r| r.mover_contact_steps > 0),
-                touched_fixed: count(&|r| r.contact_steps > r.mover_contact_steps),
-                timed_out: count(&|r| r.timed_out),
-                errors: count(&|r| r.error.is_some()),
+                all_targets_reached: count(FailureKind::AllTargetsReached),
+                touched_mover: count(FailureKind::TouchedMover),
+                touched_fixed: count(FailureKind::TouchedFixed),
+                timed_out: count(FailureKind::TimedOut),
+                errors: count(FailureKind::Error),
             },
             shares: FailureShares {
                 episodes: records.len(),
@@ -171,10 +171,10 @@ impl FailureKinds {
             &[
                 "planner",
                 "failed",
-                "every target reached, but a contact",
-                "touched a mover",
-                "touched a wall or static obstacle",
-                "timed out",
+                FailureKind::AllTargetsReached.label(),
+                FailureKind::TouchedMover.label(),
+                FailureKind::TouchedFixed.label(),
+                FailureKind::TimedOut.label(),
             ],
             &body,
         )

@@ -50,7 +50,54 @@ fn a_program_runs_the_smoke_ablation_and_hears_where_its_outputs_went() {
     let files = summary["files"].as_array().unwrap();
     assert!(files.iter().all(|f| dir.join(f.as_str().unwrap()).exists()));
 
+    // Table 6's rows link replays of their episodes, each the scored episode itself.
+    let links = summary["results"]["e1c"]["replays"].as_array().unwrap();
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    let records = std::fs::read_to_string(dir.join("e1c_episodes.csv")).unwrap();
+    assert!(!links.is_empty());
+    for row in ["PPO", "PPO-GRU", "go-to-goal (reference)"] {
+        assert!(links.iter().any(|l| l["row"] == row), "{row} has a replay");
+    }
+    for l in links {
+        let file = l["file"].as_str().unwrap();
+        assert!(
+            report.contains(&format!("]({file})")),
+            "the report links {file}"
+        );
+        let page = std::fs::read_to_string(dir.join(file)).unwrap();
+        let data = omninav_replay::read_data(&page).unwrap();
+        let rec = &data["tracks"][0]["record"];
+        assert_eq!(rec["seed"], l["seed"]);
+        let seed = l["seed"].as_u64().unwrap();
+        let train_seed = l["train_seed"]
+            .as_u64()
+            .map_or(String::new(), |s| s.to_string());
+        let row = records
+            .lines()
+            .find(|line| {
+                let c: Vec<&str> = line.split(',').collect();
+                c.len() > 2
+                    && c[0] == l["row"].as_str().unwrap()
+                    && c[1] == train_seed
+                    && c[2] == seed.to_string()
+            })
+            .unwrap_or_else(|| panic!("seed {seed} of {} is in the CSV", l["row"]));
+        let c: Vec<&str> = row.split(',').collect();
+        assert_eq!(
+            c[3],
+            rec["success"].to_string(),
+            "the replay's outcome is the scored one"
+        );
+        assert_eq!(c[9], rec["steps"].to_string());
+    }
+
     let notes = recorder.notes.lock().unwrap().clone();
+    assert!(
+        !notes
+            .iter()
+            .any(|n| n.contains("differs from its scored record")),
+        "{notes:#?}"
+    );
     let wrote = format!("ablation: outputs in {}", dir.display());
     assert!(notes.contains(&wrote), "{notes:#?}");
     assert!(

@@ -8,6 +8,7 @@ use crate::markdown::{md_figure, md_table};
 use crate::planner::Planner;
 use crate::planner::Trained;
 use crate::policies::Agent;
+use crate::replays::Replays;
 use crate::report::{Outputs, Verdict, md_verdicts};
 use crate::stats::{FailureKinds, Row, Spread, success_bars};
 use omninav_plot as plot;
@@ -26,6 +27,9 @@ pub struct Ablation {
     /// E1b's crossing-obstacle scene.
     pub crossing_env: String,
 }
+
+/// The section replays of Table 6's episodes are filed under.
+const TABLE6: &str = "Table 6";
 
 /// Table 6 of the paper: (mean reward, success rate, mean collisions).
 const PAPER_TABLE6: [(&str, f64, f64, f64); 2] =
@@ -46,7 +50,8 @@ pub fn run(ctx: &Ctx, sec: &Ablation) -> anyhow::Result<()> {
     fig10_reward_curves(&mut out, &e1a)?;
     e1a_success_curves(&mut out, &e1a)?;
     let (episodes, dt) = fig11_crossing_trajectories(ctx, sec, &mut out, [&ppo[0], &gru[0]])?;
-    let rows = table6(ctx, sec, &mut out, groups)?;
+    let mut replays = Replays::default();
+    let rows = table6(ctx, sec, &mut out, groups, &mut replays)?;
 
     let verdicts = verdicts(&rows, &e1a.plateaus, &episodes);
     let elapsed = out.elapsed_s();
@@ -54,6 +59,7 @@ pub fn run(ctx: &Ctx, sec: &Ablation) -> anyhow::Result<()> {
         crate::report::report_header(ctx, NAME, "Ablation: PPO vs PPO-GRU (E1a–E1c)", elapsed);
     report.push_str(&md_verdicts(&verdicts));
     report.push_str(&table6_report(&rows));
+    report.push_str(&replays.markdown(TABLE6));
     report.push_str(&e1a_report(&e1a));
     report.push_str(&e1b_report(&episodes, dt));
     let e1b: Vec<_> = episodes.iter().map(Episode::json).collect();
@@ -65,7 +71,7 @@ pub fn run(ctx: &Ctx, sec: &Ablation) -> anyhow::Result<()> {
                  "training_minutes": train_minutes,
                  "paper_plateau": PAPER_PLATEAU.iter().map(|(n, v)| json!({"policy": n, "reward": v})).collect::<Vec<_>>() },
         "e1b": e1b,
-        "e1c": { "episodes": sec.table_episodes, "rows": rows,
+        "e1c": { "episodes": sec.table_episodes, "rows": rows, "replays": replays.json(),
                  "paper": PAPER_TABLE6.iter().map(|(n, r, s, c)| json!({"policy": n, "reward": r, "success_rate": s, "collisions": c})).collect::<Vec<_>>() },
     });
     out.finish(ctx, NAME, inputs, results, &report)
@@ -233,22 +239,38 @@ fn table6(
     sec: &Ablation,
     out: &mut Outputs,
     groups: [(Agent, &[Trained]); 2],
+    replays: &mut Replays,
 ) -> anyhow::Result<Vec<Row>> {
     let env = ctx.env(&sec.table_env)?;
     let seeds = ctx.seeds(sec.table_episodes);
     let mut rows = Vec::new();
     let mut csv = EpisodesCsv::default();
-    for (agent, trained) in groups {
-        let runs = Run::policies(trained, |s| format!("e1c-{}-seed{s}", agent.slug()));
-        rows.push(
-            ctx.row(&out.dir, agent.label(), &runs, &env, &seeds, &mut csv)?
-                .0,
-        );
-    }
+    let mut batches: Vec<(String, Vec<Run>)> = groups
+        .iter()
+        .map(|(agent, trained)| {
+            let runs = Run::policies(trained, |s| format!("e1c-{}-seed{s}", agent.slug()));
+            (agent.label().to_string(), runs)
+        })
+        .collect();
     let reference = Planner::GoToGoal;
-    let runs = Run::planner(&reference, "e1c-go-to-goal".into());
-    let label = "go-to-goal (reference)";
-    rows.push(ctx.row(&out.dir, label, &runs, &env, &seeds, &mut csv)?.0);
+    batches.push((
+        "go-to-goal (reference)".into(),
+        Run::planner(&reference, "e1c-go-to-goal".into()),
+    ));
+    for (label, runs) in &batches {
+        let (row, records) = ctx.row(&out.dir, label, runs, &env, &seeds, &mut csv)?;
+        replays.row(
+            ctx,
+            out,
+            TABLE6,
+            label,
+            runs,
+            &env,
+            &sec.table_env,
+            &records,
+        )?;
+        rows.push(row);
+    }
     out.text("e1c_episodes.csv", csv.text())?;
     let bars = success_bars(&rows, |name| {
         PAPER_TABLE6.iter().find(|p| p.0 == name).map(|p| p.2)

@@ -8,6 +8,7 @@ use crate::markdown::{md_figure, md_table};
 use crate::planner::Planner;
 use crate::planner::Trained;
 use crate::policies::Agent;
+use crate::replays::Replays;
 use crate::report::{Outputs, Verdict, md_verdicts};
 use crate::settings::Grid;
 use crate::stats::{Row, success_bars};
@@ -30,6 +31,17 @@ pub struct CompareBaselines {
     pub speed_env: String,
     pub speeds: Grid,
     pub speed_episodes: u64,
+    /// The obstacle speeds (m/s) whose episodes the report links replays of (each row's
+    /// first success and first failure of each kind).
+    #[serde(default)]
+    pub replay_speeds: Vec<f32>,
+}
+
+const E2A: &str = "E2a";
+
+/// The section E2d's replays at obstacle speed `v` are filed under.
+fn e2d_section(v: f32) -> String {
+    format!("E2d at {v} m/s")
 }
 
 /// E2b (Conclusion 4): success on maps with non-convex obstacles.
@@ -80,11 +92,14 @@ pub fn run(ctx: &Ctx, sec: &CompareBaselines) -> anyhow::Result<()> {
     let (apf, astar, dwa) = (ctx.apf()?, ctx.astar()?, ctx.dwa()?);
     let policy = gru[0].planner();
 
+    let mut replays = Replays::default();
     let (e2a, dt) = fig12_u_trap(ctx, sec, &mut out, &gru, [&apf, &astar, &dwa])?;
+    let u_trap = ctx.env(&sec.u_trap_env)?;
+    replays.together(ctx, &mut out, E2A, &u_trap, &sec.u_trap_env, &e2a)?;
     let e2b_rows = e2b_nonconvex(ctx, sec, &mut out, &gru, [&apf, &astar, &dwa])?;
     e2b_example_map(ctx, sec, &mut out, &policy, dt)?;
     let e2c = fig13_map50(ctx, sec, &mut out, [&astar, &dwa, &policy], dt)?;
-    let per_speed = fig15_success_vs_speed(ctx, sec, &mut out, &dwa, &gru)?;
+    let per_speed = fig15_success_vs_speed(ctx, sec, &mut out, &dwa, &gru, &mut replays)?;
 
     let verdicts = verdicts(&e2a, &e2b_rows, &e2c, &speed_rows(&per_speed));
     let elapsed = out.elapsed_s();
@@ -96,9 +111,17 @@ pub fn run(ctx: &Ctx, sec: &CompareBaselines) -> anyhow::Result<()> {
     );
     s.push_str(&md_verdicts(&verdicts));
     s.push_str(&e2a_report(&e2a, dt));
+    s.push_str(&replays.markdown(E2A));
     s.push_str(&e2b_report(sec, &e2b_rows));
     s.push_str(&e2c_report(sec, &e2c, dt));
     s.push_str(&e2d_report(sec, &per_speed));
+    for &v in &sec.replay_speeds {
+        let section = e2d_section(v);
+        let table = replays.markdown(&section);
+        if !table.is_empty() {
+            s.push_str(&format!("### {section}\n\n{table}"));
+        }
+    }
     let results = json!({
         "verdicts": verdicts,
         "e2a": e2a.iter().map(Episode::json).collect::<Vec<_>>(),
@@ -106,6 +129,7 @@ pub fn run(ctx: &Ctx, sec: &CompareBaselines) -> anyhow::Result<()> {
                  "paper": PAPER_E2B.iter().map(|(n, v)| json!({"planner": n, "success_rate": v})).collect::<Vec<_>>() },
         "e2c": { "seed": sec.map_seed, "episodes": e2c.iter().map(Episode::json).collect::<Vec<_>>() },
         "e2d": { "episodes_per_speed": sec.speed_episodes, "speeds": per_speed },
+        "replays": replays.json(),
     });
     out.finish(ctx, NAME, inputs, results, &s)
 }
@@ -256,6 +280,7 @@ fn fig15_success_vs_speed(
     out: &mut Outputs,
     dwa: &Planner,
     gru: &[Trained],
+    replays: &mut Replays,
 ) -> anyhow::Result<Vec<Value>> {
     let env = ctx.env(&sec.speed_env)?;
     let seeds = ctx.seeds(sec.speed_episodes);
@@ -266,12 +291,28 @@ fn fig15_success_vs_speed(
     for &v in &speeds {
         let env_v = env.with_mover_speed(v);
         csv.extra = vec![("speed", format!("{v}"))];
-        let runs = Run::planner(dwa, format!("e2d-dwa-{v:.2}"));
-        let dwa_row = ctx.row(&out.dir, "DWA", &runs, &env_v, &seeds, &mut csv)?.0;
-        let runs = Run::policies(gru, |s| format!("e2d-ppo-gru-seed{s}-{v:.2}"));
-        let gru_row = ctx
-            .row(&out.dir, "PPO-GRU", &runs, &env_v, &seeds, &mut csv)?
-            .0;
+        let replayed = sec.replay_speeds.iter().any(|r| (r - v).abs() < 1e-4);
+        let dwa_runs = Run::planner(dwa, format!("e2d-dwa-{v:.2}"));
+        let gru_runs = Run::policies(gru, |s| format!("e2d-ppo-gru-seed{s}-{v:.2}"));
+        let mut rows = Vec::new();
+        for (label, runs) in [("DWA", &dwa_runs), ("PPO-GRU", &gru_runs)] {
+            let (row, records) = ctx.row(&out.dir, label, runs, &env_v, &seeds, &mut csv)?;
+            if replayed {
+                let section = e2d_section(v);
+                replays.row(
+                    ctx,
+                    out,
+                    &section,
+                    label,
+                    runs,
+                    &env_v,
+                    &sec.speed_env,
+                    &records,
+                )?;
+            }
+            rows.push(row);
+        }
+        let [dwa_row, gru_row]: [Row; 2] = rows.try_into().expect("two rows");
         let x = v as f64;
         for (row, pts, band) in [
             (&dwa_row, &mut dwa_pts, &mut dwa_band),

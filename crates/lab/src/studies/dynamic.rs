@@ -7,6 +7,7 @@ use crate::episodes::{Episode, EpisodesCsv, Run, map_of};
 use crate::markdown::{md_figure, md_table};
 use crate::planner::Trained;
 use crate::policies::Agent;
+use crate::replays::Replays;
 use crate::report::{Outputs, Verdict, md_verdicts};
 use crate::stats::{FailureKinds, Row};
 use omninav_env::OmniWheelConfig;
@@ -24,6 +25,9 @@ pub struct DynamicTest {
     pub env: String,
     pub episodes: u64,
 }
+
+/// The section replays of Table 7's episodes are filed under.
+const TABLE7: &str = "Table 7";
 
 /// Table 7: success rate, mean linear speed (m/s) and its share of v_max.
 const PAPER_TABLE7: (f64, f64, f64) = (0.96, 2.75, 0.845);
@@ -46,7 +50,8 @@ pub fn run(ctx: &Ctx, sec: &DynamicTest) -> anyhow::Result<()> {
     };
     let env = ctx.env(&sec.env)?;
     let v_max = env.robot.limits.linear as f64;
-    let (row, runs) = table7(ctx, sec, &mut out, &gru, &env)?;
+    let mut replays = Replays::default();
+    let (row, runs) = table7(ctx, sec, &mut out, &gru, &env, &mut replays)?;
     let (shown, e) = shown_episode(ctx, &gru, &runs, &env)?;
     fig17_velocity(&mut out, &e, shown, &env)?;
     fig18_heading_error(&mut out, &e, shown, &env)?;
@@ -60,11 +65,13 @@ pub fn run(ctx: &Ctx, sec: &DynamicTest) -> anyhow::Result<()> {
         crate::report::report_header(ctx, NAME, "PPO-GRU among moving obstacles (E3)", elapsed);
     s.push_str(&md_verdicts(&verdicts));
     s.push_str(&table7_report(sec, &row, share, shown, in_band));
+    s.push_str(&replays.markdown(TABLE7));
     let results = json!({
         "verdicts": verdicts,
         "e3": {
             "episodes": sec.episodes,
             "row": row,
+            "replays": replays.json(),
             "share_of_v_max": share,
             "v_max": v_max,
             "shown_episode": e.json(),
@@ -82,11 +89,22 @@ fn table7(
     out: &mut Outputs,
     gru: &[Trained],
     env: &OmniWheelConfig,
+    replays: &mut Replays,
 ) -> anyhow::Result<(Row, Vec<Vec<EpisodeRecord>>)> {
     let seeds = ctx.seeds(sec.episodes);
     let mut csv = EpisodesCsv::default();
     let policy_runs = Run::policies(gru, |s| format!("e3-ppo-gru-seed{s}"));
     let (row, runs) = ctx.row(&out.dir, "PPO-GRU", &policy_runs, env, &seeds, &mut csv)?;
+    replays.row(
+        ctx,
+        out,
+        TABLE7,
+        "PPO-GRU",
+        &policy_runs,
+        env,
+        &sec.env,
+        &runs,
+    )?;
     out.text("e3_episodes.csv", csv.text())?;
     Ok((row, runs))
 }

@@ -14,6 +14,7 @@ use crate::markdown::{md_figure, md_table};
 use crate::planner::Planner;
 use crate::planner::Trained;
 use crate::policies::Policy;
+use crate::replays::Replays;
 use crate::report::{Outputs, Verdict, md_verdicts};
 use crate::settings::{Grid, PolicyFiles};
 use crate::stats::{FailureKinds, Row};
@@ -278,7 +279,8 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
         .position(|c| c.slug == "astar")
         .expect("A* is a contestant");
 
-    let scores = score_families(ctx, &mut out, &sec, &who)?;
+    let mut replays = Replays::default();
+    let scores = score_families(ctx, &mut out, &sec, &who, &mut replays)?;
     fig_success_per_family(&mut out, &sec, &who, &scores)?;
     let grids = e4a_grids(ctx, &mut out, &sec, &who[..2])?;
     let traj = [
@@ -306,8 +308,10 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
     s.push_str(&e4a_report(&sec, &grids));
     s.push_str(&trajectories_report(&traj));
     s.push_str(&families_report(&sec, &scores));
+    s.push_str(&replays_report(&sec, &replays));
     let results = json!({
         "verdicts": verdicts,
+        "replays": replays.json(),
         "seeds": sec.seeds,
         "families": sec.families.iter().zip(&scores).map(|(f, sc)| json!({
             "name": f.name, "env": f.env, "kind": f.kind,
@@ -332,12 +336,25 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
     out.finish(ctx, NAME, inputs, results, &s)
 }
 
+/// The replays of the learned policies' episodes, family by family.
+fn replays_report(sec: &Generalise, replays: &Replays) -> String {
+    let mut s = String::from("## Replays\n\n");
+    for f in &sec.families {
+        let table = replays.markdown(&f.name);
+        if !table.is_empty() {
+            s.push_str(&format!("### {}\n\n{table}", f.name));
+        }
+    }
+    s
+}
+
 /// Every contestant on every family's seeded episodes, into one episodes.csv.
 fn score_families(
     ctx: &Ctx,
     out: &mut Outputs,
     sec: &Generalise,
     who: &[Contestant],
+    replays: &mut Replays,
 ) -> anyhow::Result<Vec<FamilyScores>> {
     let seeds = ctx.seeds(sec.episodes);
     let mut csv = EpisodesCsv::default();
@@ -350,6 +367,11 @@ fn score_families(
             // Families by index, so two of the same environment are still two entries.
             let runs = c.runs(&format!("f{f}"));
             let (row, recs) = ctx.row(&out.dir, &c.name, &runs, &env, &seeds, &mut csv)?;
+            // The learned policies' episodes are the ones to watch; the planners' would
+            // multiply the pages by two without a new question.
+            if c.trained.is_some() {
+                replays.row(ctx, out, &fam.name, &c.name, &runs, &env, &fam.env, &recs)?;
+            }
             rows.push(row);
             records.push(recs);
         }
