@@ -537,7 +537,10 @@ mod tests {
                     let half_mouth = if kind == StaticKind::LTrap { d } else { (mouth + 1.0) / 2.0 };
                     let room = (1.0 - fraction.0) * d * half_mouth / d.hypot(half_mouth);
                     let t = TrapGen::default();
-                    prop_assume!(room - t.thickness / 2.0 > t.wall_clearance + 0.2);
+                    // An L's arms are laid inward from its outer corner (their whole
+                    // thickness inside); a V's straddle its arm lines.
+                    let inset = if kind == StaticKind::LTrap { t.thickness } else { t.thickness / 2.0 };
+                    prop_assume!(room - inset > t.wall_clearance + 0.2);
                 }
                 let g = ScenarioGenerator {
                     map_size: Vec2::new(60.0, 60.0),
