@@ -6,7 +6,7 @@ use anyhow::Context;
 use omninav_agent::Backend;
 use omninav_env::OmniWheelConfig;
 use omninav_env::config::load_ron;
-use omninav_env::harness::Summary;
+use omninav_env::harness::{EpisodeRecord, Summary};
 use omninav_lab::Progress;
 use omninav_lab::planner::{self, Planner, PolicyRef};
 use std::path::{Path, PathBuf};
@@ -17,6 +17,8 @@ pub enum PlannerArg {
     Apf,
     Astar,
     Dwa,
+    /// MPPI-Omni with the fine-grid global path and the movers predicted from the scan.
+    Mppi,
     /// A trained policy: give `--checkpoint`.
     Policy,
 }
@@ -72,6 +74,7 @@ pub fn planner_of(
         PlannerArg::Apf => Planner::Apf(load_ron(&params("configs/baselines/apf.ron"))?),
         PlannerArg::Astar => Planner::AStar(load_ron(&params("configs/baselines/astar.ron"))?),
         PlannerArg::Dwa => Planner::Dwa(load_ron(&params("configs/baselines/dwa.ron"))?),
+        PlannerArg::Mppi => Planner::Mppi(load_ron(&params("configs/baselines/mppi.ron"))?),
         PlannerArg::Policy => {
             let dir = checkpoint.context("--planner policy needs --checkpoint DIR")?;
             Planner::Policy(PolicyRef::open(dir, None)?.with_actions(actions.into()))
@@ -140,6 +143,16 @@ pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {
         s.mean_linear_speed.mean,
         s.mean_plan_us.mean
     );
+    let errors: Vec<&EpisodeRecord> = records.iter().filter(|r| r.error.is_some()).collect();
+    if let Some(first) = errors.first() {
+        println!(
+            "planning errors: {} of {} episodes could not start; the first (seed {}): {}",
+            errors.len(),
+            records.len(),
+            first.seed,
+            first.error.as_deref().unwrap_or_default()
+        );
+    }
     println!("episodes: {}", out.join("episodes.csv").display());
     println!("summary:  {}", out.join("summary.json").display());
     Ok(())

@@ -2,7 +2,10 @@
 //! obstacles including traps), and one full A* plan on its 1 m grid.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig, Grid, plan};
+use omninav_baselines::{
+    AStar, AStarConfig, Apf, ApfConfig, DistanceMap, Dwa, DwaConfig, GlobalConfig, GlobalPlanner,
+    Grid, MoverTracker, Mppi, MppiConfig, TrackerConfig, plan,
+};
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
 use omninav_env::{Env, OmniWheel, OmniWheelConfig, ScenarioSource};
 use omninav_world::{MoverGen, ScenarioGenerator, Span, StaticGen, TargetGen};
@@ -61,6 +64,10 @@ fn bench(c: &mut Criterion) {
             "dwa_step_343_rollouts",
             Box::new(Dwa::new(DwaConfig::default())),
         ),
+        (
+            "mppi_step_2000x56",
+            Box::new(Mppi::new(MppiConfig::default())),
+        ),
     ];
     for (name, p) in planners.iter_mut() {
         p.reset(&brief).unwrap();
@@ -74,6 +81,27 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("astar_rasterise_50x50_grid", |b| {
         b.iter(|| Grid::from_map(black_box(&s.bounds), &s.static_obstacles, 1.0, 1.5))
+    });
+    c.bench_function("distance_map_50x50_at_0.1m", |b| {
+        b.iter(|| DistanceMap::new(black_box(&s.bounds), &s.static_obstacles, 0.1))
+    });
+    let global = GlobalPlanner::new(
+        GlobalConfig::default(),
+        &s.bounds,
+        &s.static_obstacles,
+        &cfg.robot.footprint,
+    )
+    .unwrap();
+    c.bench_function("global_plan_50x50_at_0.1m", |b| {
+        b.iter(|| global.plan(black_box(s.start.position()), s.targets[0], 0.9))
+    });
+    let mut tracker = MoverTracker::new(TrackerConfig::default());
+    c.bench_function("tracker_update_360_points", |b| {
+        b.iter(|| {
+            tracker
+                .update(black_box(&points), pose.position(), &global.map, 0.1)
+                .len()
+        })
     });
 }
 

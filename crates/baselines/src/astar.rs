@@ -2,6 +2,7 @@
 //! pursuit.
 
 use crate::command::omni_command;
+use crate::global::{GlobalConfig, GlobalPlanner};
 use glam::Vec2;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
 use omninav_kinematics::BodyTwist;
@@ -20,6 +21,12 @@ pub struct AStarConfig {
     pub inflation: f32,
     pub waypoint_switch: f32,
     pub yaw_gain: f32,
+    /// Plan on the fine-grid global planner instead (its own resolution, inflation from
+    /// the footprint, costs and smoothing; `resolution` and `inflation` above are then
+    /// unused). Absent in the paper's preset, and from its serialised form, so cached
+    /// results of the paper's A* keep their keys.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fine: Option<GlobalConfig>,
 }
 
 impl Default for AStarConfig {
@@ -29,6 +36,7 @@ impl Default for AStarConfig {
             inflation: 1.5,
             waypoint_switch: 2.0,
             yaw_gain: 2.0,
+            fine: None,
         }
     }
 }
@@ -283,10 +291,36 @@ impl AStar {
 
 impl Controller for AStar {
     fn name(&self) -> String {
-        "A*".into()
+        if self.config.fine.is_some() {
+            "A* (fine)".into()
+        } else {
+            "A*".into()
+        }
     }
 
     fn reset(&mut self, brief: &EpisodeBrief) -> Result<(), String> {
+        self.waypoint = 0;
+        self.leg = 0;
+        self.omega_max = brief.limits.angular;
+        if let Some(fine) = self.config.fine {
+            let planner = GlobalPlanner::new(
+                fine,
+                &brief.bounds,
+                brief.static_obstacles,
+                &brief.footprint,
+            )?;
+            self.legs.clear();
+            self.grid = None;
+            let mut from = brief.start.position();
+            for (k, t) in brief.targets.iter().enumerate() {
+                let path = planner
+                    .plan(from, *t, 0.9)
+                    .map_err(|e| format!("target {k}: {e}"))?;
+                self.legs.push(path.into_iter().skip(1).collect());
+                from = *t;
+            }
+            return Ok(());
+        }
         let grid = Grid::from_map(
             &brief.bounds,
             brief.static_obstacles,
@@ -327,9 +361,6 @@ impl Controller for AStar {
             from = *t;
         }
         self.grid = Some(grid);
-        self.waypoint = 0;
-        self.leg = 0;
-        self.omega_max = brief.limits.angular;
         Ok(())
     }
 

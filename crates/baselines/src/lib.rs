@@ -9,7 +9,12 @@
 //!   target, tracked by omnidirectional pure pursuit with a 2 m waypoint switch;
 //! - [`Dwa`]: an omnidirectional dynamic window: 7 samples per axis of (v_x, v_y, v_ω)
 //!   within the acceleration limits, 2 s rollouts at 0.1 s scored on goal distance,
-//!   clearance to the current scan points and speed.
+//!   clearance to the current scan points and speed;
+//! - beyond the paper (issue 27): [`DistanceMap`], the static map's distance field;
+//!   [`GlobalPlanner`], A* on a fine grid inflated from the footprint with costs and
+//!   smoothing (also behind [`AStar`] when its `fine` field is set); [`MoverTracker`],
+//!   the movers as the scan shows them, tracked at constant velocity; and [`Mppi`],
+//!   MPPI-Omni after Nav2's MPPI controller with a critic on the tracked movers.
 //!
 //! Architecture invariant: baselines never read the true state of moving obstacles.
 //! They see what `EpisodeBrief` and `Percept` give: the static map in advance, the scan,
@@ -18,8 +23,16 @@
 mod apf;
 mod astar;
 mod command;
+mod costmap;
 mod dwa;
+mod global;
+mod mppi;
+mod tracker;
 
 pub use apf::{Apf, ApfConfig};
 pub use astar::{AStar, AStarConfig, Grid, PlanError, plan};
+pub use costmap::DistanceMap;
 pub use dwa::{Dwa, DwaConfig};
+pub use global::{GlobalConfig, GlobalPlanner};
+pub use mppi::{MoverModel, Mppi, MppiConfig};
+pub use tracker::{Detection, MoverTracker, Track, TrackerConfig};

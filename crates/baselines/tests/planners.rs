@@ -2,7 +2,8 @@
 
 use glam::Vec2;
 use omninav_baselines::{
-    AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig, Grid, PlanError, plan,
+    AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig, GlobalConfig, Grid, MoverModel, Mppi,
+    MppiConfig, PlanError, plan,
 };
 use omninav_env::GoToGoal;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept, evaluate};
@@ -255,4 +256,110 @@ fn shipped_parameter_files_are_the_defaults() {
     assert_eq!(astar, AStarConfig::default());
     let dwa: DwaConfig = omninav_env::config::load_ron(&dir.join("dwa.ron")).unwrap();
     assert_eq!(dwa, DwaConfig::default());
+}
+
+#[test]
+fn shipped_mppi_and_fine_a_star_files_are_their_presets() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/baselines");
+    let load = |f: &str| -> MppiConfig { omninav_env::config::load_ron(&dir.join(f)).unwrap() };
+    assert_eq!(load("mppi.ron"), MppiConfig::default());
+    assert_eq!(load("mppi-nav2.ron"), MppiConfig::nav2());
+    let fine: AStarConfig = omninav_env::config::load_ron(&dir.join("astar-fine.ron")).unwrap();
+    assert_eq!(fine.fine, Some(GlobalConfig::default()));
+}
+
+/// A wall across the route at x = 0 with a doorway of `gap` metres at y = 0.
+fn doorway(gap: f32) -> Scenario {
+    let mut s = open_map(&[(10.0, 0.0)]);
+    s.bounds = Bounds::centred(30.0, 20.0);
+    s.start = Pose::new(-10.0, 4.0, 0.0);
+    let half = (10.0 - gap / 2.0) / 2.0;
+    for sign in [1.0, -1.0] {
+        s.static_obstacles.push(ShapeSpec::Box {
+            center: Vec2::new(0.0, sign * (gap / 2.0 + half)),
+            half_extents: Vec2::new(0.2, half),
+            angle: 0.0,
+        });
+    }
+    s
+}
+
+#[test]
+fn a_doorway_the_paper_a_star_closes_is_open_to_the_fine_planners() {
+    let cfg = fixed(doorway(1.8));
+    let paper = &evaluate(&mut AStar::new(AStarConfig::default()), &cfg, &[0], false)
+        .unwrap()
+        .records[0];
+    assert!(
+        paper
+            .error
+            .as_deref()
+            .is_some_and(|e| e.contains("no path")),
+        "the 1 m / 1.5 m grid closes a 1.8 m door: {paper:?}"
+    );
+    let fine = AStarConfig {
+        fine: Some(GlobalConfig::default()),
+        ..AStarConfig::default()
+    };
+    let mut planners: Vec<Box<dyn Controller>> = vec![
+        Box::new(AStar::new(fine)),
+        Box::new(Mppi::new(MppiConfig::default())),
+    ];
+    for p in &mut planners {
+        let r = &evaluate(p.as_mut(), &cfg, &[0], false).unwrap().records[0];
+        assert!(r.success, "{}: {r:?}", p.name());
+    }
+}
+
+#[test]
+fn mppi_records_repeat_for_the_same_seed() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/env/table6.ron");
+    let mut cfg = OmniWheelConfig::load(&path).unwrap();
+    cfg.episode.max_steps = 60;
+    let config = MppiConfig {
+        batch: 300,
+        ..MppiConfig::default()
+    };
+    let run = || {
+        let mut e = evaluate(&mut Mppi::new(config), &cfg, &[4, 5], false).unwrap();
+        for r in &mut e.records {
+            r.mean_plan_us = 0.0;
+            r.max_plan_us = 0.0;
+        }
+        e.records
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn predicting_a_crossing_mover_avoids_what_the_static_map_runs_into() {
+    let mut s = open_map(&[(16.0, 0.0)]);
+    s.start = Pose::new(0.0, 0.0, 0.0);
+    // Crosses the route at x = 8, at y = 0 about when the robot gets there.
+    s.moving_obstacles.push(MoverSpec {
+        start: Vec2::new(8.0, -9.0),
+        end: Vec2::new(8.0, 9.0),
+        radius: 1.5,
+        speed: 1.5,
+        phase: 0.0,
+    });
+    let mut cfg = fixed(s);
+    cfg.episode.max_steps = 400;
+    let run = |movers: MoverModel| {
+        let mut p = Mppi::new(MppiConfig {
+            movers,
+            ..MppiConfig::default()
+        });
+        evaluate(&mut p, &cfg, &[0], false).unwrap().records[0].clone()
+    };
+    let blind = run(MoverModel::Ignore);
+    let seeing = run(MoverModel::Predicted);
+    assert!(
+        blind.mover_contact_steps > 0,
+        "the scene is a test: {blind:?}"
+    );
+    assert!(
+        seeing.success && seeing.mover_contact_steps == 0,
+        "{seeing:?}"
+    );
 }

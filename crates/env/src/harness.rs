@@ -6,7 +6,7 @@ use crate::interface::{Env, EnvError};
 use crate::omniwheel::{OmniWheel, StepInfo};
 use crate::reward::RewardTerms;
 use glam::Vec2;
-use omninav_kinematics::{BodyTwist, Footprint, Pose, SpeedLimits};
+use omninav_kinematics::{BodyTwist, Footprint, MecanumGeometry, Pose, SpeedLimits};
 use omninav_world::{Bounds, LidarScan, ObstacleId, ShapeSpec};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -24,6 +24,8 @@ pub struct EpisodeBrief<'a> {
     pub start: Pose,
     pub targets: &'a [Vec2],
     pub footprint: Footprint,
+    /// The wheel layout, for planners that respect the wheels' speed limits.
+    pub geometry: MecanumGeometry,
     pub limits: SpeedLimits,
     pub dt: f32,
     pub lidar_range: f32,
@@ -39,6 +41,7 @@ impl<'a> EpisodeBrief<'a> {
             start: scenario.start,
             targets: &scenario.targets,
             footprint: config.robot.footprint,
+            geometry: config.robot.geometry,
             limits: config.robot.limits,
             dt: config.episode.dt,
             lidar_range: config.lidar.range,

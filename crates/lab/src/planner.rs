@@ -6,7 +6,7 @@ use crate::progress::Task;
 use anyhow::Context;
 use omninav_agent::checkpoint;
 use omninav_agent::{ActionMode, AnyController, Backend, PolicyKind};
-use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig};
+use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig, Mppi, MppiConfig};
 use omninav_env::harness::{Controller, EpisodeRecord, evaluate};
 use omninav_env::{ACTION_DIM, GoToGoal, ObservationLayout, OmniWheelConfig, RewardTerms};
 use serde::{Deserialize, Serialize};
@@ -91,6 +91,7 @@ pub enum Planner {
     Apf(ApfConfig),
     AStar(AStarConfig),
     Dwa(DwaConfig),
+    Mppi(MppiConfig),
     Policy(PolicyRef),
 }
 
@@ -99,8 +100,9 @@ impl Planner {
         match self {
             Planner::GoToGoal => "go-to-goal".into(),
             Planner::Apf(_) => "APF".into(),
-            Planner::AStar(_) => "A*".into(),
+            Planner::AStar(c) => AStar::new(*c).name(),
             Planner::Dwa(_) => "DWA".into(),
+            Planner::Mppi(c) => Mppi::new(*c).name(),
             Planner::Policy(p) => p.name.clone(),
         }
     }
@@ -118,6 +120,7 @@ impl Planner {
             Planner::Apf(c) => Box::new(Apf::new(*c)),
             Planner::AStar(c) => Box::new(AStar::new(*c)),
             Planner::Dwa(c) => Box::new(Dwa::new(*c)),
+            Planner::Mppi(c) => Box::new(Mppi::new(*c)),
             Planner::Policy(p) => Box::new(
                 AnyController::load(&p.checkpoint, obs_dim, ACTION_DIM, backend.device())?
                     .with_name(p.name.clone())
