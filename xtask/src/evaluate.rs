@@ -19,6 +19,8 @@ pub enum PlannerArg {
     Dwa,
     /// MPPI-Omni with the fine-grid global path and the movers predicted from the scan.
     Mppi,
+    /// ORCA against the tracked movers along the fine-grid global path.
+    Orca,
     /// A trained policy: give `--checkpoint`.
     Policy,
 }
@@ -75,6 +77,7 @@ pub fn planner_of(
         PlannerArg::Astar => Planner::AStar(load_ron(&params("configs/baselines/astar.ron"))?),
         PlannerArg::Dwa => Planner::Dwa(load_ron(&params("configs/baselines/dwa.ron"))?),
         PlannerArg::Mppi => Planner::Mppi(load_ron(&params("configs/baselines/mppi.ron"))?),
+        PlannerArg::Orca => Planner::Orca(load_ron(&params("configs/baselines/orca.ron"))?),
         PlannerArg::Policy => {
             let dir = checkpoint.context("--planner policy needs --checkpoint DIR")?;
             Planner::Policy(PolicyRef::open(dir, None)?.with_actions(actions.into()))

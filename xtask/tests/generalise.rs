@@ -20,11 +20,12 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
         assert!(dir.join(f.as_str().unwrap()).exists(), "{f}");
     }
     let r = &s["results"];
-    // Seven families × six contestants (three policies, APF, A*, DWA).
+    // Seven families × eight contestants (three policies, APF, A*, DWA, and the smoke
+    // profile's rivals MPPI and ORCA).
     let families = r["families"].as_array().unwrap();
     assert_eq!(families.len(), 7);
     for f in families {
-        assert_eq!(f["rows"].as_array().unwrap().len(), 6);
+        assert_eq!(f["rows"].as_array().unwrap().len(), 8);
     }
     let ids: Vec<&str> = r["verdicts"]
         .as_array()
@@ -39,7 +40,7 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
     assert_eq!(e4a[0]["cells"].as_array().unwrap().len(), 4);
     let csv = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
     assert!(csv.starts_with("family,planner,"));
-    assert_eq!(csv.lines().count(), 1 + 7 * 6 * 2);
+    assert_eq!(csv.lines().count(), 1 + 7 * 8 * 2);
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     for part in [
         "## Path length and time against A*",

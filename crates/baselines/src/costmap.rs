@@ -120,6 +120,30 @@ impl DistanceMap {
         }
     }
 
+    /// This map with `discs` `(centre, radius)` added: each cell within `reach` of a
+    /// disc's edge holds the lesser of its distance and the distance to the disc (exact
+    /// for discs, as the map is for its own obstacles to within a cell).
+    pub fn with_discs(&self, discs: &[(Vec2, f32)], reach: f32) -> DistanceMap {
+        let mut out = self.clone();
+        for &(c, r) in discs {
+            let lo = (c - Vec2::splat(r + reach) - self.origin) / self.resolution;
+            let hi = (c + Vec2::splat(r + reach) - self.origin) / self.resolution;
+            let (i0, j0) = (lo.x.max(0.0) as usize, lo.y.max(0.0) as usize);
+            let i1 = (hi.x.max(0.0) as usize).min(self.width.saturating_sub(1));
+            let j1 = (hi.y.max(0.0) as usize).min(self.height.saturating_sub(1));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let d = ((self.centre(i, j) - c).length() - r).max(0.0);
+                    let k = j * self.width + i;
+                    if d < out.dist[k] {
+                        out.dist[k] = d;
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// The static map rasterised at `resolution` and transformed: a cell whose centre
     /// lies inside an obstacle is occupied; every other cell holds the distance from its
     /// centre to the nearest occupied centre less half a cell (the obstacle's edge lies
@@ -216,20 +240,63 @@ impl DistanceMap {
     /// the map.
     #[inline]
     pub fn distance(&self, p: Vec2) -> f32 {
+        self.corners(p).map_or(0.0, |c| c.read(&self.dist))
+    }
+
+    /// The distances at `p` in this map and in `other`, a map on the same grid (one of
+    /// [`DistanceMap::to_points`] of it): one index computation for both, what MPPI
+    /// reads at every point of every rollout.
+    #[inline]
+    pub fn distance_pair(&self, other: &DistanceMap, p: Vec2) -> (f32, f32) {
+        debug_assert_eq!((self.width, self.height), (other.width, other.height));
+        self.corners(p)
+            .map_or((0.0, 0.0), |c| (c.read(&self.dist), c.read(&other.dist)))
+    }
+
+    /// The four cell centres around `p` and its weights between them.
+    #[inline(always)]
+    fn corners(&self, p: Vec2) -> Option<Corners> {
         let q = (p - self.origin) / self.resolution - 0.5;
         if !(q.x > -0.5 && q.y > -0.5)
             || q.x >= self.width as f32 - 0.5
             || q.y >= self.height as f32 - 0.5
         {
-            return 0.0;
+            return None;
         }
-        let (x0, y0) = (q.x.floor().max(0.0), q.y.floor().max(0.0));
-        let (i0, j0) = (x0 as usize, y0 as usize);
+        // Truncation is floor for q ≥ 0 and gives 0 on (−0.5, 0), the edge cells' half
+        // (`f32::floor` is a libm call on the baseline x86-64 target: a fifth of MPPI's
+        // time went there).
+        let (i0, j0) = (q.x.max(0.0) as usize, q.y.max(0.0) as usize);
         let (i1, j1) = ((i0 + 1).min(self.width - 1), (j0 + 1).min(self.height - 1));
-        let (tx, ty) = ((q.x - x0).clamp(0.0, 1.0), (q.y - y0).clamp(0.0, 1.0));
-        let a = self.at(i0, j0) + (self.at(i1, j0) - self.at(i0, j0)) * tx;
-        let b = self.at(i0, j1) + (self.at(i1, j1) - self.at(i0, j1)) * tx;
-        a + (b - a) * ty
+        let tx = (q.x - i0 as f32).clamp(0.0, 1.0);
+        let ty = (q.y - j0 as f32).clamp(0.0, 1.0);
+        Some(Corners {
+            a: j0 * self.width + i0,
+            b: j0 * self.width + i1,
+            c: j1 * self.width + i0,
+            d: j1 * self.width + i1,
+            tx,
+            ty,
+        })
+    }
+}
+
+/// Indices of the four cells around a point and the bilinear weights.
+struct Corners {
+    a: usize,
+    b: usize,
+    c: usize,
+    d: usize,
+    tx: f32,
+    ty: f32,
+}
+
+impl Corners {
+    #[inline(always)]
+    fn read(&self, grid: &[f32]) -> f32 {
+        let top = grid[self.a] + (grid[self.b] - grid[self.a]) * self.tx;
+        let bottom = grid[self.c] + (grid[self.d] - grid[self.c]) * self.tx;
+        top + (bottom - top) * self.ty
     }
 }
 

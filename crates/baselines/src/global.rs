@@ -108,6 +108,18 @@ impl GlobalPlanner {
         })
     }
 
+    /// The same planner with `discs` `(centre, radius)` added to its map: what a replan
+    /// around the movers the scan shows plans on.
+    pub fn around(&self, discs: &[(Vec2, f32)]) -> GlobalPlanner {
+        // Beyond this distance a cell's cost no longer changes (exp(−6) ≈ 0.25%).
+        let reach = self.inflation + 6.0 * self.config.cost_falloff;
+        GlobalPlanner {
+            config: self.config,
+            map: self.map.with_discs(discs, reach),
+            inflation: self.inflation,
+        }
+    }
+
     /// Cost per metre of entering a cell at distance `d` from the nearest obstacle.
     fn cell_cost(&self, d: f32) -> f32 {
         1.0 + self.config.cost_weight

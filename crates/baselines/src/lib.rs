@@ -14,7 +14,9 @@
 //!   [`GlobalPlanner`], A* on a fine grid inflated from the footprint with costs and
 //!   smoothing (also behind [`AStar`] when its `fine` field is set); [`MoverTracker`],
 //!   the movers as the scan shows them, tracked at constant velocity; and [`Mppi`],
-//!   MPPI-Omni after Nav2's MPPI controller with a critic on the tracked movers.
+//!   MPPI-Omni after Nav2's MPPI controller with a critic on the tracked movers;
+//!   [`Orca`], ORCA (by `dodgy_2d`) against the tracked movers and the static parts,
+//!   along the same route ([`Route`]).
 //!
 //! Architecture invariant: baselines never read the true state of moving obstacles.
 //! They see what `EpisodeBrief` and `Percept` give: the static map in advance, the scan,
@@ -27,6 +29,8 @@ mod costmap;
 mod dwa;
 mod global;
 mod mppi;
+mod orca;
+mod route;
 mod tracker;
 
 pub use apf::{Apf, ApfConfig};
@@ -35,4 +39,6 @@ pub use costmap::DistanceMap;
 pub use dwa::{Dwa, DwaConfig};
 pub use global::{GlobalConfig, GlobalPlanner};
 pub use mppi::{MoverModel, Mppi, MppiConfig};
+pub use orca::{Orca, OrcaConfig};
+pub use route::{Follower, ReplanConfig, Route};
 pub use tracker::{Detection, MoverTracker, Track, TrackerConfig};

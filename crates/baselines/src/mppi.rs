@@ -9,15 +9,15 @@
 //! by their exponentiated negative costs (temperature `temperature`, control cost
 //! `gamma`). Sampling is seeded from the episode's seed, so records reproduce.
 
-use crate::costmap::DistanceMap;
 use crate::global::{GlobalConfig, GlobalPlanner};
+use crate::route::{Follower, ReplanConfig};
 use crate::tracker::{MoverTracker, TrackerConfig};
 use glam::Vec2;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
 use omninav_kinematics::{BodyTwist, MecanumGeometry, SpeedLimits};
 use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
+use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
 /// How the mover critic sees the movers.
@@ -48,9 +48,11 @@ pub struct MppiConfig {
     pub gamma: f32,
     pub iterations: usize,
     /// Ours: each sample's noise is an AR(1) process over the horizon with this
-    /// correlation from one model step to the next (0 is Nav2's white noise, whose
-    /// first step — the one executed — is then mostly noise), each step's deviation
-    /// still the `*_std` above.
+    /// correlation from one model step to the next, each step's deviation still the
+    /// `*_std` above. 0 is Nav2's white noise: the best samples are those whose noise
+    /// sums high over 56 steps, and their first step (the one executed) is almost
+    /// uncorrelated with that sum, so the command moves by about 0.13·σ a step and this
+    /// robot takes 10 s to reach 3 m/s; at 0.95 it takes about 1 s.
     pub noise_correlation: f32,
     /// ConstraintCritic: the wheels' rim speed beyond its limit (through the X-Mecanum
     /// Jacobian).
@@ -95,8 +97,10 @@ pub struct MppiConfig {
     /// for the rest of the horizon: the scenes' movers turn back at their lanes' ends,
     /// which a longer straight-line prediction gets wrong.
     pub prediction_horizon: f32,
-    /// Ours: the global path (fine grid) and the tracker.
+    /// Ours: the global path (fine grid), replanned around the tracked movers, and the
+    /// tracker.
     pub global: GlobalConfig,
+    pub replan: ReplanConfig,
     pub tracker: TrackerConfig,
 }
 
@@ -112,7 +116,7 @@ impl Default for MppiConfig {
             temperature: 0.3,
             gamma: 0.0,
             iterations: 1,
-            noise_correlation: 0.0,
+            noise_correlation: 0.95,
             constraint_weight: 4.0,
             goal_weight: 5.0,
             goal_threshold: 1.4,
@@ -134,19 +138,21 @@ impl Default for MppiConfig {
             mover_influence: 1.5,
             prediction_horizon: 1.0,
             global: GlobalConfig::default(),
+            replan: ReplanConfig::default(),
             tracker: TrackerConfig::default(),
         }
     }
 }
 
 impl MppiConfig {
-    /// Nav2's control cost γ = 0.015 on top of the defaults. At our robot's speeds it
+    /// Nav2's control cost γ = 0.015 and white noise on top of the defaults. At our robot's speeds it
     /// holds MPPI near 0.6 m/s: γ·uᵀΣ⁻¹ε with Nav2's σ = 0.2 charges a sample that speeds
     /// up by 0.2 m/s over the horizon about 4.2·u, more than the path-follow critic gains
     /// (measured on configs/env/train.ron: docs/BASELINES.md), so the default is γ = 0.
     pub fn nav2() -> Self {
         Self {
             gamma: 0.015,
+            noise_correlation: 0.0,
             ..Self::default()
         }
     }
@@ -175,54 +181,6 @@ impl MppiConfig {
 /// the environment's target radius is 1 m).
 const PASS_TOLERANCE: f32 = 0.5;
 
-/// One leg of the route: the global path to a target, sampled every ~5 cm, its
-/// arc length, and the distance field to it.
-struct Leg {
-    points: Vec<Vec2>,
-    arc: Vec<f32>,
-    field: DistanceMap,
-}
-
-impl Leg {
-    fn new(path: &[Vec2], like: &DistanceMap) -> Self {
-        let mut points = vec![path[0]];
-        for w in path.windows(2) {
-            let n = ((w[1] - w[0]).length() / 0.05).ceil().max(1.0) as usize;
-            points.extend((1..=n).map(|k| w[0].lerp(w[1], k as f32 / n as f32)));
-        }
-        let mut arc = vec![0.0];
-        for w in points.windows(2) {
-            arc.push(arc.last().unwrap() + (w[1] - w[0]).length());
-        }
-        let field = DistanceMap::to_points(like, &points);
-        Self { points, arc, field }
-    }
-
-    /// The index of the path point nearest `p`, searched from `from` on within a few
-    /// metres (the robot moves along the path, never jumps back).
-    fn progress(&self, p: Vec2, from: usize) -> usize {
-        let end = self.points.len();
-        let limit = self.arc[from.min(end - 1)] + 6.0;
-        (from.min(end - 1)..end)
-            .take_while(|&k| self.arc[k] <= limit)
-            .min_by(|&a, &b| {
-                (self.points[a] - p)
-                    .length_squared()
-                    .total_cmp(&(self.points[b] - p).length_squared())
-            })
-            .unwrap_or(from)
-    }
-
-    fn ahead(&self, k: usize, metres: f32) -> (Vec2, usize) {
-        let want = self.arc[k] + metres;
-        let j = self
-            .arc
-            .partition_point(|a| *a < want)
-            .min(self.points.len() - 1);
-        (self.points[j], j)
-    }
-}
-
 /// `v` within the speed limits: the linear part's norm to `linear`, keeping its
 /// direction, the yaw rate to ±`angular` (the environment's own clamp).
 #[inline]
@@ -240,19 +198,14 @@ fn clamp_twist(v: [f32; 3], linear: f32, angular: f32) -> [f32; 3] {
 pub struct Mppi {
     pub config: MppiConfig,
     name: String,
-    planner: Option<GlobalPlanner>,
-    /// Each target's planned path, and the route through all of them: the path critics
-    /// look ahead along the route, past a target that is only to be passed within its
-    /// radius, so the robot does not slow down to park on every target.
-    legs: Vec<Vec<Vec2>>,
-    route: Option<Leg>,
-    progress: usize,
+    /// The route through the targets: the path critics look ahead along it.
+    follower: Option<Follower>,
     tracker: MoverTracker,
     /// The optimal control sequence: (vx, vy, ω) per model step, body frame.
     u: Vec<[f32; 3]>,
     noise: Vec<[f32; 3]>,
     costs: Vec<f32>,
-    rng: ChaCha8Rng,
+    rng: Xoshiro256PlusPlus,
     limits: SpeedLimits,
     geometry: MecanumGeometry,
     radius: f32,
@@ -269,15 +222,12 @@ impl Mppi {
         Self {
             config,
             name: name.into(),
-            planner: None,
-            legs: Vec::new(),
-            route: None,
-            progress: 0,
+            follower: None,
             tracker: MoverTracker::new(config.tracker),
             u: vec![[0.0; 3]; config.steps],
             noise: vec![[0.0; 3]; config.batch * config.steps],
             costs: vec![0.0; config.batch],
-            rng: ChaCha8Rng::seed_from_u64(0),
+            rng: Xoshiro256PlusPlus::seed_from_u64(0),
             limits: SpeedLimits::default(),
             geometry: MecanumGeometry::default(),
             radius: 0.5,
@@ -287,7 +237,10 @@ impl Mppi {
 
     /// The planned legs of the current episode.
     pub fn paths(&self) -> Vec<&[Vec2]> {
-        self.legs.iter().map(Vec::as_slice).collect()
+        self.follower
+            .iter()
+            .flat_map(|f| f.initial.iter().map(Vec::as_slice))
+            .collect()
     }
 
     fn clamp(&self, v: [f32; 3]) -> [f32; 3] {
@@ -308,26 +261,10 @@ impl Controller for Mppi {
             brief.static_obstacles,
             &brief.footprint,
         )?;
-        self.legs.clear();
-        let mut from = brief.start.position();
-        for (k, t) in brief.targets.iter().enumerate() {
-            let path = planner
-                .plan(from, *t, 0.9)
-                .map_err(|e| format!("target {k}: {e}"))?;
-            self.legs.push(path);
-            from = *t;
-        }
-        let mut whole: Vec<Vec2> = Vec::new();
-        for leg in &self.legs {
-            let skip = usize::from(!whole.is_empty());
-            whole.extend(leg.iter().skip(skip));
-        }
-        self.route = Some(Leg::new(&whole, &planner.map));
-        self.planner = Some(planner);
-        self.progress = 0;
+        self.follower = Some(Follower::new(planner, brief, self.config.replan)?);
         self.tracker = MoverTracker::new(self.config.tracker);
         self.u.iter_mut().for_each(|u| *u = [0.0; 3]);
-        self.rng = ChaCha8Rng::seed_from_u64(brief.seed ^ 0x4d50_5049);
+        self.rng = Xoshiro256PlusPlus::seed_from_u64(brief.seed ^ 0x4d50_5049);
         self.limits = brief.limits;
         self.geometry = brief.geometry;
         self.radius = brief.footprint.circumradius();
@@ -336,28 +273,37 @@ impl Controller for Mppi {
     }
 
     fn act(&mut self, p: &Percept) -> BodyTwist {
-        let Some(planner) = self.planner.as_ref() else {
+        let Some(follower) = self.follower.as_mut() else {
             return BodyTwist::ZERO;
         };
         let c = self.config;
         let pos = p.pose.position();
         self.tracker
-            .update(p.scan_points, pos, &planner.map, self.env_dt);
-        let Some(leg) = self.route.as_ref() else {
-            return BodyTwist::ZERO;
-        };
-        if p.target_index >= self.legs.len() {
+            .update(p.scan_points, pos, &follower.planner.map, self.env_dt);
+        if p.target_index >= follower.targets() {
             return BodyTwist::ZERO;
         }
-        self.progress = leg.progress(pos, self.progress);
-        let (follow, _) = leg.ahead(self.progress, c.path_follow_lookahead);
-        let (_, angle_k) = leg.ahead(self.progress, 1.0);
-        let along = leg.points[(angle_k + 1).min(leg.points.len() - 1)]
-            - leg.points[angle_k.saturating_sub(1)];
-        let path_heading = along.y.atan2(along.x);
+        // The static-map variant replans on the static map alone.
+        let seen: Vec<(Vec2, f32)> = self
+            .tracker
+            .tracks()
+            .iter()
+            .filter(|t| t.missed == 0 && c.movers != MoverModel::Ignore)
+            .map(|t| (t.position, t.radius))
+            .collect();
+        follower.update(pos, p.target_index, &seen, self.env_dt);
+        let follower = self.follower.as_ref().expect("set above");
+        let (leg, map) = (follower.route(), &follower.planner.map);
+        let progress = follower.progress();
+        let (follow, follow_k) = leg.ahead(progress, c.path_follow_lookahead);
+        // At the route's end (the last target) a rollout is scored on how near it comes
+        // to the end, not where it stops: the episode ends within the target's radius, and
+        // scoring the end point slows the robot down over the last horizon's length.
+        let through = follow_k + 1 == leg.points.len();
+        let path_heading = leg.heading_ahead(progress, 1.0);
         let goal = p.target;
         // Only the last target is a place to stop at; the others are passed.
-        let last = p.target_index + 1 == self.legs.len();
+        let last = p.target_index + 1 == follower.targets();
         let near_goal = last && (goal - pos).length() < c.path_threshold.max(c.goal_threshold);
         // A target to pass (not the last) within the lookahead: rollouts are scored on how
         // near they come to it, so the route's corner there is not cut.
@@ -390,7 +336,6 @@ impl Controller for Mppi {
         let dt = c.model_dt;
         let k_lever = self.geometry.lever_arm();
         let rim = self.limits.wheel_rim;
-        let map = &planner.map;
         let std = [c.vx_std, c.vy_std, c.wz_std];
         let inv_var = std.map(|s| if s > 0.0 { 1.0 / (s * s) } else { 0.0 });
         let (lim_lin, lim_ang) = (self.limits.linear, self.limits.angular);
@@ -401,16 +346,37 @@ impl Controller for Mppi {
             .into_iter()
             .filter(|(m, v, r)| (*m - pos).length() - r < reach + v.length() * t_n as f32 * dt)
             .collect();
+        // Each mover's predicted centre at every model step (held after the prediction
+        // horizon), with its collision and influence radii squared: a rollout point
+        // outside the influence circle (most are) costs one multiply-add per mover.
+        let m_n = movers.len();
+        let mut predicted = Vec::with_capacity(t_n * m_n);
+        for t in 0..t_n {
+            let time = ((t + 1) as f32 * dt).min(c.prediction_horizon);
+            for (m, mv, r) in &movers {
+                let reach = r + self.radius + c.mover_influence;
+                predicted.push((*m + *mv * time, r + self.radius, reach * reach));
+            }
+        }
         for _ in 0..c.iterations {
             let rho = c.noise_correlation.clamp(0.0, 0.999);
             let fresh = (1.0 - rho * rho).sqrt();
-            for sample in self.noise.chunks_mut(t_n) {
-                let mut prev = [0.0f32; 3];
-                for (t, n) in sample.iter_mut().enumerate() {
+            if rho == 0.0 {
+                for n in self.noise.iter_mut() {
                     for a in 0..3 {
                         let z: f32 = StandardNormal.sample(&mut self.rng);
-                        prev[a] = if t == 0 { z } else { rho * prev[a] + fresh * z };
-                        n[a] = prev[a] * std[a];
+                        n[a] = z * std[a];
+                    }
+                }
+            } else {
+                for sample in self.noise.chunks_mut(t_n) {
+                    let mut prev = [0.0f32; 3];
+                    for (t, n) in sample.iter_mut().enumerate() {
+                        for a in 0..3 {
+                            let z: f32 = StandardNormal.sample(&mut self.rng);
+                            prev[a] = if t == 0 { z } else { rho * prev[a] + fresh * z };
+                            n[a] = prev[a] * std[a];
+                        }
                     }
                 }
             }
@@ -424,6 +390,7 @@ impl Controller for Mppi {
                 let (mut align, mut twirl, mut goal_cost, mut angle_cost, mut obstacle) =
                     (0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32);
                 let mut closest = f32::INFINITY;
+                let mut nearest_follow = f32::INFINITY;
                 let sample = &self.noise[b * t_n..(b + 1) * t_n];
                 for (t, (e, u)) in sample.iter().zip(&self.u).enumerate() {
                     let raw = [u[0] + e[0], u[1] + e[1], u[2] + e[2]];
@@ -449,30 +416,48 @@ impl Controller for Mppi {
                     // robot already in contact (a mover ran into it) still sees which way
                     // is out.
                     let soon = (1.0 - t as f32 / t_n as f32) * collision_per_step;
-                    let d = map.distance(q) - self.radius;
+                    let (d, to_route) = if near_goal {
+                        (map.distance(q), 0.0)
+                    } else {
+                        map.distance_pair(&leg.field, q)
+                    };
+                    let d = d - self.radius;
                     if d < c.collision_margin {
                         cost += soon * (1.0 + c.collision_margin - d);
                     } else if d < c.inflation_radius {
                         obstacle += c.repulsion_weight
                             * (-c.cost_scaling_factor * (d - c.collision_margin)).exp();
                     }
-                    let time = ((t + 1) as f32 * dt).min(c.prediction_horizon);
-                    for (m, mv, r) in &movers {
-                        let gap = (q - (*m + *mv * time)).length() - r - self.radius;
+                    for &(m, touch, reach2) in &predicted[t * m_n..(t + 1) * m_n] {
+                        let d2 = (q - m).length_squared();
+                        if d2 >= reach2 {
+                            continue;
+                        }
+                        let gap = d2.sqrt() - touch;
                         if gap < c.mover_margin {
                             cost += soon * (1.0 + c.mover_margin - gap);
-                        } else if gap < c.mover_influence {
+                        } else {
                             cost += c.mover_weight * (-4.0 * gap / c.mover_influence).exp();
                         }
                     }
                     twirl += v[2].abs();
+                    // A rollout that reaches the last target ends there, as the episode
+                    // would: what it would do after is not scored (the path critics would
+                    // charge it for running on past the route's end).
+                    if last && (q - goal).length_squared() < PASS_TOLERANCE * PASS_TOLERANCE {
+                        nearest_follow = 0.0;
+                        break;
+                    }
                     if pass {
                         closest = closest.min((q - goal).length_squared());
+                    }
+                    if through {
+                        nearest_follow = nearest_follow.min((q - follow).length_squared());
                     }
                     if near_goal {
                         goal_cost += (q - goal).length();
                     } else {
-                        align += leg.field.distance(q);
+                        align += to_route;
                         // 1 − cos of the heading error: 0 along the path, 2 against it.
                         angle_cost += 1.0 - (hc * ph_c + hs * ph_s);
                     }
@@ -484,7 +469,12 @@ impl Controller for Mppi {
                 } else {
                     cost += c.path_align_weight * align / n
                         + c.path_angle_weight * angle_cost / n
-                        + c.path_follow_weight * (Vec2::new(x, y) - follow).length();
+                        + c.path_follow_weight
+                            * if through {
+                                nearest_follow.sqrt()
+                            } else {
+                                (Vec2::new(x, y) - follow).length()
+                            };
                 }
                 if pass {
                     cost += c.pass_weight * (closest.sqrt() - PASS_TOLERANCE).max(0.0);

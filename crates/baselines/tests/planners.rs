@@ -3,7 +3,7 @@
 use glam::Vec2;
 use omninav_baselines::{
     AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig, GlobalConfig, Grid, MoverModel, Mppi,
-    MppiConfig, PlanError, plan,
+    MppiConfig, Orca, OrcaConfig, PlanError, ReplanConfig, plan,
 };
 use omninav_env::GoToGoal;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept, evaluate};
@@ -264,6 +264,8 @@ fn shipped_mppi_and_fine_a_star_files_are_their_presets() {
     let load = |f: &str| -> MppiConfig { omninav_env::config::load_ron(&dir.join(f)).unwrap() };
     assert_eq!(load("mppi.ron"), MppiConfig::default());
     assert_eq!(load("mppi-nav2.ron"), MppiConfig::nav2());
+    let orca: OrcaConfig = omninav_env::config::load_ron(&dir.join("orca.ron")).unwrap();
+    assert_eq!(orca, OrcaConfig::default());
     let fine: AStarConfig = omninav_env::config::load_ron(&dir.join("astar-fine.ron")).unwrap();
     assert_eq!(fine.fine, Some(GlobalConfig::default()));
 }
@@ -304,6 +306,7 @@ fn a_doorway_the_paper_a_star_closes_is_open_to_the_fine_planners() {
     let mut planners: Vec<Box<dyn Controller>> = vec![
         Box::new(AStar::new(fine)),
         Box::new(Mppi::new(MppiConfig::default())),
+        Box::new(Orca::new(OrcaConfig::default())),
     ];
     for p in &mut planners {
         let r = &evaluate(p.as_mut(), &cfg, &[0], false).unwrap().records[0];
@@ -337,7 +340,7 @@ fn predicting_a_crossing_mover_avoids_what_the_static_map_runs_into() {
     s.start = Pose::new(0.0, 0.0, 0.0);
     // Crosses the route at x = 8, at y = 0 about when the robot gets there.
     s.moving_obstacles.push(MoverSpec {
-        start: Vec2::new(8.0, -9.0),
+        start: Vec2::new(8.0, -4.5),
         end: Vec2::new(8.0, 9.0),
         radius: 1.5,
         speed: 1.5,
@@ -361,5 +364,64 @@ fn predicting_a_crossing_mover_avoids_what_the_static_map_runs_into() {
     assert!(
         seeing.success && seeing.mover_contact_steps == 0,
         "{seeing:?}"
+    );
+}
+
+#[test]
+fn orca_gives_way_to_a_crossing_mover() {
+    let mut s = open_map(&[(16.0, 0.0)]);
+    s.start = Pose::new(0.0, 0.0, 0.0);
+    s.moving_obstacles.push(MoverSpec {
+        start: Vec2::new(6.0, -4.0),
+        end: Vec2::new(6.0, 10.0),
+        radius: 1.5,
+        speed: 2.0,
+        phase: 0.0,
+    });
+    let mut cfg = fixed(s);
+    cfg.episode.max_steps = 400;
+    let run = |p: &mut dyn Controller| evaluate(p, &cfg, &[0], false).unwrap().records[0].clone();
+    let go = run(&mut GoToGoal::new(cfg.robot.limits));
+    assert!(go.mover_contact_steps > 0, "the scene is a test: {go:?}");
+    let orca = run(&mut Orca::new(OrcaConfig::default()));
+    assert!(orca.success && orca.mover_contact_steps == 0, "{orca:?}");
+}
+
+/// Two disc movers that never move (speed 0), overlapping across the straight route: a
+/// wall 12 m wide that the static map does not hold, so only a route replanned around
+/// what the scan shows leads round it.
+fn standing_movers() -> OmniWheelConfig {
+    let mut s = open_map(&[(16.0, 0.0)]);
+    s.start = Pose::new(0.0, 0.0, 0.0);
+    for y in [-3.0, 3.0] {
+        s.moving_obstacles.push(MoverSpec {
+            start: Vec2::new(8.0, y),
+            end: Vec2::new(8.0, y + 1.0),
+            radius: 3.2,
+            speed: 0.0,
+            phase: 0.0,
+        });
+    }
+    let mut cfg = fixed(s);
+    cfg.episode.max_steps = 300;
+    cfg
+}
+
+#[test]
+fn a_replanned_route_leads_mppi_round_movers_standing_across_it() {
+    let cfg = standing_movers();
+    let run = |period: f32| {
+        let mut p = Mppi::new(MppiConfig {
+            replan: ReplanConfig { period },
+            ..MppiConfig::default()
+        });
+        evaluate(&mut p, &cfg, &[0], false).unwrap().records[0].clone()
+    };
+    let kept = run(0.0);
+    assert!(!kept.success, "the scene is a test: {kept:?}");
+    let replanned = run(1.0);
+    assert!(
+        replanned.success && replanned.collisions == 0,
+        "{replanned:?}"
     );
 }

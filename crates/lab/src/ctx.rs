@@ -116,6 +116,20 @@ impl Ctx {
         Ok(Planner::Dwa(self.baseline(&self.settings.baselines.dwa)?))
     }
 
+    /// The classical rivals the profile names (MPPI, ORCA), each with the slug its
+    /// cached records and replays are filed under.
+    pub fn rivals(&self) -> anyhow::Result<Vec<(Planner, &'static str)>> {
+        let b = &self.settings.baselines;
+        let mut out = Vec::new();
+        if let Some(f) = &b.mppi {
+            out.push((Planner::Mppi(self.baseline(f)?), "mppi"));
+        }
+        if let Some(f) = &b.orca {
+            out.push((Planner::Orca(self.baseline(f)?), "orca"));
+        }
+        Ok(out)
+    }
+
     pub fn out_dir(&self, experiment: &str) -> PathBuf {
         self.options.out.join(experiment).join(self.results_name())
     }

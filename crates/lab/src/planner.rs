@@ -6,7 +6,9 @@ use crate::progress::Task;
 use anyhow::Context;
 use omninav_agent::checkpoint;
 use omninav_agent::{ActionMode, AnyController, Backend, PolicyKind};
-use omninav_baselines::{AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig, Mppi, MppiConfig};
+use omninav_baselines::{
+    AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig, Mppi, MppiConfig, Orca, OrcaConfig,
+};
 use omninav_env::harness::{Controller, EpisodeRecord, evaluate};
 use omninav_env::{ACTION_DIM, GoToGoal, ObservationLayout, OmniWheelConfig, RewardTerms};
 use serde::{Deserialize, Serialize};
@@ -92,6 +94,7 @@ pub enum Planner {
     AStar(AStarConfig),
     Dwa(DwaConfig),
     Mppi(MppiConfig),
+    Orca(OrcaConfig),
     Policy(PolicyRef),
 }
 
@@ -103,6 +106,7 @@ impl Planner {
             Planner::AStar(c) => AStar::new(*c).name(),
             Planner::Dwa(_) => "DWA".into(),
             Planner::Mppi(c) => Mppi::new(*c).name(),
+            Planner::Orca(_) => "ORCA".into(),
             Planner::Policy(p) => p.name.clone(),
         }
     }
@@ -121,6 +125,7 @@ impl Planner {
             Planner::AStar(c) => Box::new(AStar::new(*c)),
             Planner::Dwa(c) => Box::new(Dwa::new(*c)),
             Planner::Mppi(c) => Box::new(Mppi::new(*c)),
+            Planner::Orca(c) => Box::new(Orca::new(*c)),
             Planner::Policy(p) => Box::new(
                 AnyController::load(&p.checkpoint, obs_dim, ACTION_DIM, backend.device())?
                     .with_name(p.name.clone())

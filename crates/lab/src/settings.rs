@@ -71,6 +71,14 @@ pub struct BaselineFiles {
     pub apf: String,
     pub astar: String,
     pub dwa: String,
+    /// Beyond the paper (issue 27): the classical rivals that follow a fine-grid route
+    /// replanned around the tracked movers, scored wherever the paper's planners are
+    /// (compare-baselines, generalise). Left out, a study runs as before, with the same
+    /// cache keys.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mppi: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orca: Option<String>,
 }
 
 /// The profile's part that is not one study's: what [`crate::ctx::Ctx`] knows.

@@ -90,23 +90,30 @@ pub fn run(ctx: &Ctx, sec: &CompareBaselines) -> anyhow::Result<()> {
         return Ok(());
     };
     let (apf, astar, dwa) = (ctx.apf()?, ctx.astar()?, ctx.dwa()?);
+    let rivals = ctx.rivals()?;
     let policy = gru[0].planner();
 
     let mut replays = Replays::default();
-    let (e2a, dt) = fig12_u_trap(ctx, sec, &mut out, &gru, [&apf, &astar, &dwa])?;
+    let (e2a, dt) = fig12_u_trap(ctx, sec, &mut out, &gru, [&apf, &astar, &dwa], &rivals)?;
     let u_trap = ctx.env(&sec.u_trap_env)?;
     replays.together(ctx, &mut out, E2A, &u_trap, &sec.u_trap_env, &e2a)?;
-    let e2b_rows = e2b_nonconvex(ctx, sec, &mut out, &gru, [&apf, &astar, &dwa])?;
+    let e2b_rows = e2b_nonconvex(ctx, sec, &mut out, &gru, [&apf, &astar, &dwa], &rivals)?;
     e2b_example_map(ctx, sec, &mut out, &policy, dt)?;
-    let e2c = fig13_map50(ctx, sec, &mut out, [&astar, &dwa, &policy], dt)?;
-    let per_speed = fig15_success_vs_speed(ctx, sec, &mut out, &dwa, &gru, &mut replays)?;
+    let mut e2c_planners = vec![&astar, &dwa, &policy];
+    e2c_planners.extend(rivals.iter().map(|(p, _)| p));
+    let e2c = fig13_map50(ctx, sec, &mut out, &e2c_planners, dt)?;
+    let per_speed = fig15_success_vs_speed(ctx, sec, &mut out, &dwa, &gru, &rivals, &mut replays)?;
 
     let verdicts = verdicts(&e2a, &e2b_rows, &e2c, &speed_rows(&per_speed));
     let elapsed = out.elapsed_s();
     let mut s = crate::report::report_header(
         ctx,
         NAME,
-        "PPO-GRU against APF, A* and DWA (E2a–E2d)",
+        if rivals.is_empty() {
+            "PPO-GRU against APF, A* and DWA (E2a–E2d)"
+        } else {
+            "PPO-GRU against APF, A*, DWA and the rivals MPPI and ORCA (E2a–E2d)"
+        },
         elapsed,
     );
     s.push_str(&md_verdicts(&verdicts));
@@ -143,6 +150,7 @@ fn fig12_u_trap(
     out: &mut Outputs,
     gru: &[Trained],
     [apf, astar, dwa]: [&Planner; 3],
+    rivals: &[(Planner, &str)],
 ) -> anyhow::Result<(Vec<Episode>, f32)> {
     let env = ctx.env(&sec.u_trap_env)?;
     let dt = env.episode.dt;
@@ -157,7 +165,10 @@ fn fig12_u_trap(
         }
         e2a.push(e);
     }
-    for p in [astar, dwa] {
+    for p in [astar, dwa]
+        .into_iter()
+        .chain(rivals.iter().map(|(p, _)| p))
+    {
         e2a.push(ctx.trajectory(p, &env, seed)?);
     }
     let map = map_of(
@@ -179,12 +190,16 @@ fn e2b_nonconvex(
     out: &mut Outputs,
     gru: &[Trained],
     [apf, astar, dwa]: [&Planner; 3],
+    rivals: &[(Planner, &str)],
 ) -> anyhow::Result<Vec<Row>> {
     let env = ctx.env(&sec.nonconvex_env)?;
     let seeds = ctx.seeds(sec.nonconvex_episodes);
     let mut e2b_rows = Vec::new();
     let mut csv = EpisodesCsv::default();
-    for (p, key) in [(apf, "apf"), (astar, "astar"), (dwa, "dwa")] {
+    let classical = [(apf, "apf"), (astar, "astar"), (dwa, "dwa")]
+        .into_iter()
+        .chain(rivals.iter().map(|(p, k)| (p, *k)));
+    for (p, key) in classical {
         let runs = Run::planner(p, format!("e2b-{key}"));
         e2b_rows.push(
             ctx.row(&out.dir, &p.name(), &runs, &env, &seeds, &mut csv)?
@@ -241,7 +256,7 @@ fn fig13_map50(
     ctx: &Ctx,
     sec: &CompareBaselines,
     out: &mut Outputs,
-    planners: [&Planner; 3],
+    planners: &[&Planner],
     dt: f32,
 ) -> anyhow::Result<Vec<Episode>> {
     let env = ctx.env(&sec.map_env)?;
@@ -272,14 +287,15 @@ fn fig13_map50(
     Ok(e2c)
 }
 
-/// E2d (Fig. 15): DWA's and PPO-GRU's rows at each obstacle speed, as
-/// `{ "speed", "rows": [DWA, PPO-GRU] }`.
+/// E2d (Fig. 15): DWA's, PPO-GRU's and the rivals' rows at each obstacle speed, as
+/// `{ "speed", "rows": [DWA, PPO-GRU, rivals…] }`.
 fn fig15_success_vs_speed(
     ctx: &Ctx,
     sec: &CompareBaselines,
     out: &mut Outputs,
     dwa: &Planner,
     gru: &[Trained],
+    rivals: &[(Planner, &str)],
     replays: &mut Replays,
 ) -> anyhow::Result<Vec<Value>> {
     let env = ctx.env(&sec.speed_env)?;
@@ -287,15 +303,33 @@ fn fig15_success_vs_speed(
     let speeds = sec.speeds.values();
     let mut csv = EpisodesCsv::default();
     let mut per_speed = Vec::new();
-    let (mut dwa_pts, mut dwa_band, mut gru_pts, mut gru_band) = (vec![], vec![], vec![], vec![]);
+    // DWA, PPO-GRU, then the rivals: (name, points, band) of each curve.
+    let mut curves: Vec<plot::Series> = ["DWA", "PPO-GRU"]
+        .into_iter()
+        .map(String::from)
+        .chain(rivals.iter().map(|(p, _)| p.name()))
+        .map(|name| plot::Series {
+            name,
+            points: vec![],
+            band: vec![],
+        })
+        .collect();
     for &v in &speeds {
         let env_v = env.with_mover_speed(v);
         csv.extra = vec![("speed", format!("{v}"))];
         let replayed = sec.replay_speeds.iter().any(|r| (r - v).abs() < 1e-4);
-        let dwa_runs = Run::planner(dwa, format!("e2d-dwa-{v:.2}"));
-        let gru_runs = Run::policies(gru, |s| format!("e2d-ppo-gru-seed{s}-{v:.2}"));
+        let mut runs = vec![
+            Run::planner(dwa, format!("e2d-dwa-{v:.2}")),
+            Run::policies(gru, |s| format!("e2d-ppo-gru-seed{s}-{v:.2}")),
+        ];
+        runs.extend(
+            rivals
+                .iter()
+                .map(|(p, k)| Run::planner(p, format!("e2d-{k}-{v:.2}"))),
+        );
         let mut rows = Vec::new();
-        for (label, runs) in [("DWA", &dwa_runs), ("PPO-GRU", &gru_runs)] {
+        for (runs, curve) in runs.iter().zip(&curves) {
+            let label = curve.name.as_str();
             let (row, records) = ctx.row(&out.dir, label, runs, &env_v, &seeds, &mut csv)?;
             if replayed {
                 let section = e2d_section(v);
@@ -312,17 +346,13 @@ fn fig15_success_vs_speed(
             }
             rows.push(row);
         }
-        let [dwa_row, gru_row]: [Row; 2] = rows.try_into().expect("two rows");
         let x = v as f64;
-        for (row, pts, band) in [
-            (&dwa_row, &mut dwa_pts, &mut dwa_band),
-            (&gru_row, &mut gru_pts, &mut gru_band),
-        ] {
-            pts.push((x, 100.0 * row.success_rate.mean));
+        for (row, curve) in rows.iter().zip(&mut curves) {
+            curve.points.push((x, 100.0 * row.success_rate.mean));
             let ci = row.pooled.success_rate.ci95;
-            band.push((x, 100.0 * ci.0, 100.0 * ci.1));
+            curve.band.push((x, 100.0 * ci.0, 100.0 * ci.1));
         }
-        per_speed.push(json!({ "speed": v, "rows": [dwa_row, gru_row] }));
+        per_speed.push(json!({ "speed": v, "rows": rows }));
     }
     out.text("e2d_episodes.csv", csv.text())?;
     out.figure("fig15_success_vs_speed", |stem| {
@@ -333,18 +363,7 @@ fn fig15_success_vs_speed(
                     .into(),
                 x_label: "obstacle speed (m/s)".into(),
                 y_label: "success rate (%)".into(),
-                series: vec![
-                    plot::Series {
-                        name: "DWA".into(),
-                        points: dwa_pts,
-                        band: dwa_band,
-                    },
-                    plot::Series {
-                        name: "PPO-GRU".into(),
-                        points: gru_pts,
-                        band: gru_band,
-                    },
-                ],
+                series: curves,
                 y_range: Some((0.0, 100.0)),
                 hlines: vec![],
             },
@@ -441,16 +460,35 @@ fn e2c_report(sec: &CompareBaselines, e2c: &[Episode], dt: f32) -> String {
 
 fn e2d_report(sec: &CompareBaselines, per_speed: &[Value]) -> String {
     let mut s = String::from("## E2d — success against obstacle speed (Fig. 15)\n\n");
-    let rows: Vec<Vec<String>> = per_speed
+    let speeds = speed_rows(per_speed);
+    let mut header: Vec<String> = vec!["speed (m/s)".into()];
+    if let Some((_, rows)) = speeds.first() {
+        header.extend(rows.iter().map(|r| r.planner.clone()));
+    }
+    let versus = speeds.first().is_some_and(|(_, rows)| rows.len() > 2);
+    if versus {
+        header.push("PPO-GRU against the best classical planner".into());
+    }
+    let rows: Vec<Vec<String>> = speeds
         .iter()
-        .map(|p| {
-            let rows: Vec<Row> = serde_json::from_value(p["rows"].clone()).unwrap_or_default();
-            let mut r = vec![format!("{:.1}", p["speed"].as_f64().unwrap_or(f64::NAN))];
+        .map(|(v, rows)| {
+            let mut r = vec![format!("{v:.2}")];
             r.extend(rows.iter().map(Row::success_text));
+            if versus {
+                r.push(against_best(rows));
+            }
             r
         })
         .collect();
-    s.push_str(&md_table(&["speed (m/s)", "DWA", "PPO-GRU"], &rows));
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    s.push_str(&md_table(&header, &rows));
+    if versus {
+        s.push_str(
+            "The last column compares PPO-GRU (row 2) with the classical planner of the highest \
+             success at that speed: above or below when the pooled 95% intervals are apart, \
+             level when they overlap.\n\n",
+        );
+    }
     s.push_str(&format!(
         "{} episodes per speed from `{}`. Paper: both 100% up to 0.5 m/s; DWA drops after 0.8 m/s to \
          about 65%; PPO-GRU keeps 80–90% at 4.0 m/s.\n\n",
@@ -461,6 +499,25 @@ fn e2d_report(sec: &CompareBaselines, per_speed: &[Value]) -> String {
         "Success against obstacle speed",
     ));
     s
+}
+
+/// PPO-GRU (`rows[1]`) against the classical row of the highest success.
+fn against_best(rows: &[Row]) -> String {
+    let Some(gru) = rows.get(1) else {
+        return "—".into();
+    };
+    let best = rows
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != 1)
+        .map(|(_, r)| r)
+        .max_by(|a, b| a.success_rate.mean.total_cmp(&b.success_rate.mean));
+    match best {
+        Some(b) if gru.clearly_above(b) => format!("above {}", b.planner),
+        Some(b) if b.clearly_above(gru) => format!("below {}", b.planner),
+        Some(b) => format!("level with {}", b.planner),
+        None => "—".into(),
+    }
 }
 
 /// The paper's claims of E2a–E2d. `e2a` is APF, PPO-GRU (one per training seed), A*,
@@ -495,7 +552,7 @@ fn verdicts(
     let slow: Vec<&(f32, Vec<Row>)> = speeds.iter().filter(|(v, _)| *v <= 0.5 + 1e-4).collect();
     let slow_min = slow
         .iter()
-        .flat_map(|(_, rows)| rows.iter().map(|r| r.success_rate.mean))
+        .flat_map(|(_, rows)| rows.iter().take(2).map(|r| r.success_rate.mean))
         .fold(f64::INFINITY, f64::min);
     let fastest = speeds.last();
     let at_top = |i: usize| fastest.map_or(f64::NAN, |(_, rows)| rows[i].success_rate.mean);

@@ -262,11 +262,12 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
             planner: None,
         });
     }
-    for (p, slug) in [
+    let classical = [
         (ctx.apf()?, "apf"),
         (ctx.astar()?, "astar"),
         (ctx.dwa()?, "dwa"),
-    ] {
+    ];
+    for (p, slug) in classical.into_iter().chain(ctx.rivals()?) {
         who.push(Contestant {
             name: p.name(),
             slug: slug.into(),

@@ -1,0 +1,184 @@
+//! The route through an episode's targets on the fine-grid global planner, as the
+//! local planners that follow it (MPPI, ORCA) read it: one polyline through every
+//! target, sampled densely, the robot's progress along it, the point some metres
+//! ahead, and the distance field to it.
+
+use crate::costmap::DistanceMap;
+use crate::global::GlobalPlanner;
+use glam::Vec2;
+use omninav_env::harness::EpisodeBrief;
+use serde::{Deserialize, Serialize};
+
+/// The planned legs (one per target) and the route through all of them: a local
+/// planner looks ahead along the route past a target that is only to be passed within
+/// its radius, so the robot does not slow down to park on every target.
+pub struct Route {
+    pub legs: Vec<Vec<Vec2>>,
+    /// The route sampled every ~5 cm.
+    pub points: Vec<Vec2>,
+    /// Arc length at each point (m).
+    pub arc: Vec<f32>,
+    /// Distance to the route.
+    pub field: DistanceMap,
+}
+
+impl Route {
+    /// Plans every leg from `from` through `targets` on `planner`.
+    pub fn plan(planner: &GlobalPlanner, from: Vec2, targets: &[Vec2]) -> Result<Self, String> {
+        let mut legs = Vec::with_capacity(targets.len());
+        let mut from = from;
+        for (k, t) in targets.iter().enumerate() {
+            let path = planner
+                .plan(from, *t, 0.9)
+                .map_err(|e| format!("target {k}: {e}"))?;
+            legs.push(path);
+            from = *t;
+        }
+        let mut whole: Vec<Vec2> = Vec::new();
+        for leg in &legs {
+            let skip = usize::from(!whole.is_empty());
+            whole.extend(leg.iter().skip(skip));
+        }
+        if whole.is_empty() {
+            whole.push(from);
+        }
+        let mut points = vec![whole[0]];
+        for w in whole.windows(2) {
+            let n = ((w[1] - w[0]).length() / 0.05).ceil().max(1.0) as usize;
+            points.extend((1..=n).map(|k| w[0].lerp(w[1], k as f32 / n as f32)));
+        }
+        let mut arc = vec![0.0];
+        for w in points.windows(2) {
+            arc.push(arc.last().unwrap() + (w[1] - w[0]).length());
+        }
+        let field = DistanceMap::to_points(&planner.map, &points);
+        Ok(Self {
+            legs,
+            points,
+            arc,
+            field,
+        })
+    }
+
+    /// The index of the route point nearest `p`, searched from `from` on within a few
+    /// metres (the robot moves along the route, never jumps back).
+    pub fn progress(&self, p: Vec2, from: usize) -> usize {
+        let end = self.points.len();
+        let limit = self.arc[from.min(end - 1)] + 6.0;
+        (from.min(end - 1)..end)
+            .take_while(|&k| self.arc[k] <= limit)
+            .min_by(|&a, &b| {
+                (self.points[a] - p)
+                    .length_squared()
+                    .total_cmp(&(self.points[b] - p).length_squared())
+            })
+            .unwrap_or(from)
+    }
+
+    /// The route point `metres` ahead of point `k`, and its index.
+    pub fn ahead(&self, k: usize, metres: f32) -> (Vec2, usize) {
+        let want = self.arc[k] + metres;
+        let j = self
+            .arc
+            .partition_point(|a| *a < want)
+            .min(self.points.len() - 1);
+        (self.points[j], j)
+    }
+
+    /// The route's heading (radians) about `metres` ahead of point `k`.
+    pub fn heading_ahead(&self, k: usize, metres: f32) -> f32 {
+        let (_, j) = self.ahead(k, metres);
+        let along =
+            self.points[(j + 1).min(self.points.len() - 1)] - self.points[j.saturating_sub(1)];
+        along.y.atan2(along.x)
+    }
+}
+
+/// When the route is planned again (ours; Nav2's navigator replans its global path at
+/// 1 Hz on a costmap that holds what the sensors see).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReplanConfig {
+    /// Seconds between replans around the tracked movers (0: the route planned at the
+    /// start on the static map is kept).
+    pub period: f32,
+}
+
+impl Default for ReplanConfig {
+    fn default() -> Self {
+        Self { period: 1.0 }
+    }
+}
+
+/// The route a local planner follows: planned on the static map at the start, then
+/// every `period` seconds from the robot through the targets still ahead with the
+/// movers where the scan shows them now as discs on the map. Without it a mover that
+/// stands on the route (or a slow one that blocks it) holds the path critics' pull
+/// against the mover critic's push, and the robot waits in front of it.
+pub struct Follower {
+    pub planner: GlobalPlanner,
+    targets: Vec<Vec2>,
+    /// The legs planned at the start, from the start pose (what a replay draws).
+    pub initial: Vec<Vec<Vec2>>,
+    route: Route,
+    progress: usize,
+    clock: f32,
+    config: ReplanConfig,
+    /// Replans that found no path (the last good route was kept).
+    pub failed_replans: u32,
+}
+
+impl Follower {
+    pub fn new(
+        planner: GlobalPlanner,
+        brief: &EpisodeBrief,
+        config: ReplanConfig,
+    ) -> Result<Self, String> {
+        let route = Route::plan(&planner, brief.start.position(), brief.targets)?;
+        Ok(Self {
+            planner,
+            targets: brief.targets.to_vec(),
+            initial: route.legs.clone(),
+            route,
+            progress: 0,
+            clock: 0.0,
+            config,
+            failed_replans: 0,
+        })
+    }
+
+    /// How many targets the episode has.
+    pub fn targets(&self) -> usize {
+        self.targets.len()
+    }
+
+    pub fn route(&self) -> &Route {
+        &self.route
+    }
+
+    /// The route point nearest the robot.
+    pub fn progress(&self) -> usize {
+        self.progress
+    }
+
+    /// One control period of `dt` seconds at `pos`, heading for target `target_index`,
+    /// with the movers seen now as `(centre, radius)`.
+    pub fn update(&mut self, pos: Vec2, target_index: usize, movers: &[(Vec2, f32)], dt: f32) {
+        self.clock += dt;
+        if self.config.period > 0.0
+            && self.clock + 1e-4 >= self.config.period
+            && target_index < self.targets.len()
+        {
+            self.clock = 0.0;
+            let around = self.planner.around(movers);
+            match Route::plan(&around, pos, &self.targets[target_index..]) {
+                Ok(r) => {
+                    self.route = r;
+                    self.progress = 0;
+                }
+                Err(_) => self.failed_replans += 1,
+            }
+        }
+        self.progress = self.route.progress(pos, self.progress);
+    }
+}
