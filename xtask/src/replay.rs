@@ -21,8 +21,8 @@ pub struct ReplayArgs {
     /// Planner parameters (RON) for `--planner` [default: configs/baselines/<planner>.ron].
     #[arg(long)]
     params: Option<PathBuf>,
-    /// More controllers on the same episode, each `go-to-goal`, `apf`, `astar`, `dwa`
-    /// (the paper's parameters) or `policy:<checkpoint folder>`. Repeatable.
+    /// More controllers on the same episode, each `go-to-goal`, `apf`, `astar`, `dwa`,
+    /// `mppi`, `orca` (the shipped parameters) or `policy:<checkpoint folder>`. Repeatable.
     #[arg(long = "vs", value_name = "CONTROLLER")]
     vs: Vec<String>,
     /// Environment config (RON) [default: <workspace>/configs/env/table6.ron].
@@ -56,7 +56,7 @@ fn controller(spec: &str, actions: ActionsArg) -> anyhow::Result<Planner> {
     }
     let kind = <PlannerArg as clap::ValueEnum>::from_str(spec, true).map_err(|_| {
         anyhow::anyhow!(
-            "--vs {spec:?}: expected go-to-goal, apf, astar, dwa or policy:<checkpoint folder>"
+            "--vs {spec:?}: expected go-to-goal, apf, astar, dwa, mppi, orca or policy:<checkpoint folder>"
         )
     })?;
     if matches!(kind, PlannerArg::Policy) {

@@ -3,8 +3,9 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use omninav_baselines::{
-    AStar, AStarConfig, Apf, ApfConfig, DistanceMap, Dwa, DwaConfig, GlobalConfig, GlobalPlanner,
-    Grid, MoverTracker, Mppi, MppiConfig, TrackerConfig, plan,
+    AStar, AStarConfig, Apf, ApfConfig, DistanceMap, Dwa, DwaConfig, Follower, GlobalConfig,
+    GlobalPlanner, Grid, MoverTracker, Mppi, MppiConfig, Orca, OrcaConfig, ReplanConfig,
+    TrackerConfig, plan,
 };
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
 use omninav_env::{Env, OmniWheel, OmniWheelConfig, ScenarioSource};
@@ -68,6 +69,7 @@ fn bench(c: &mut Criterion) {
             "mppi_step_2000x56",
             Box::new(Mppi::new(MppiConfig::default())),
         ),
+        ("orca_step", Box::new(Orca::new(OrcaConfig::default()))),
     ];
     for (name, p) in planners.iter_mut() {
         p.reset(&brief).unwrap();
@@ -94,6 +96,22 @@ fn bench(c: &mut Criterion) {
     .unwrap();
     c.bench_function("global_plan_50x50_at_0.1m", |b| {
         b.iter(|| global.plan(black_box(s.start.position()), s.targets[0], 0.9))
+    });
+    // What MPPI and ORCA do every second: the leg to the current target planned again
+    // with the movers as discs, and the route's distance field (a period of one step
+    // replans on every call).
+    let discs: Vec<(glam::Vec2, f32)> = env
+        .world()
+        .movers()
+        .iter()
+        .map(|m| (m.position, m.radius))
+        .collect();
+    let mut follower = Follower::new(global.clone(), &brief, ReplanConfig { period: 0.1 }).unwrap();
+    c.bench_function("route_replan_around_5_movers", |b| {
+        b.iter(|| {
+            follower.update(pose.position(), 0, black_box(&discs), 0.1);
+            follower.progress()
+        })
     });
     let mut tracker = MoverTracker::new(TrackerConfig::default());
     c.bench_function("tracker_update_360_points", |b| {

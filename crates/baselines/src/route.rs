@@ -34,6 +34,12 @@ impl Route {
             legs.push(path);
             from = *t;
         }
+        Ok(Self::from_legs(legs, from, &planner.map))
+    }
+
+    /// The route through `legs` (`end` when there are none), its field on `like`'s grid.
+    pub fn from_legs(legs: Vec<Vec<Vec2>>, end: Vec2, like: &DistanceMap) -> Self {
+        let from = end;
         let mut whole: Vec<Vec2> = Vec::new();
         for leg in &legs {
             let skip = usize::from(!whole.is_empty());
@@ -51,13 +57,13 @@ impl Route {
         for w in points.windows(2) {
             arc.push(arc.last().unwrap() + (w[1] - w[0]).length());
         }
-        let field = DistanceMap::to_points(&planner.map, &points);
-        Ok(Self {
+        let field = DistanceMap::to_points(like, &points);
+        Self {
             legs,
             points,
             arc,
             field,
-        })
+        }
     }
 
     /// The index of the route point nearest `p`, searched from `from` on within a few
@@ -170,10 +176,16 @@ impl Follower {
             && target_index < self.targets.len()
         {
             self.clock = 0.0;
+            // Only the leg to the current target is planned again: the movers will have
+            // moved by the time the robot drives the later legs, which keep their plans
+            // on the static map.
             let around = self.planner.around(movers);
-            match Route::plan(&around, pos, &self.targets[target_index..]) {
-                Ok(r) => {
-                    self.route = r;
+            let target = self.targets[target_index];
+            match around.plan(pos, target, 0.9) {
+                Ok(first) => {
+                    let mut legs = vec![first];
+                    legs.extend(self.initial.iter().skip(target_index + 1).cloned());
+                    self.route = Route::from_legs(legs, pos, &self.planner.map);
                     self.progress = 0;
                 }
                 Err(_) => self.failed_replans += 1,

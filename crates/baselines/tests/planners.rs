@@ -425,3 +425,36 @@ fn a_replanned_route_leads_mppi_round_movers_standing_across_it() {
         "{replanned:?}"
     );
 }
+
+/// 30 m across an empty map: white noise against the default correlated noise. Prints
+/// the figures docs/BASELINES.md quotes (`-- --nocapture`).
+#[test]
+fn correlated_noise_gets_mppi_up_to_speed() {
+    let mut s = open_map(&[(15.0, 0.0)]);
+    s.start = Pose::new(-15.0, 0.0, 0.0);
+    let cfg = fixed(s);
+    let run = |noise_correlation: f32| {
+        let c = MppiConfig {
+            noise_correlation,
+            ..MppiConfig::default()
+        };
+        let e = evaluate(&mut Mppi::new(c), &cfg, &[0], true).unwrap();
+        let t = &e.trajectories[0];
+        let to_3 = t.iter().position(|s| s.velocity.linear().length() >= 2.9);
+        let jitter = t
+            .windows(2)
+            .map(|w| (w[1].command.linear() - w[0].command.linear()).length())
+            .sum::<f32>()
+            / t.len() as f32;
+        println!(
+            "noise correlation {noise_correlation}: {} steps, 2.9 m/s after {to_3:?} steps, mean |Δv| {jitter:.3} m/s",
+            t.len()
+        );
+        assert!(e.records[0].success);
+        (t.len(), to_3.unwrap_or(usize::MAX))
+    };
+    let white = run(0.0);
+    let ours = run(MppiConfig::default().noise_correlation);
+    assert!(ours.0 * 5 < white.0 * 4, "{ours:?} against {white:?}");
+    assert!(ours.1 * 3 < white.1, "{ours:?} against {white:?}");
+}
