@@ -173,6 +173,7 @@ impl MppiConfig {
         if !(0.0..1.0).contains(&self.noise_correlation) {
             return Err("noise_correlation must lie in [0, 1)".into());
         }
+        self.replan.validate()?;
         self.global.validate()
     }
 }
@@ -278,20 +279,16 @@ impl Controller for Mppi {
         };
         let c = self.config;
         let pos = p.pose.position();
-        self.tracker
-            .update(p.scan_points, pos, &follower.planner.map, self.env_dt);
+        // The static-map variant replans on the static map alone.
+        follower.perceive(
+            &mut self.tracker,
+            p,
+            self.env_dt,
+            c.movers != MoverModel::Ignore,
+        );
         if p.target_index >= follower.targets() {
             return BodyTwist::ZERO;
         }
-        // The static-map variant replans on the static map alone.
-        let seen: Vec<(Vec2, f32)> = self
-            .tracker
-            .tracks()
-            .iter()
-            .filter(|t| t.missed == 0 && c.movers != MoverModel::Ignore)
-            .map(|t| (t.position, t.radius))
-            .collect();
-        follower.update(pos, p.target_index, &seen, self.env_dt);
         let follower = self.follower.as_ref().expect("set above");
         let (leg, map) = (follower.route(), &follower.planner.map);
         let progress = follower.progress();

@@ -81,6 +81,7 @@ impl OrcaConfig {
         if self.disc_sides < 3 {
             return Err("disc_sides must be at least 3".into());
         }
+        self.replan.validate()?;
         self.global.validate()
     }
 }
@@ -194,16 +195,7 @@ impl Controller for Orca {
         };
         let c = self.config;
         let pos = p.pose.position();
-        self.tracker
-            .update(p.scan_points, pos, &follower.planner.map, self.env_dt);
-        let seen: Vec<(Vec2, f32)> = self
-            .tracker
-            .tracks()
-            .iter()
-            .filter(|t| t.missed == 0)
-            .map(|t| (t.position, t.radius))
-            .collect();
-        follower.update(pos, p.target_index, &seen, self.env_dt);
+        follower.perceive(&mut self.tracker, p, self.env_dt, true);
         let (route, progress) = (follower.route(), follower.progress());
         let (aim, _) = route.ahead(progress, c.lookahead);
         let preferred = (aim - pos).normalize_or_zero() * self.limits.linear;

@@ -5,8 +5,9 @@
 
 use crate::costmap::DistanceMap;
 use crate::global::GlobalPlanner;
+use crate::tracker::MoverTracker;
 use glam::Vec2;
-use omninav_env::harness::EpisodeBrief;
+use omninav_env::harness::{EpisodeBrief, Percept};
 use serde::{Deserialize, Serialize};
 
 /// The planned legs (one per target) and the route through all of them: a local
@@ -116,6 +117,18 @@ impl Default for ReplanConfig {
     }
 }
 
+impl ReplanConfig {
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.period.is_finite() && self.period >= 0.0) {
+            return Err(format!(
+                "replan.period must be ≥ 0 s (0: never), got {}",
+                self.period
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The route a local planner follows: planned on the static map at the start, then
 /// every `period` seconds from the robot through the targets still ahead with the
 /// movers where the scan shows them now as discs on the map. Without it a mover that
@@ -165,6 +178,27 @@ impl Follower {
     /// The route point nearest the robot.
     pub fn progress(&self) -> usize {
         self.progress
+    }
+
+    /// What MPPI and ORCA do first every control period: `tracker` updated from the
+    /// scan, then the route replanned when due around the movers it sees now (around
+    /// none when `around_movers` is false: the static map alone).
+    pub fn perceive(
+        &mut self,
+        tracker: &mut MoverTracker,
+        p: &Percept,
+        dt: f32,
+        around_movers: bool,
+    ) {
+        let pos = p.pose.position();
+        tracker.update(p.scan_points, pos, &self.planner.map, dt);
+        let seen: Vec<(Vec2, f32)> = tracker
+            .tracks()
+            .iter()
+            .filter(|t| t.missed == 0 && around_movers)
+            .map(|t| (t.position, t.radius))
+            .collect();
+        self.update(pos, p.target_index, &seen, dt);
     }
 
     /// One control period of `dt` seconds at `pos`, heading for target `target_index`,
