@@ -3,7 +3,7 @@
 # on one Table 6 episode with `cargo xtask replay`, then loads it from file:// in headless
 # Chromium through selenium (tests/browser/test_replay.py): no console errors, the robots
 # and movers drawn where the harness recorded them, the keys and the URL's #step work.
-# Usage: scripts/browser-test.sh [python venv to use]. The page goes to $REPLAY_OUT
+# Usage: [XTASK=<xtask binary>] scripts/browser-test.sh [python venv to use]. The page goes to $REPLAY_OUT
 # (default: a temporary folder), the screenshot to $REPLAY_SCREENSHOT (default: beside
 # the page; REPLAY_SCREENSHOT=docs/images/replay.png makes the docs' one anew).
 set -euo pipefail
@@ -17,7 +17,13 @@ fi
 out="${REPLAY_OUT:-$(mktemp -d)}"
 mkdir -p "$out"
 shot="$(realpath -m "${REPLAY_SCREENSHOT:-$out/replay.png}")"
-cargo run --release --locked -p xtask -- replay --planner dwa \
+# $XTASK: an xtask binary already built (CI passes the one its tests built).
+if [ -n "${XTASK:-}" ]; then
+    xtask=("$XTASK")
+else
+    xtask=(cargo run --release --locked -p xtask --)
+fi
+"${xtask[@]}" replay --planner dwa \
     --vs policy:docs/results/paper/policies/ppo-gru-seed0 --seed 0 \
     --out "$out/replay.html" --trajectories "$out/trajectories.json"
 REPLAY_HTML="$out/replay.html" REPLAY_TRAJECTORIES="$out/trajectories.json" \
