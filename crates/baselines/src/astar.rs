@@ -3,6 +3,7 @@
 
 use crate::command::omni_command;
 use crate::global::{GlobalConfig, GlobalPlanner};
+use crate::plan_error::PlanError;
 use glam::Vec2;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
 use omninav_kinematics::BodyTwist;
@@ -10,7 +11,6 @@ use omninav_world::{Bounds, Part, ShapeSpec};
 use serde::{Deserialize, Serialize};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
-use thiserror::Error;
 
 /// A* and tracking parameters. Defaults: the paper's grid 1.0 m, inflation 1.5 m and
 /// waypoint switch 2.0 m (§4.3.2); the yaw gain is ours.
@@ -39,19 +39,6 @@ impl Default for AStarConfig {
             fine: None,
         }
     }
-}
-
-#[derive(Debug, Error, Clone, PartialEq)]
-pub enum PlanError {
-    #[error("no path from cell {from:?} to cell {to:?}")]
-    NoPath {
-        from: (usize, usize),
-        to: (usize, usize),
-    },
-    #[error("{what} at ({x:.2}, {y:.2}) lies outside the grid")]
-    OutsideGrid { what: &'static str, x: f32, y: f32 },
-    #[error("the goal cell {0:?} is blocked (inside an inflated obstacle)")]
-    GoalBlocked((usize, usize)),
 }
 
 /// An occupancy grid: cell (i, j) covers `[min + i·res, min + (i+1)·res)` in x, j in y.

@@ -4,8 +4,8 @@
 //! clearance. What the paper's 1 m / 1.5 m A* closes off (a 1.8 m doorway, a start inside
 //! a 3 m corridor) stays open to a 0.63 m-wide robot here.
 
-use crate::astar::PlanError;
 use crate::costmap::DistanceMap;
+use crate::plan_error::PlanError;
 use glam::Vec2;
 use omninav_kinematics::Footprint;
 use omninav_world::{Bounds, ShapeSpec};

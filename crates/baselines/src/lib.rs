@@ -30,15 +30,17 @@ mod dwa;
 mod global;
 mod mppi;
 mod orca;
+mod plan_error;
 mod route;
 mod tracker;
 
 pub use apf::{Apf, ApfConfig};
-pub use astar::{AStar, AStarConfig, Grid, PlanError, plan};
+pub use astar::{AStar, AStarConfig, Grid, plan};
 pub use costmap::DistanceMap;
 pub use dwa::{Dwa, DwaConfig};
 pub use global::{GlobalConfig, GlobalPlanner};
 pub use mppi::{MoverModel, Mppi, MppiConfig};
 pub use orca::{Orca, OrcaConfig};
+pub use plan_error::PlanError;
 pub use route::{Follower, ReplanConfig, Route};
 pub use tracker::{Detection, MoverTracker, Track, TrackerConfig};
