@@ -19,6 +19,8 @@ pub struct Route {
     pub points: Vec<Vec2>,
     /// Arc length at each point (m).
     pub arc: Vec<f32>,
+    /// The index in `points` of each leg's end (its target).
+    pub leg_ends: Vec<usize>,
     /// Distance to the route.
     pub field: DistanceMap,
 }
@@ -42,18 +44,24 @@ impl Route {
     pub fn from_legs(legs: Vec<Vec<Vec2>>, end: Vec2, like: &DistanceMap) -> Self {
         let from = end;
         let mut whole: Vec<Vec2> = Vec::new();
+        let mut ends_whole = Vec::with_capacity(legs.len());
         for leg in &legs {
             let skip = usize::from(!whole.is_empty());
             whole.extend(leg.iter().skip(skip));
+            ends_whole.push(whole.len().saturating_sub(1));
         }
         if whole.is_empty() {
             whole.push(from);
         }
         let mut points = vec![whole[0]];
+        // `at[i]`: the index in `points` of `whole[i]`.
+        let mut at = vec![0];
         for w in whole.windows(2) {
             let n = ((w[1] - w[0]).length() / 0.05).ceil().max(1.0) as usize;
             points.extend((1..=n).map(|k| w[0].lerp(w[1], k as f32 / n as f32)));
+            at.push(points.len() - 1);
         }
+        let leg_ends = ends_whole.iter().map(|&i| at[i]).collect();
         let mut arc = vec![0.0];
         for w in points.windows(2) {
             arc.push(arc.last().unwrap() + (w[1] - w[0]).length());
@@ -63,16 +71,24 @@ impl Route {
             legs,
             points,
             arc,
+            leg_ends,
             field,
         }
     }
 
     /// The index of the route point nearest `p`, searched from `from` on within a few
-    /// metres (the robot moves along the route, never jumps back).
-    pub fn progress(&self, p: Vec2, from: usize) -> usize {
-        let end = self.points.len();
-        let limit = self.arc[from.min(end - 1)] + 6.0;
-        (from.min(end - 1)..end)
+    /// metres (the robot moves along the route, never jumps back) and not past the end
+    /// of leg `leg`, the target not yet reached: a route into a room and out through the
+    /// same door passes the door twice, and the way out must not be taken for progress.
+    pub fn progress(&self, p: Vec2, from: usize, leg: usize) -> usize {
+        let end = self
+            .leg_ends
+            .get(leg)
+            .map_or(self.points.len(), |&e| e + 1)
+            .min(self.points.len());
+        let from = from.min(end - 1);
+        let limit = self.arc[from] + 6.0;
+        (from..end)
             .take_while(|&k| self.arc[k] <= limit)
             .min_by(|&a, &b| {
                 (self.points[a] - p)
@@ -140,6 +156,8 @@ pub struct Follower {
     /// The legs planned at the start, from the start pose (what a replay draws).
     pub initial: Vec<Vec<Vec2>>,
     route: Route,
+    /// The target the route's first leg leads to (the one current at its last replan).
+    first_target: usize,
     progress: usize,
     clock: f32,
     config: ReplanConfig,
@@ -159,6 +177,7 @@ impl Follower {
             targets: brief.targets.to_vec(),
             initial: route.legs.clone(),
             route,
+            first_target: 0,
             progress: 0,
             clock: 0.0,
             config,
@@ -220,11 +239,43 @@ impl Follower {
                     let mut legs = vec![first];
                     legs.extend(self.initial.iter().skip(target_index + 1).cloned());
                     self.route = Route::from_legs(legs, pos, &self.planner.map);
+                    self.first_target = target_index;
                     self.progress = 0;
                 }
                 Err(_) => self.failed_replans += 1,
             }
         }
-        self.progress = self.route.progress(pos, self.progress);
+        let leg = target_index.saturating_sub(self.first_target);
+        self.progress = self.route.progress(pos, self.progress, leg);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use omninav_world::Bounds;
+
+    #[test]
+    fn progress_stays_on_the_leg_to_the_target_not_yet_reached() {
+        // Into a room through a door at (0, 0) to a target at (0, -2), and back out
+        // through the same door to a target at (0, 4): 2 m past the door the robot is as
+        // near the way out as the way in.
+        let map = DistanceMap::new(&Bounds::centred(20.0, 20.0), &[], 0.1).unwrap();
+        let legs = vec![
+            vec![Vec2::new(0.0, 3.0), Vec2::new(0.0, -2.0)],
+            vec![Vec2::new(0.0, -2.0), Vec2::new(0.2, -1.8), Vec2::new(0.2, 4.0)],
+        ];
+        let route = Route::from_legs(legs, Vec2::new(0.2, 4.0), &map);
+        assert_eq!(route.leg_ends.len(), 2);
+        assert!((route.points[route.leg_ends[0]] - Vec2::new(0.0, -2.0)).length() < 1e-4);
+        assert_eq!(route.leg_ends[1], route.points.len() - 1);
+        let at_door = route.progress(Vec2::new(0.0, 0.0), 0, 0);
+        // Nearer the way out (x = 0.2) than the way in (x = 0).
+        let k = route.progress(Vec2::new(0.15, -1.0), at_door, 0);
+        assert!(k <= route.leg_ends[0], "jumped to the way out: {k}");
+        assert!((route.points[k] - Vec2::new(0.0, -1.0)).length() < 0.1);
+        // Once the first target is reached, the way out is the leg.
+        let out = route.progress(Vec2::new(0.15, 1.0), route.leg_ends[0], 1);
+        assert!(out > route.leg_ends[0]);
     }
 }

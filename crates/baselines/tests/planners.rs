@@ -458,3 +458,45 @@ fn correlated_noise_gets_mppi_up_to_speed() {
     assert!(ours.0 * 5 < white.0 * 4, "{ours:?} against {white:?}");
     assert!(ours.1 * 3 < white.1, "{ours:?} against {white:?}");
 }
+
+#[test]
+fn the_fine_planner_finds_the_doors_the_paper_a_star_cannot() {
+    // Every episode of the doorway and room families has a route through the doors on
+    // the 0.1 m grid inflated from the footprint; the paper's 1 m grid inflated by
+    // 1.5 m closes every door (at most 2.5 m wide), so it finds none.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/env");
+    let footprint = omninav_kinematics::Footprint::default();
+    for family in ["doorways", "rooms"] {
+        let cfg = OmniWheelConfig::load(&dir.join(format!("{family}.ron"))).unwrap();
+        let (mut fine, mut paper) = (0, 0);
+        let seeds = 0..10u64;
+        for seed in seeds.clone() {
+            let s = cfg.scenario.scenario(seed).unwrap();
+            let g = omninav_baselines::GlobalPlanner::new(
+                GlobalConfig::default(),
+                &s.bounds,
+                &s.static_obstacles,
+                &footprint,
+            )
+            .unwrap();
+            let mut from = s.start.position();
+            let ok = s.targets.iter().all(|t| {
+                let leg = g.plan(from, *t, 0.9);
+                from = *t;
+                leg.is_ok()
+            });
+            fine += ok as usize;
+            let r = &evaluate(
+                &mut AStar::new(AStarConfig::default()),
+                &fixed(s),
+                &[0],
+                false,
+            )
+            .unwrap()
+            .records[0];
+            paper += r.error.is_none() as usize;
+        }
+        assert_eq!(fine, seeds.clone().count(), "{family}: fine-grid routes");
+        assert_eq!(paper, 0, "{family}: the paper's A* found a route");
+    }
+}

@@ -398,7 +398,12 @@ mod tests {
             omninav_env::OmniWheelConfig::load(&rel(&g.sweep.env)).unwrap();
             let kinds: Vec<_> = g.families.iter().map(|f| f.kind).collect();
             use generalise::FamilyKind::*;
-            assert_eq!(kinds, [Fixed, Trap, Trap, Trap, Corridor, Corridor, Open]);
+            assert_eq!(
+                kinds,
+                [
+                    Fixed, Trap, Trap, Trap, Corridor, Corridor, Open, Structured, Structured
+                ]
+            );
         }
     }
 

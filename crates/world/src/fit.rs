@@ -110,15 +110,15 @@ impl ScenarioGenerator {
                 ),
             ));
         }
-        if let Some(g) = self.layout.geometry()
-            && g.wall_clearance < r
+        if let Some(wall_clearance) = self.layout.wall_clearance()
+            && wall_clearance < r
         {
             return Err(invalid(
                 "layout.wall_clearance",
                 format!(
                     "must be at least the robot's circumradius ({r:.3} m) so that the robot \
-                     starts clear of the trap at any heading, got {}",
-                    g.wall_clearance
+                     starts clear of the layout's walls at any heading, got {}",
+                    wall_clearance
                 ),
             ));
         }

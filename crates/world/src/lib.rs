@@ -28,9 +28,9 @@ pub use error::WorldError;
 pub use lidar::{Lidar, LidarConfig, LidarScan};
 pub use mover::MoverSpec;
 pub use scenario::{
-    Bounds, CorridorGen, Heading, Layout, MoverGen, Placement, Scenario, ScenarioError,
-    ScenarioGenerator, Span, StaticGen, StaticKind, TargetGen, TrapGen, TrapStart, TrapTarget,
-    segment_hits,
+    Bounds, CorridorGen, DoorwayGen, Heading, Layout, MoverGen, Placement, RoomsGen, Scenario,
+    ScenarioError, ScenarioGenerator, Span, StaticGen, StaticKind, TargetGen, TrapGen, TrapStart,
+    TrapTarget, segment_hits,
 };
 pub use shapes::{ConvexPart, Part, ShapeSpec};
 pub use world::{

@@ -12,6 +12,7 @@ use crate::replays::Replays;
 use crate::report::{Outputs, Verdict, md_verdicts};
 use crate::settings::Grid;
 use crate::stats::{Row, success_bars};
+use omninav_baselines::{MoverModel, MppiConfig};
 use omninav_plot as plot;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -102,7 +103,12 @@ pub fn run(ctx: &Ctx, sec: &CompareBaselines) -> anyhow::Result<()> {
     let mut e2c_planners = vec![&astar, &dwa, &policy];
     e2c_planners.extend(rivals.iter().map(|(p, _)| p));
     let e2c = fig13_map50(ctx, sec, &mut out, &e2c_planners, dt)?;
-    let per_speed = fig15_success_vs_speed(ctx, sec, &mut out, &dwa, &gru, &rivals, &mut replays)?;
+    // Issue 27's ablation rides on E2d: the same MPPI with the movers held where the scan
+    // shows them now, against the constant-velocity prediction.
+    let mut e2d_rivals = rivals.clone();
+    e2d_rivals.extend(snapshot_of(&rivals));
+    let per_speed =
+        fig15_success_vs_speed(ctx, sec, &mut out, &dwa, &gru, &e2d_rivals, &mut replays)?;
 
     let verdicts = verdicts(&e2a, &e2b_rows, &e2c, &speed_rows(&per_speed));
     let elapsed = out.elapsed_s();
@@ -122,6 +128,7 @@ pub fn run(ctx: &Ctx, sec: &CompareBaselines) -> anyhow::Result<()> {
     s.push_str(&e2b_report(sec, &e2b_rows));
     s.push_str(&e2c_report(sec, &e2c, dt));
     s.push_str(&e2d_report(sec, &per_speed));
+    s.push_str(&e2d_ablation_report(&per_speed));
     for &v in &sec.replay_speeds {
         let section = e2d_section(v);
         let table = replays.markdown(&section);
@@ -370,6 +377,77 @@ fn fig15_success_vs_speed(
         )
     })?;
     Ok(per_speed)
+}
+
+/// MPPI's snapshot variant when the rivals hold an MPPI that predicts the movers.
+fn snapshot_of(rivals: &[(Planner, &'static str)]) -> Option<(Planner, &'static str)> {
+    rivals.iter().find_map(|(p, _)| match p {
+        Planner::Mppi(c) if c.movers == MoverModel::Predicted => Some((
+            Planner::Mppi(MppiConfig {
+                movers: MoverModel::Snapshot,
+                ..*c
+            }),
+            "mppi-snapshot",
+        )),
+        _ => None,
+    })
+}
+
+/// The ablation's table: MPPI with predicted movers against the snapshot, speed by speed.
+fn e2d_ablation_report(per_speed: &[Value]) -> String {
+    let speeds = speed_rows(per_speed);
+    let pick = |rows: &[Row], name: &str| rows.iter().find(|r| r.planner == name).cloned();
+    let (predicted, snapshot) = (
+        Planner::Mppi(MppiConfig::default()).name(),
+        Planner::Mppi(MppiConfig {
+            movers: MoverModel::Snapshot,
+            ..MppiConfig::default()
+        })
+        .name(),
+    );
+    let rows: Vec<Vec<String>> = speeds
+        .iter()
+        .filter_map(|(v, rows)| {
+            let (a, b) = (pick(rows, &predicted)?, pick(rows, &snapshot)?);
+            let verdict = if a.clearly_above(&b) {
+                "predicted above"
+            } else if b.clearly_above(&a) {
+                "snapshot above"
+            } else {
+                "inconclusive (intervals overlap)"
+            };
+            Some(vec![
+                format!("{v:.2}"),
+                a.success_text(),
+                b.success_text(),
+                format!(
+                    "{:+.1}",
+                    100.0 * (a.success_rate.mean - b.success_rate.mean)
+                ),
+                verdict.into(),
+            ])
+        })
+        .collect();
+    if rows.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from(
+        "### MPPI: predicted movers against the snapshot (issue 27's ablation)\n\n\
+         The same MPPI file with the tracked movers predicted at constant velocity \
+         (`movers: Predicted`) and held where the scan shows them now (`movers: Snapshot`), on \
+         E2d's episodes.\n\n",
+    );
+    s.push_str(&md_table(
+        &[
+            "speed (m/s)",
+            "predicted",
+            "snapshot",
+            "difference (points)",
+            "pooled 95% intervals",
+        ],
+        &rows,
+    ));
+    s
 }
 
 /// Each speed with its rows (DWA, PPO-GRU), read back from E2d's records: the verdicts

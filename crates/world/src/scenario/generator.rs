@@ -2,6 +2,7 @@
 //! mover, static-obstacle and layout settings, and the checks on their numbers. How a
 //! scenario is drawn from them is in `placement` and `layouts`.
 
+use super::structures::{DoorwayGen, RoomsGen};
 use super::{Bounds, ScenarioError, check_positive, invalid};
 use crate::shapes::ShapeSpec;
 use glam::Vec2;
@@ -93,6 +94,12 @@ pub struct MoverGen {
     pub speed: Span,
     pub segment_length: f32,
     pub placement: Placement,
+    /// Whether each mover's whole sweep keeps 0.1 m from the static obstacles placed
+    /// before it (the fixed ones and the layout's), so that movers keep to a layout's
+    /// rooms and corridors instead of passing through its walls. Off by default and
+    /// then left out of the serialised form: the paper's movers ignore the obstacles.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub avoid_statics: bool,
 }
 
 impl Default for MoverGen {
@@ -103,6 +110,7 @@ impl Default for MoverGen {
             speed: Span(1.0, 1.0),
             segment_length: 6.0,
             placement: Placement::Uniform,
+            avoid_statics: false,
         }
     }
 }
@@ -254,11 +262,26 @@ pub enum Layout {
     Open,
     Trap(TrapGen),
     DeadEnd(CorridorGen),
+    /// Walls across the map with one door each (issue 27).
+    Doorway(DoorwayGen),
+    /// Rooms joined by doors, the start and every target each in a room (issue 27).
+    Rooms(RoomsGen),
 }
 
 impl Layout {
     pub fn is_open(&self) -> bool {
         matches!(self, Layout::Open)
+    }
+
+    /// The gap the layout keeps between its walls and the start, if it has walls.
+    pub fn wall_clearance(&self) -> Option<f32> {
+        match self {
+            Layout::Open => None,
+            Layout::Trap(t) => Some(t.wall_clearance),
+            Layout::DeadEnd(c) => Some(c.wall_clearance),
+            Layout::Doorway(d) => Some(d.wall_clearance),
+            Layout::Rooms(r) => Some(r.wall_clearance),
+        }
     }
 }
 
@@ -382,8 +405,14 @@ impl ScenarioGenerator {
             s.parts()
                 .map_err(|e| invalid(format!("fixed_obstacles[{i}]"), e.to_string()))?;
         }
-        if let Some(g) = self.layout.geometry() {
-            g.validate()?;
+        match &self.layout {
+            Layout::Doorway(d) => d.validate()?,
+            Layout::Rooms(r) => r.validate()?,
+            other => {
+                if let Some(g) = other.geometry() {
+                    g.validate()?;
+                }
+            }
         }
         Ok(())
     }

@@ -26,9 +26,10 @@ pub(crate) struct TrapGeometry<'a> {
 }
 
 impl Layout {
+    /// The trap or corridor in common terms; `None` for the layouts that are not traps.
     pub(crate) fn geometry(&self) -> Option<TrapGeometry<'_>> {
         match self {
-            Layout::Open => None,
+            Layout::Open | Layout::Doorway(_) | Layout::Rooms(_) => None,
             Layout::Trap(t) => Some(TrapGeometry {
                 kinds: &t.kinds,
                 depth: t.depth,

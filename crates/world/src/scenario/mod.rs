@@ -10,6 +10,7 @@
 //! - [`generator`]: the generator's config, as a config file writes it, and its
 //!   validation;
 //! - [`layouts`]: the trap or dead-end corridor laid across the first leg;
+//! - [`structures`]: walls with doorways and rooms joined by doors;
 //! - [`placement`]: drawing a scenario from the generator and a seed.
 
 mod bounds;
@@ -17,6 +18,7 @@ mod fixed;
 mod generator;
 mod layouts;
 mod placement;
+mod structures;
 
 pub use bounds::Bounds;
 pub use fixed::Scenario;
@@ -25,6 +27,7 @@ pub use generator::{
     StaticKind, TargetGen, TrapGen, TrapStart, TrapTarget,
 };
 pub use layouts::segment_hits;
+pub use structures::{DoorwayGen, RoomsGen};
 
 use thiserror::Error;
 

@@ -2,10 +2,13 @@
 //! the random static obstacles and the movers, each redrawn until it keeps its
 //! clearances or the tries run out.
 
+use super::structures::{parts_of, sweep_clear};
 use super::{
-    Bounds, Heading, Placement, Scenario, ScenarioError, ScenarioGenerator, StaticKind, invalid,
+    Bounds, Heading, Layout, Placement, Scenario, ScenarioError, ScenarioGenerator, StaticKind,
+    invalid,
 };
 use crate::mover::MoverSpec;
+use crate::shapes::Part;
 use crate::shapes::ShapeSpec;
 use glam::Vec2;
 use omninav_kinematics::Pose;
@@ -25,9 +28,20 @@ impl ScenarioGenerator {
         };
         let start = Pose::new(self.start.x, self.start.y, theta);
         let mut static_obstacles = self.fixed_obstacles.clone();
-        let targets = match self.layout.geometry() {
-            None => self.place_targets(&mut rng, &bounds, None, &[])?,
-            Some(g) => {
+        let targets = match (&self.layout, self.layout.geometry()) {
+            (Layout::Doorway(d), _) => {
+                let (walls, first) = self.place_doorways(&mut rng, &bounds, d)?;
+                let parts = parts_of(&walls)?;
+                static_obstacles.extend(walls);
+                self.place_targets(&mut rng, &bounds, Some(first), &parts)?
+            }
+            (Layout::Rooms(r), _) => {
+                let (walls, targets) = self.place_rooms(&mut rng, &bounds, r)?;
+                static_obstacles.extend(walls);
+                targets
+            }
+            (_, None) => self.place_targets(&mut rng, &bounds, None, &[])?,
+            (_, Some(g)) => {
                 let (trap, first) = self.place_trap(&mut rng, &bounds, &g)?;
                 let parts = trap.parts().map_err(|e| invalid("layout", e.to_string()))?;
                 static_obstacles.push(trap);
@@ -40,9 +54,16 @@ impl ScenarioGenerator {
         for k in 0..self.statics.count {
             static_obstacles.push(self.place_static(&mut rng, &bounds, &keep_clear, k)?);
         }
+        // Only the statics before the movers, and only when asked: the paper's
+        // scenarios draw their movers as they always did.
+        let walls = if self.movers.avoid_statics {
+            parts_of(&static_obstacles)?
+        } else {
+            vec![]
+        };
         let mut moving_obstacles = Vec::with_capacity(self.movers.count);
         for k in 0..self.movers.count {
-            moving_obstacles.push(self.place_mover(&mut rng, &bounds, &keep_clear, k)?);
+            moving_obstacles.push(self.place_mover(&mut rng, &bounds, &keep_clear, &walls, k)?);
         }
         let scenario = Scenario {
             name: format!("{}#{seed}", self.name),
@@ -115,6 +136,7 @@ impl ScenarioGenerator {
         rng: &mut ChaCha8Rng,
         bounds: &Bounds,
         keep_clear: &[Vec2],
+        walls: &[Part],
         k: usize,
     ) -> Result<MoverSpec, ScenarioError> {
         let g = &self.movers;
@@ -156,6 +178,7 @@ impl ScenarioGenerator {
             if keep_clear
                 .iter()
                 .all(|q| (p0 - *q).length() - radius >= self.clearance)
+                && (walls.is_empty() || sweep_clear(walls, start, end, radius, 0.1))
             {
                 return Ok(m);
             }

@@ -45,6 +45,10 @@ pub enum FamilyKind {
     Trap,
     /// Dead-end corridors: pooled for the corridor target.
     Corridor,
+    /// Walls with doorways and rooms joined by doors, with movers (issue 27): pooled for
+    /// the classical rivals' target. None of the learned policies' mixtures holds them,
+    /// so for those they are held out.
+    Structured,
     /// Open maps (Table 6): the first one is the "no worse than the open-map policy" check.
     Open,
     /// One fixed map (E2a): its own target, pooled with nothing, since a deterministic
@@ -287,6 +291,14 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
     let traj = [
         fig_trajectories(ctx, &mut out, &sec, &who, FamilyKind::Trap, "u_trap")?,
         fig_trajectories(ctx, &mut out, &sec, &who, FamilyKind::Corridor, "corridor")?,
+        fig_trajectories(
+            ctx,
+            &mut out,
+            &sec,
+            &who,
+            FamilyKind::Structured,
+            "structured",
+        )?,
     ];
     let versus = versus_astar(&sec, &who, &scores, astar);
     let verdicts = verdicts(&sec, &who, &scores, &grids);
@@ -321,6 +333,7 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
         "pooled": {
             "trap": pooled_rows(&sec, &who, &scores, |f| f.kind == FamilyKind::Trap),
             "corridor": pooled_rows(&sec, &who, &scores, |f| f.kind == FamilyKind::Corridor),
+            "structured": pooled_rows(&sec, &who, &scores, |f| f.kind == FamilyKind::Structured),
         },
         "versus_astar": versus,
         "e4a": grids.iter().map(|g| json!({

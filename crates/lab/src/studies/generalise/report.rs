@@ -164,6 +164,40 @@ pub(super) fn verdicts(
             a.clearly_above(b),
         ));
     }
+    if let Some(rows) = pooled_rows(sec, who, scores, |f| f.kind == FamilyKind::Structured) {
+        // The best of the planners (not the learned policies) on the pooled families.
+        let best = who
+            .iter()
+            .zip(&rows)
+            .filter(|(c, _)| c.trained.is_none())
+            .map(|(_, r)| r)
+            .max_by(|a, b| a.success_rate.mean.total_cmp(&b.success_rate.mean));
+        if let Some(best) = best {
+            let (ours, holds) = against(best, 0.95);
+            v.push(Verdict::new(
+                "G7",
+                &format!(
+                    "the best classical planner succeeds on the doorway and room families ({} \
+                     pooled, with movers) at least 95% of the time",
+                    names(FamilyKind::Structured)
+                ),
+                "≥ 95% (issue 27)",
+                format!("{}: {ours}", best.planner),
+                holds,
+            ));
+            let a = &rows[GENERALIST];
+            v.push(Verdict::new(
+                "G8",
+                &format!(
+                    "{g}, which never saw doors in training, is clearly above {} there",
+                    best.planner
+                ),
+                "— (issues 27 and 31; held out for the learned policies)",
+                format!("{} vs {}", a.success_text(), best.success_text()),
+                a.clearly_above(best),
+            ));
+        }
+    }
     if let Some(u) = &sec.unseen
         && let Some(rows) = pooled_rows(sec, who, scores, |f| u.left_out.contains(&f.name))
     {
@@ -266,6 +300,7 @@ pub(super) fn summary_report(
     for (label, kind) in [
         ("U-trap families, pooled", FamilyKind::Trap),
         ("corridors, pooled", FamilyKind::Corridor),
+        ("doorways and rooms, pooled", FamilyKind::Structured),
     ] {
         if let Some(rows) = pooled_rows(sec, who, scores, |f| f.kind == kind) {
             body.push(
