@@ -106,7 +106,17 @@ fn bench(c: &mut Criterion) {
         .iter()
         .map(|m| (m.position, m.radius))
         .collect();
-    let mut follower = Follower::new(global.clone(), &brief, ReplanConfig { period: 0.1 }).unwrap();
+    let mut follower = Follower::new(
+        global.clone(),
+        &brief,
+        ReplanConfig {
+            period: 0.1,
+            // Every plan replaces the route: the whole replan, every step.
+            hysteresis: 0.0,
+            ..ReplanConfig::default()
+        },
+    )
+    .unwrap();
     c.bench_function("route_replan_around_5_movers", |b| {
         b.iter(|| {
             follower.update(pose.position(), 0, black_box(&discs), 0.1);

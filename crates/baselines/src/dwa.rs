@@ -63,9 +63,15 @@ pub struct Dwa {
     radius: f32,
     omega_max: f32,
     dt: f32,
-    /// Scratch: the scan points within reach, in the robot's frame.
-    near: Vec<Vec2>,
+    /// Scratch: the scan points within reach, in the robot's frame, as separate x and y
+    /// columns padded to a multiple of [`LANES`] with points at infinity.
+    near_x: Vec<f32>,
+    near_y: Vec<f32>,
 }
+
+/// Points per block of the nearest-point search: one block is one pass of the compiler's
+/// vector registers (8 × f32 on AVX2, two passes on SSE2).
+const LANES: usize = 8;
 
 impl Dwa {
     pub fn new(config: DwaConfig) -> Self {
@@ -74,7 +80,8 @@ impl Dwa {
             radius: 0.5,
             omega_max: 2.0,
             dt: 0.1,
-            near: Vec::new(),
+            near_x: Vec::new(),
+            near_y: Vec::new(),
         }
     }
 
@@ -90,6 +97,26 @@ impl Dwa {
             .collect()
     }
 
+    /// The squared distance from `p` to the nearest scan point within reach, or `cap`.
+    /// Lane-wise minima (select, not `f32::min`, so the loop vectorises) then their
+    /// minimum: the same number as a loop over the points in order, since a minimum of
+    /// exact squared distances does not depend on the order.
+    fn nearest_squared(&self, p: Vec2, cap: f32) -> f32 {
+        let mut acc = [cap; LANES];
+        for (xs, ys) in self
+            .near_x
+            .chunks_exact(LANES)
+            .zip(self.near_y.chunks_exact(LANES))
+        {
+            for i in 0..LANES {
+                let (dx, dy) = (xs[i] - p.x, ys[i] - p.y);
+                let d = dx * dx + dy * dy;
+                acc[i] = if d < acc[i] { d } else { acc[i] };
+            }
+        }
+        acc.into_iter().fold(cap, |a, d| if d < a { d } else { a })
+    }
+
     /// Scores one twist from the origin pose (robot frame); `None` if inadmissible.
     fn score(&self, t: BodyTwist, goal: Vec2) -> Option<f32> {
         let c = &self.config;
@@ -101,11 +128,7 @@ impl Dwa {
         for _ in 0..steps {
             pose = pose.integrate(t, c.step);
             let p = pose.position();
-            let mut best = reach2;
-            for q in &self.near {
-                best = best.min((*q - p).length_squared());
-            }
-            let cl = best.sqrt() - self.radius;
+            let cl = self.nearest_squared(p, reach2).sqrt() - self.radius;
             if cl < c.safety_margin {
                 return None;
             }
@@ -143,12 +166,18 @@ impl Controller for Dwa {
         // Only points the robot could reach within the horizon matter.
         let reach = c.v_max * c.horizon + c.clearance_cap + self.radius;
         let reach = reach.min(c.sensing_range);
-        self.near.clear();
+        self.near_x.clear();
+        self.near_y.clear();
         for q in p.scan_points {
             let local = p.pose.to_body(*q);
             if local.length() <= reach {
-                self.near.push(local);
+                self.near_x.push(local.x);
+                self.near_y.push(local.y);
             }
+        }
+        while self.near_x.len() % LANES != 0 {
+            self.near_x.push(f32::INFINITY);
+            self.near_y.push(f32::INFINITY);
         }
         let goal = p.pose.to_body(p.target);
         let v = p.velocity;

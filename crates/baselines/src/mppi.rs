@@ -71,7 +71,8 @@ pub struct MppiConfig {
     /// PathAlignCritic: mean distance of the rollout to the global path.
     pub path_align_weight: f32,
     /// PathFollowCritic: the rollout's end against a point `path_follow_lookahead` m
-    /// ahead on the path (ours in metres; Nav2 counts path points).
+    /// ahead on the path (ours in metres; Nav2 counts path points): the farthest one
+    /// within it that the robot sees ([`crate::route::Route::visible_ahead`]).
     pub path_follow_weight: f32,
     pub path_follow_lookahead: f32,
     /// Path critics are off within this distance of the target (Nav2's
@@ -83,7 +84,7 @@ pub struct MppiConfig {
     /// TwirlingCritic: mean |yaw rate|.
     pub twirling_weight: f32,
     /// Ours: targets before the last are passed, not stopped at. Within the lookahead of
-    /// one, a rollout costs `pass_weight` per metre its closest point misses it by (beyond
+    /// one along the route (a target behind a wall is far), a rollout costs `pass_weight` per metre its closest point misses it by (beyond
     /// 0.5 m), and the path critics keep looking ahead along the route past it.
     pub pass_weight: f32,
     /// Ours: the mover critic. A rollout point whose footprint circle comes within
@@ -292,7 +293,9 @@ impl Controller for Mppi {
         let follower = self.follower.as_ref().expect("set above");
         let (leg, map) = (follower.route(), &follower.planner.map);
         let progress = follower.progress();
-        let (follow, follow_k) = leg.ahead(progress, c.path_follow_lookahead);
+        // The point the robot can see, not one behind the wall the route winds round.
+        let (follow, follow_k) =
+            leg.visible_ahead(progress, c.path_follow_lookahead, pos, map, self.radius);
         // At the route's end (the last target) a rollout is scored on how near it comes
         // to the end, not where it stops: the episode ends within the target's radius, and
         // scoring the end point slows the robot down over the last horizon's length.
@@ -304,7 +307,9 @@ impl Controller for Mppi {
         let near_goal = last && (goal - pos).length() < c.path_threshold.max(c.goal_threshold);
         // A target to pass (not the last) within the lookahead: rollouts are scored on how
         // near they come to it, so the route's corner there is not cut.
-        let pass = !last && (goal - pos).length() < c.path_follow_lookahead;
+        // Within it along the route, not as the crow flies: a target behind a wall is
+        // far, and a rollout drawn toward it presses against the wall.
+        let pass = !last && follower.along_to_target(p.target_index) < c.path_follow_lookahead;
         let movers: Vec<(Vec2, Vec2, f32)> = match c.movers {
             MoverModel::Ignore => Vec::new(),
             MoverModel::Snapshot => self

@@ -58,7 +58,11 @@ impl Default for OrcaConfig {
             yaw_gain: 2.0,
             disc_sides: 12,
             global: GlobalConfig::default(),
-            replan: ReplanConfig::default(),
+            // MPPI's hysteresis did not help ORCA on tuning seeds (orca.ron).
+            replan: ReplanConfig {
+                hysteresis: 0.0,
+                ..ReplanConfig::default()
+            },
             tracker: TrackerConfig::default(),
         }
     }

@@ -108,6 +108,37 @@ impl Route {
         (self.points[j], j)
     }
 
+    /// The farthest route point at most `metres` ahead of point `k` that `from` sees: the
+    /// straight segment to it keeps `clearance` (or, when `from` is nearer a wall than
+    /// that, as much as `from` has) from the static map `map`. Where the route winds
+    /// round a wall (out of a room and into the next), the point `metres` ahead along it
+    /// can lie just behind the wall; aiming a rollout at it presses the robot against the
+    /// wall instead of along the route. Candidates are tried back from `metres` in
+    /// quarter metres; the nearest one, 0.25 m ahead, is taken if none is seen.
+    pub fn visible_ahead(
+        &self,
+        k: usize,
+        metres: f32,
+        from: Vec2,
+        map: &DistanceMap,
+        clearance: f32,
+    ) -> (Vec2, usize) {
+        let need = clearance.min(map.distance(from)) - 0.05;
+        let step = map.resolution.max(0.02);
+        let sees = |q: Vec2| {
+            let n = ((q - from).length() / step).ceil() as usize;
+            (1..=n).all(|i| map.distance(from.lerp(q, i as f32 / n as f32)) >= need)
+        };
+        let mut m = metres;
+        loop {
+            let (q, j) = self.ahead(k, m);
+            if m <= 0.25 || sees(q) {
+                return (q, j);
+            }
+            m -= 0.25;
+        }
+    }
+
     /// The route's heading (radians) about `metres` ahead of point `k`.
     pub fn heading_ahead(&self, k: usize, metres: f32) -> f32 {
         let (_, j) = self.ahead(k, metres);
@@ -125,11 +156,23 @@ pub struct ReplanConfig {
     /// Seconds between replans around the tracked movers (0: the route planned at the
     /// start on the static map is kept).
     pub period: f32,
+    /// A new plan replaces the route only when it is this much shorter (m) than what is
+    /// left of the route's leg, or when the movers block the route within
+    /// `blocked_ahead`. Without it a mover near one of two doors flips the route from
+    /// one door to the other and back at every replan, and the robot goes neither way.
+    /// 0: every new plan replaces the route.
+    pub hysteresis: f32,
+    /// How far along the route (m) a mover disc inside the inflation counts as blocking.
+    pub blocked_ahead: f32,
 }
 
 impl Default for ReplanConfig {
     fn default() -> Self {
-        Self { period: 1.0 }
+        Self {
+            period: 1.0,
+            hysteresis: 1.0,
+            blocked_ahead: 5.0,
+        }
     }
 }
 
@@ -140,6 +183,14 @@ impl ReplanConfig {
                 "replan.period must be ≥ 0 s (0: never), got {}",
                 self.period
             ));
+        }
+        for (name, v) in [
+            ("hysteresis", self.hysteresis),
+            ("blocked_ahead", self.blocked_ahead),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("replan.{name} must be finite and ≥ 0 m, got {v}"));
+            }
         }
         Ok(())
     }
@@ -163,6 +214,8 @@ pub struct Follower {
     config: ReplanConfig,
     /// Replans that found no path (the last good route was kept).
     pub failed_replans: u32,
+    /// Replans whose path was not enough shorter to replace an unblocked route.
+    pub kept_routes: u32,
 }
 
 impl Follower {
@@ -182,6 +235,7 @@ impl Follower {
             clock: 0.0,
             config,
             failed_replans: 0,
+            kept_routes: 0,
         })
     }
 
@@ -197,6 +251,39 @@ impl Follower {
     /// The route point nearest the robot.
     pub fn progress(&self) -> usize {
         self.progress
+    }
+
+    /// Whether the route's leg to `target_index` stays: the movers on `around`'s map
+    /// leave it free for `blocked_ahead` metres and `new_leg` is not `hysteresis`
+    /// shorter than what is left of it.
+    fn keeps_route(&self, around: &GlobalPlanner, target_index: usize, new_leg: &[Vec2]) -> bool {
+        if self.config.hysteresis <= 0.0 {
+            return false;
+        }
+        let Some(&end) = target_index
+            .checked_sub(self.first_target)
+            .and_then(|leg| self.route.leg_ends.get(leg))
+        else {
+            return false;
+        };
+        let (r, k) = (&self.route, self.progress.min(end));
+        let horizon = r.arc[k] + self.config.blocked_ahead;
+        let blocked = (k..=end)
+            .take_while(|&i| r.arc[i] <= horizon)
+            .any(|i| around.map.distance(r.points[i]) < around.inflation);
+        let new_len: f32 = new_leg.windows(2).map(|w| (w[1] - w[0]).length()).sum();
+        !blocked && new_len > r.arc[end] - r.arc[k] - self.config.hysteresis
+    }
+
+    /// How far along the route (m) target `target_index` lies from the robot's progress
+    /// point; infinite for a target the route does not lead to.
+    pub fn along_to_target(&self, target_index: usize) -> f32 {
+        target_index
+            .checked_sub(self.first_target)
+            .and_then(|leg| self.route.leg_ends.get(leg))
+            .map_or(f32::INFINITY, |&e| {
+                self.route.arc[e] - self.route.arc[self.progress.min(e)]
+            })
     }
 
     /// What MPPI and ORCA do first every control period: `tracker` updated from the
@@ -235,6 +322,9 @@ impl Follower {
             let around = self.planner.around(movers);
             let target = self.targets[target_index];
             match around.plan(pos, target, 0.9) {
+                Ok(first) if self.keeps_route(&around, target_index, &first) => {
+                    self.kept_routes += 1;
+                }
                 Ok(first) => {
                     let mut legs = vec![first];
                     legs.extend(self.initial.iter().skip(target_index + 1).cloned());
@@ -263,7 +353,11 @@ mod tests {
         let map = DistanceMap::new(&Bounds::centred(20.0, 20.0), &[], 0.1).unwrap();
         let legs = vec![
             vec![Vec2::new(0.0, 3.0), Vec2::new(0.0, -2.0)],
-            vec![Vec2::new(0.0, -2.0), Vec2::new(0.2, -1.8), Vec2::new(0.2, 4.0)],
+            vec![
+                Vec2::new(0.0, -2.0),
+                Vec2::new(0.2, -1.8),
+                Vec2::new(0.2, 4.0),
+            ],
         ];
         let route = Route::from_legs(legs, Vec2::new(0.2, 4.0), &map);
         assert_eq!(route.leg_ends.len(), 2);

@@ -412,7 +412,10 @@ fn a_replanned_route_leads_mppi_round_movers_standing_across_it() {
     let cfg = standing_movers();
     let run = |period: f32| {
         let mut p = Mppi::new(MppiConfig {
-            replan: ReplanConfig { period },
+            replan: ReplanConfig {
+                period,
+                ..ReplanConfig::default()
+            },
             ..MppiConfig::default()
         });
         evaluate(&mut p, &cfg, &[0], false).unwrap().records[0].clone()

@@ -51,7 +51,7 @@ pub fn run(ctx: &Ctx, sec: &DynamicTest) -> anyhow::Result<()> {
     let env = ctx.env(&sec.env)?;
     let v_max = env.robot.limits.linear as f64;
     let mut replays = Replays::default();
-    let (row, runs) = table7(ctx, sec, &mut out, &gru, &env, &mut replays)?;
+    let (row, runs, classical) = table7(ctx, sec, &mut out, &gru, &env, &mut replays)?;
     let (shown, e) = shown_episode(ctx, &gru, &runs, &env)?;
     fig17_velocity(&mut out, &e, shown, &env)?;
     fig18_heading_error(&mut out, &e, shown, &env)?;
@@ -65,12 +65,14 @@ pub fn run(ctx: &Ctx, sec: &DynamicTest) -> anyhow::Result<()> {
         crate::report::report_header(ctx, NAME, "PPO-GRU among moving obstacles (E3)", elapsed);
     s.push_str(&md_verdicts(&verdicts));
     s.push_str(&table7_report(sec, &row, share, shown, in_band));
+    s.push_str(&classical_report(&row, &classical));
     s.push_str(&replays.markdown(TABLE7));
     let results = json!({
         "verdicts": verdicts,
         "e3": {
             "episodes": sec.episodes,
             "row": row,
+            "classical": classical,
             "replays": replays.json(),
             "share_of_v_max": share,
             "v_max": v_max,
@@ -82,7 +84,8 @@ pub fn run(ctx: &Ctx, sec: &DynamicTest) -> anyhow::Result<()> {
     out.finish(ctx, NAME, inputs, results, &s)
 }
 
-/// Table 7: PPO-GRU's row on `env`, with the records of each training seed.
+/// Table 7: PPO-GRU's row on `env`, with the records of each training seed; then the
+/// rows of DWA and the profile's rivals on the same episodes.
 fn table7(
     ctx: &Ctx,
     sec: &DynamicTest,
@@ -90,7 +93,7 @@ fn table7(
     gru: &[Trained],
     env: &OmniWheelConfig,
     replays: &mut Replays,
-) -> anyhow::Result<(Row, Vec<Vec<EpisodeRecord>>)> {
+) -> anyhow::Result<(Row, Vec<Vec<EpisodeRecord>>, Vec<Row>)> {
     let seeds = ctx.seeds(sec.episodes);
     let mut csv = EpisodesCsv::default();
     let policy_runs = Run::policies(gru, |s| format!("e3-ppo-gru-seed{s}"));
@@ -105,8 +108,61 @@ fn table7(
         &sec.env,
         &runs,
     )?;
+    let mut classical = Vec::new();
+    let planners = std::iter::once((ctx.dwa()?, "dwa")).chain(ctx.rivals()?);
+    for (p, slug) in planners {
+        let runs = Run::planner(&p, format!("e3-{slug}"));
+        let (r, _) = ctx.row(&out.dir, &p.name(), &runs, env, &seeds, &mut csv)?;
+        classical.push(r);
+    }
     out.text("e3_episodes.csv", csv.text())?;
-    Ok((row, runs))
+    Ok((row, runs, classical))
+}
+
+/// Table 7's episodes driven by the classical planners (not in the paper, which scores
+/// only PPO-GRU here): each against PPO-GRU, apart when the pooled 95% intervals are.
+fn classical_report(gru: &Row, classical: &[Row]) -> String {
+    if classical.is_empty() {
+        return String::new();
+    }
+    let mut rows = vec![vec![
+        gru.planner.clone(),
+        gru.success_text(),
+        Row::pm(&gru.mean_linear_speed, &gru.pooled.mean_linear_speed, 2),
+        Row::pm(&gru.collisions, &gru.pooled.collisions, 2),
+        "—".into(),
+    ]];
+    rows.extend(classical.iter().map(|r| {
+        let versus = if gru.clearly_above(r) {
+            "PPO-GRU above"
+        } else if r.clearly_above(gru) {
+            "PPO-GRU below"
+        } else {
+            "inconclusive (intervals overlap)"
+        };
+        vec![
+            r.planner.clone(),
+            r.success_text(),
+            Row::pm(&r.mean_linear_speed, &r.pooled.mean_linear_speed, 2),
+            Row::pm(&r.collisions, &r.pooled.collisions, 2),
+            versus.into(),
+        ]
+    }));
+    let mut s = String::from(
+        "### The same episodes, the classical planners\n\nNot in the paper: DWA and the \
+         profile's rivals (issue 27) on Table 7's seeded episodes, one run each.\n\n",
+    );
+    s.push_str(&md_table(
+        &[
+            "planner",
+            "success",
+            "mean linear speed (m/s)",
+            "collisions / episode",
+            "against PPO-GRU",
+        ],
+        &rows,
+    ));
+    s
 }
 
 /// The episode of the figures, and its seed: the first success of training seed 0, as
