@@ -122,6 +122,32 @@ impl Profile {
                 "speeds must not be negative",
             ));
         }
+        let cb = &self.compare_baselines;
+        if let Some(n) = cb.rival_episodes {
+            at_least_one("compare_baselines.rival_episodes", n)?;
+            if n > cb.speed_episodes {
+                return Err(ConfigError::invalid(
+                    file,
+                    "compare_baselines.rival_episodes",
+                    "the rivals' episodes are the first of the speed sweep's: at most speed_episodes",
+                ));
+            }
+        }
+        if let Some(g) = &cb.rival_speeds {
+            g.validate(file, "compare_baselines.rival_speeds")?;
+            let all = cb.speeds.values();
+            if let Some(v) = g
+                .values()
+                .into_iter()
+                .find(|v| !all.iter().any(|a| (a - v).abs() < 1e-4))
+            {
+                return Err(ConfigError::invalid(
+                    file,
+                    "compare_baselines.rival_speeds",
+                    format!("{v} m/s is not one of compare_baselines.speeds"),
+                ));
+            }
+        }
         if let Some(p) = &self.protocol_study {
             p.validate(file)?;
         }
@@ -462,5 +488,24 @@ mod tests {
         let p: Profile = omninav_env::config::parse_ron(&text, &file).unwrap();
         let err = p.validate(&file).unwrap_err().to_string();
         assert!(err.contains("sweep_friction_inertia"), "{err}");
+    }
+
+    #[test]
+    fn the_rivals_speeds_must_be_speeds_of_the_sweep() {
+        let file =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/experiments/paper.ron");
+        let paper = Profile::load(&file).unwrap();
+        let mut p = paper.clone();
+        p.compare_baselines.rival_speeds = Some(crate::settings::Grid {
+            from: 0.05,
+            to: 4.0,
+            step: 0.5,
+        });
+        let err = p.validate(&file).unwrap_err().to_string();
+        assert!(err.contains("compare_baselines.rival_speeds"), "{err}");
+        let mut p = paper;
+        p.compare_baselines.rival_episodes = Some(500);
+        let err = p.validate(&file).unwrap_err().to_string();
+        assert!(err.contains("compare_baselines.rival_episodes"), "{err}");
     }
 }

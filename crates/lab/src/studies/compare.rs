@@ -36,6 +36,15 @@ pub struct CompareBaselines {
     /// first success and first failure of each kind).
     #[serde(default)]
     pub replay_speeds: Vec<f32>,
+    /// The obstacle speeds the rivals (MPPI, ORCA and MPPI's snapshot ablation) are
+    /// scored at, when not every speed of `speeds`: MPPI's 10 ms step over 41 speeds of
+    /// 200 episodes would be about seven hours on 2 cores.
+    #[serde(default)]
+    pub rival_speeds: Option<Grid>,
+    /// Episodes per speed for the rivals (the first of the same seeded episodes), when not
+    /// `speed_episodes`.
+    #[serde(default)]
+    pub rival_episodes: Option<u64>,
 }
 
 const E2A: &str = "E2a";
@@ -307,6 +316,7 @@ fn fig15_success_vs_speed(
 ) -> anyhow::Result<Vec<Value>> {
     let env = ctx.env(&sec.speed_env)?;
     let seeds = ctx.seeds(sec.speed_episodes);
+    let rival_seeds = ctx.seeds(sec.rival_episodes.unwrap_or(sec.speed_episodes));
     let speeds = sec.speeds.values();
     let mut csv = EpisodesCsv::default();
     let mut per_speed = Vec::new();
@@ -329,15 +339,22 @@ fn fig15_success_vs_speed(
             Run::planner(dwa, format!("e2d-dwa-{v:.2}")),
             Run::policies(gru, |s| format!("e2d-ppo-gru-seed{s}-{v:.2}")),
         ];
-        runs.extend(
-            rivals
-                .iter()
-                .map(|(p, k)| Run::planner(p, format!("e2d-{k}-{v:.2}"))),
-        );
+        let rivals_here = sec
+            .rival_speeds
+            .as_ref()
+            .is_none_or(|g| g.values().iter().any(|r| (r - v).abs() < 1e-4));
+        if rivals_here {
+            runs.extend(
+                rivals
+                    .iter()
+                    .map(|(p, k)| Run::planner(p, format!("e2d-{k}-{v:.2}"))),
+            );
+        }
         let mut rows = Vec::new();
-        for (runs, curve) in runs.iter().zip(&curves) {
+        for (k, (runs, curve)) in runs.iter().zip(&curves).enumerate() {
             let label = curve.name.as_str();
-            let (row, records) = ctx.row(&out.dir, label, runs, &env_v, &seeds, &mut csv)?;
+            let seeds = if k >= 2 { &rival_seeds } else { &seeds };
+            let (row, records) = ctx.row(&out.dir, label, runs, &env_v, seeds, &mut csv)?;
             if replayed {
                 let section = e2d_section(v);
                 replays.row(
@@ -354,6 +371,7 @@ fn fig15_success_vs_speed(
             rows.push(row);
         }
         let x = v as f64;
+        // By position: DWA, PPO-GRU, then the rivals where they were scored.
         for (row, curve) in rows.iter().zip(&mut curves) {
             curve.points.push((x, 100.0 * row.success_rate.mean));
             let ci = row.pooled.success_rate.ci95;
@@ -539,11 +557,19 @@ fn e2c_report(sec: &CompareBaselines, e2c: &[Episode], dt: f32) -> String {
 fn e2d_report(sec: &CompareBaselines, per_speed: &[Value]) -> String {
     let mut s = String::from("## E2d — success against obstacle speed (Fig. 15)\n\n");
     let speeds = speed_rows(per_speed);
-    let mut header: Vec<String> = vec!["speed (m/s)".into()];
-    if let Some((_, rows)) = speeds.first() {
-        header.extend(rows.iter().map(|r| r.planner.clone()));
+    // Every planner scored at some speed, in the order first seen; a speed where the
+    // rivals were not scored shows "—" for them.
+    let mut names: Vec<String> = Vec::new();
+    for (_, rows) in &speeds {
+        for r in rows {
+            if !names.contains(&r.planner) {
+                names.push(r.planner.clone());
+            }
+        }
     }
-    let versus = speeds.first().is_some_and(|(_, rows)| rows.len() > 2);
+    let mut header: Vec<String> = vec!["speed (m/s)".into()];
+    header.extend(names.iter().cloned());
+    let versus = names.len() > 2;
     if versus {
         header.push("PPO-GRU against the best classical planner".into());
     }
@@ -551,7 +577,11 @@ fn e2d_report(sec: &CompareBaselines, per_speed: &[Value]) -> String {
         .iter()
         .map(|(v, rows)| {
             let mut r = vec![format!("{v:.2}")];
-            r.extend(rows.iter().map(Row::success_text));
+            r.extend(names.iter().map(|n| {
+                rows.iter()
+                    .find(|row| &row.planner == n)
+                    .map_or("—".into(), Row::success_text)
+            }));
             if versus {
                 r.push(against_best(rows));
             }
@@ -572,6 +602,19 @@ fn e2d_report(sec: &CompareBaselines, per_speed: &[Value]) -> String {
          about 65%; PPO-GRU keeps 80–90% at 4.0 m/s.\n\n",
         sec.speed_episodes, sec.speed_env
     ));
+    if sec.rival_speeds.is_some() || sec.rival_episodes.is_some() {
+        s.push_str(&format!(
+            "The rivals are scored at {} with the first {} of those episodes (their step costs \
+             up to 10 ms).\n\n",
+            sec.rival_speeds
+                .as_ref()
+                .map_or("every speed".into(), |g| format!(
+                    "{}–{} m/s every {} m/s",
+                    g.from, g.to, g.step
+                )),
+            sec.rival_episodes.unwrap_or(sec.speed_episodes)
+        ));
+    }
     s.push_str(&md_figure(
         "fig15_success_vs_speed",
         "Success against obstacle speed",

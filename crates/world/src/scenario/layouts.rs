@@ -140,6 +140,35 @@ pub fn segment_hits(parts: &[crate::shapes::Part], a: Vec2, b: Vec2) -> bool {
 }
 
 impl ScenarioGenerator {
+    /// The fixed obstacles' parts.
+    pub(super) fn fixed_parts(&self) -> Result<Vec<crate::shapes::Part>, ScenarioError> {
+        let mut out = Vec::new();
+        for f in &self.fixed_obstacles {
+            out.extend(
+                f.parts()
+                    .map_err(|e| invalid("fixed_obstacles", e.to_string()))?,
+            );
+        }
+        Ok(out)
+    }
+
+    /// Whether a layout's walls `parts` and its first `target` keep their gaps: the
+    /// walls `wall_clearance` from the start and `clearance` from the target, the target
+    /// `clearance` from the fixed obstacles, and the straight route start → target
+    /// runs into the walls.
+    pub(super) fn layout_keeps_clear(
+        &self,
+        parts: &[crate::shapes::Part],
+        fixed: &[crate::shapes::Part],
+        target: Vec2,
+        wall_clearance: f32,
+    ) -> bool {
+        distance_to_parts(parts, self.start) >= wall_clearance
+            && distance_to_parts(parts, target) >= self.clearance
+            && distance_to_parts(fixed, target) >= self.clearance
+            && segment_hits(parts, self.start, target)
+    }
+
     /// The trap across the first leg and the first target: redrawn until the trap lies
     /// in the map, keeps `wall_clearance` from the start and `clearance` from the
     /// target, the target lies `wall_margin` inside the walls and clear of the fixed
@@ -150,15 +179,7 @@ impl ScenarioGenerator {
         bounds: &Bounds,
         g: &TrapGeometry,
     ) -> Result<(ShapeSpec, Vec2), ScenarioError> {
-        let fixed: Vec<crate::shapes::Part> = self
-            .fixed_obstacles
-            .iter()
-            .map(|s| s.parts())
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| invalid("fixed_obstacles", e.to_string()))?
-            .into_iter()
-            .flatten()
-            .collect();
+        let fixed = self.fixed_parts()?;
         let s = self.start;
         let t = g.thickness;
         for _ in 0..self.max_tries {
@@ -215,11 +236,7 @@ impl ScenarioGenerator {
             let parts = shape
                 .parts()
                 .map_err(|e| invalid("layout", e.to_string()))?;
-            if distance_to_parts(&parts, s) >= g.wall_clearance
-                && distance_to_parts(&parts, target) >= self.clearance
-                && distance_to_parts(&fixed, target) >= self.clearance
-                && segment_hits(&parts, s, target)
-            {
+            if self.layout_keeps_clear(&parts, &fixed, target, g.wall_clearance) {
                 return Ok((shape, target));
             }
         }

@@ -3,7 +3,7 @@
 //! target is through the doors, which is what separates a planner that knows the map's
 //! topology from one that reacts to the scan.
 
-use super::layouts::{distance_to_parts, segment_hits};
+use super::layouts::distance_to_parts;
 use super::{Bounds, ScenarioError, ScenarioGenerator, Span, check_positive, invalid};
 use crate::shapes::{Part, ShapeSpec};
 use glam::Vec2;
@@ -315,6 +315,7 @@ impl ScenarioGenerator {
         g: &DoorwayGen,
     ) -> Result<(Vec<ShapeSpec>, Vec2), ScenarioError> {
         let s = self.start;
+        let fixed = self.fixed_parts()?;
         'draw: for _ in 0..self.max_tries {
             let u = Vec2::from_angle(rng.random_range(-PI..PI));
             let w = u.perp();
@@ -343,10 +344,7 @@ impl ScenarioGenerator {
                 continue;
             }
             let parts = parts_of(&shapes)?;
-            if distance_to_parts(&parts, s) >= g.wall_clearance
-                && distance_to_parts(&parts, target) >= self.clearance
-                && segment_hits(&parts, s, target)
-            {
+            if self.layout_keeps_clear(&parts, &fixed, target, g.wall_clearance) {
                 return Ok((shapes, target));
             }
         }
@@ -365,6 +363,7 @@ impl ScenarioGenerator {
         g: &RoomsGen,
     ) -> Result<(Vec<ShapeSpec>, Vec<Vec2>), ScenarioError> {
         let (t, c) = (g.thickness, g.wall_clearance);
+        let fixed = self.fixed_parts()?;
         for _ in 0..self.max_tries {
             let widths: Vec<f32> = (0..g.cols).map(|_| g.room.sample(rng)).collect();
             let heights: Vec<f32> = (0..g.rows).map(|_| g.room.sample(rng)).collect();
@@ -470,9 +469,10 @@ impl ScenarioGenerator {
                 targets.push(to_world(inside(rng, room)));
             }
             if targets.len() < self.targets.count
-                || !targets
-                    .iter()
-                    .all(|p| bounds.contains(*p, self.targets.wall_margin))
+                || !targets.iter().all(|p| {
+                    bounds.contains(*p, self.targets.wall_margin)
+                        && distance_to_parts(&fixed, *p) >= self.clearance
+                })
             {
                 continue;
             }
@@ -497,6 +497,7 @@ pub(super) fn sweep_clear(parts: &[Part], a: Vec2, b: Vec2, radius: f32, margin:
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::layouts::segment_hits;
     use crate::scenario::{Layout, MoverGen, Scenario, TargetGen};
     use omninav_kinematics::Footprint;
 
@@ -719,6 +720,63 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(field(Layout::Rooms(one)), "layout.rows");
+    }
+
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            #![proptest_config(ProptestConfig::with_cases(24))]
+            #[test]
+            fn any_doorway_layout_blocks_the_straight_route_and_leaves_its_doors(
+                seed in any::<u64>(),
+                walls in 1usize..=3,
+                door in 1.2f32..2.5,
+                thickness in 0.1f32..0.6,
+            ) {
+                let mut g = doorway(walls);
+                g.layout = Layout::Doorway(DoorwayGen {
+                    walls,
+                    door: Span(door, door + 0.1),
+                    thickness,
+                    ..Default::default()
+                });
+                let s = g.generate(seed).unwrap();
+                let parts: Vec<Part> =
+                    s.static_obstacles.iter().flat_map(|o| o.parts().unwrap()).collect();
+                let (a, b) = (s.start.position(), s.targets[0]);
+                prop_assert!(segment_hits(&parts, a, b));
+                prop_assert!(reachable(&s, a, b, 0.5));
+                prop_assert_eq!(&s, &g.generate(seed).unwrap());
+            }
+
+            #[test]
+            fn any_block_of_rooms_keeps_every_target_reachable(
+                seed in any::<u64>(),
+                rows in 1usize..=3,
+                cols in 2usize..=3,
+                extra in 0.0f32..=1.0,
+            ) {
+                let mut g = rooms(rows, cols, 2);
+                g.layout = Layout::Rooms(RoomsGen {
+                    rows,
+                    cols,
+                    extra_doors: extra,
+                    rooms_apart: 1,
+                    ..Default::default()
+                });
+                let s = g.generate(seed).unwrap();
+                let parts: Vec<Part> =
+                    s.static_obstacles.iter().flat_map(|o| o.parts().unwrap()).collect();
+                let mut prev = s.start.position();
+                for t in &s.targets {
+                    prop_assert!(distance_to_parts(&parts, *t) >= 1.0 - 1e-4);
+                    prop_assert!(reachable(&s, prev, *t, 0.5));
+                    prev = *t;
+                }
+            }
+        }
     }
 
     #[test]
