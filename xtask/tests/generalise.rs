@@ -20,10 +20,10 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
         assert!(dir.join(f.as_str().unwrap()).exists(), "{f}");
     }
     let r = &s["results"];
-    // Seven families × eight contestants (three policies, APF, A*, DWA, and the smoke
-    // profile's rivals MPPI and ORCA).
+    // Nine families (issue 27's doorways and rooms among them) × eight contestants (three
+    // policies, APF, A*, DWA, and the smoke profile's rivals MPPI and ORCA).
     let families = r["families"].as_array().unwrap();
-    assert_eq!(families.len(), 7);
+    assert_eq!(families.len(), 9);
     for f in families {
         assert_eq!(f["rows"].as_array().unwrap().len(), 8);
     }
@@ -33,14 +33,15 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
         .iter()
         .map(|v| v["id"].as_str().unwrap())
         .collect();
-    assert_eq!(ids, ["G1", "G1a", "G2", "G3", "G4", "G5", "G6"]);
+    assert_eq!(ids, ["G1", "G1a", "G2", "G3", "G4", "G5", "G6", "G7", "G8"]);
+    assert!(r["pooled"]["structured"].is_array());
     // The generalist and the open-map policy over the 2 × 2 grid.
     let e4a = r["e4a"].as_array().unwrap();
     assert_eq!(e4a.len(), 2);
     assert_eq!(e4a[0]["cells"].as_array().unwrap().len(), 4);
     let csv = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
     assert!(csv.starts_with("family,planner,"));
-    assert_eq!(csv.lines().count(), 1 + 7 * 8 * 2);
+    assert_eq!(csv.lines().count(), 1 + 9 * 8 * 2);
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     for part in [
         "## Path length and time against A*",
@@ -48,6 +49,8 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
         "## The E4a friction × lag grid",
         "fig_trajectories_u_trap.png",
         "fig_trajectories_corridor.png",
+        "fig_trajectories_structured.png",
+        "doorways and rooms, pooled",
     ] {
         assert!(report.contains(part), "{part}");
     }

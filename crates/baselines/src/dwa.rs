@@ -175,7 +175,7 @@ impl Controller for Dwa {
                 self.near_y.push(local.y);
             }
         }
-        while self.near_x.len() % LANES != 0 {
+        while !self.near_x.len().is_multiple_of(LANES) {
             self.near_x.push(f32::INFINITY);
             self.near_y.push(f32::INFINITY);
         }

@@ -164,6 +164,22 @@ pub(super) fn verdicts(
             a.clearly_above(b),
         ));
     }
+    if let Some(u) = &sec.unseen
+        && let Some(rows) = pooled_rows(sec, who, scores, |f| u.left_out.contains(&f.name))
+    {
+        let (a, b) = (&rows[UNSEEN], &rows[GENERALIST]);
+        v.push(Verdict::new(
+            "G6",
+            &format!(
+                "trained without {}, {} is not clearly below {g} on them (pooled)",
+                u.left_out.join(", "),
+                u.name
+            ),
+            "— (issue 15)",
+            format!("{} vs {}", a.success_text(), b.success_text()),
+            !b.clearly_above(a),
+        ));
+    }
     if let Some(rows) = pooled_rows(sec, who, scores, |f| f.kind == FamilyKind::Structured) {
         // The best of the planners (not the learned policies) on the pooled families.
         let best = who
@@ -197,22 +213,6 @@ pub(super) fn verdicts(
                 a.clearly_above(best),
             ));
         }
-    }
-    if let Some(u) = &sec.unseen
-        && let Some(rows) = pooled_rows(sec, who, scores, |f| u.left_out.contains(&f.name))
-    {
-        let (a, b) = (&rows[UNSEEN], &rows[GENERALIST]);
-        v.push(Verdict::new(
-            "G6",
-            &format!(
-                "trained without {}, {} is not clearly below {g} on them (pooled)",
-                u.left_out.join(", "),
-                u.name
-            ),
-            "— (issue 15)",
-            format!("{} vs {}", a.success_text(), b.success_text()),
-            !b.clearly_above(a),
-        ));
     }
     v
 }
