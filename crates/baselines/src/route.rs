@@ -372,4 +372,42 @@ mod tests {
         let out = route.progress(Vec2::new(0.15, 1.0), route.leg_ends[0], 1);
         assert!(out > route.leg_ends[0]);
     }
+
+    #[test]
+    fn the_point_ahead_in_sight_stops_short_of_the_wall_the_route_goes_round() {
+        // A wall along x = 0 up to y = 1; the route goes up its left side, over its end
+        // and down the right. From (-2, 0) the route point 9 m on, at (2, 1), lies
+        // straight through the wall (the segment crosses x = 0 at y = 0.5).
+        let wall = omninav_world::ShapeSpec::Box {
+            center: Vec2::new(0.0, -4.0),
+            half_extents: Vec2::new(0.1, 5.0),
+            angle: 0.0,
+        };
+        let bounds = Bounds::centred(20.0, 20.0);
+        let map = DistanceMap::new(&bounds, &[wall], 0.1).unwrap();
+        let legs = vec![vec![
+            Vec2::new(-2.0, 0.0),
+            Vec2::new(-2.0, 3.0),
+            Vec2::new(2.0, 3.0),
+            Vec2::new(2.0, -2.0),
+        ]];
+        let route = Route::from_legs(legs, Vec2::new(2.0, -2.0), &map);
+        let from = Vec2::new(-2.0, 0.0);
+        let (far, _) = route.ahead(0, 9.0);
+        assert!((far - Vec2::new(2.0, 1.0)).length() < 0.1, "{far}");
+        let (seen, j) = route.visible_ahead(0, 9.0, from, &map, 0.5);
+        assert!(j < route.points.len());
+        assert!(
+            seen.y > 2.9 && seen.x < 1.9,
+            "{seen}: not on the top before the corner"
+        );
+        // Every point of the segment keeps the clearance; with no wall the far point is
+        // in sight.
+        for i in 0..=20 {
+            assert!(map.distance(from.lerp(seen, i as f32 / 20.0)) >= 0.45);
+        }
+        let open = DistanceMap::new(&bounds, &[], 0.1).unwrap();
+        let (q, _) = route.visible_ahead(0, 9.0, from, &open, 0.5);
+        assert!((q - far).length() < 1e-4);
+    }
 }
