@@ -134,11 +134,27 @@ fn compare<P: BuildPolicy>(
     close(t.value, w_value, "value loss");
     close(t.approx_kl, w_kl, "approx KL");
     close(t.clip_fraction, w_clip, "clip fraction");
+    // A tensor's error is judged against its own gradient or, when that nearly cancels
+    // (a bias whose per-sample terms sum to little), against a hundredth of the whole
+    // gradient: f32 sums of many terms carry an error proportional to the terms, not to
+    // their sum, and a scalar near zero fails on rounding alone (seed 130 of the GRU
+    // case: a bias gradient 4,000 times smaller than the whole, off by 9e-8). A wrong
+    // formula for such a tensor is still off by about its own size, far above 1e-4.
+    let norm = |x: &[f32]| x.iter().map(|v| (*v as f64).powi(2)).sum::<f64>().sqrt();
+    let floor = 1e-2 * norm(&burn_grad);
     let mut worst = 0.0f64;
     for seg in &net.layout().segments {
         let r = seg.range();
-        let e = rel_err(&got.grad[r.clone()], &burn_grad[r]);
-        assert!(e <= 1e-4, "{}: relative error {e}", seg.name);
+        let (x, y) = (&got.grad[r.clone()], &burn_grad[r]);
+        let diff: Vec<f32> = x.iter().zip(y).map(|(a, b)| a - b).collect();
+        let e = norm(&diff) / norm(y).max(floor).max(1e-30);
+        assert!(
+            e <= 1e-4,
+            "{}: relative error {e} (own norm {}, whole gradient {})",
+            seg.name,
+            norm(y),
+            norm(&burn_grad)
+        );
         worst = worst.max(e);
     }
     worst
