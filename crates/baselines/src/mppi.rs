@@ -84,8 +84,9 @@ pub struct MppiConfig {
     /// TwirlingCritic: mean |yaw rate|.
     pub twirling_weight: f32,
     /// Ours: targets before the last are passed, not stopped at. Within the lookahead of
-    /// one along the route (a target behind a wall is far), a rollout costs `pass_weight` per metre its closest point misses it by (beyond
-    /// 0.5 m), and the path critics keep looking ahead along the route past it.
+    /// one along the route (a target behind a wall is far), a rollout costs `pass_weight`
+    /// per metre its closest point misses it by (beyond 0.5 m), and the path critics keep
+    /// looking ahead along the route past it.
     pub pass_weight: f32,
     /// Ours: the mover critic. A rollout point whose footprint circle comes within
     /// `mover_margin` of a mover's predicted disc costs `collision_cost`; nearer than

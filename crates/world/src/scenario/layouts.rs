@@ -126,6 +126,18 @@ pub(super) fn distance_to_parts(parts: &[crate::shapes::Part], q: Vec2) -> f32 {
         .fold(f32::INFINITY, f32::min)
 }
 
+/// The parts of every shape; an invalid shape is an error naming `field`.
+pub(super) fn parts_of(
+    shapes: &[ShapeSpec],
+    field: &str,
+) -> Result<Vec<crate::shapes::Part>, ScenarioError> {
+    let mut out = Vec::new();
+    for s in shapes {
+        out.extend(s.parts().map_err(|e| invalid(field, e.to_string()))?);
+    }
+    Ok(out)
+}
+
 /// Whether the segment `a → b` touches any of `parts`.
 pub fn segment_hits(parts: &[crate::shapes::Part], a: Vec2, b: Vec2) -> bool {
     let len = (b - a).length();
@@ -142,14 +154,7 @@ pub fn segment_hits(parts: &[crate::shapes::Part], a: Vec2, b: Vec2) -> bool {
 impl ScenarioGenerator {
     /// The fixed obstacles' parts.
     pub(super) fn fixed_parts(&self) -> Result<Vec<crate::shapes::Part>, ScenarioError> {
-        let mut out = Vec::new();
-        for f in &self.fixed_obstacles {
-            out.extend(
-                f.parts()
-                    .map_err(|e| invalid("fixed_obstacles", e.to_string()))?,
-            );
-        }
-        Ok(out)
+        parts_of(&self.fixed_obstacles, "fixed_obstacles")
     }
 
     /// Whether a layout's walls `parts` and its first `target` keep their gaps: the

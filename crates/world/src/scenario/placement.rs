@@ -2,7 +2,8 @@
 //! the random static obstacles and the movers, each redrawn until it keeps its
 //! clearances or the tries run out.
 
-use super::structures::{parts_of, sweep_clear};
+use super::layouts::parts_of;
+use super::structures::sweep_clear;
 use super::{
     Bounds, Heading, Layout, Placement, Scenario, ScenarioError, ScenarioGenerator, StaticKind,
     invalid,
@@ -31,7 +32,7 @@ impl ScenarioGenerator {
         let targets = match (&self.layout, self.layout.geometry()) {
             (Layout::Doorway(d), _) => {
                 let (walls, first) = self.place_doorways(&mut rng, &bounds, d)?;
-                let parts = parts_of(&walls)?;
+                let parts = parts_of(&walls, "layout")?;
                 static_obstacles.extend(walls);
                 self.place_targets(&mut rng, &bounds, Some(first), &parts)?
             }
@@ -57,7 +58,7 @@ impl ScenarioGenerator {
         // Only the statics before the movers, and only when asked: the paper's
         // scenarios draw their movers as they always did.
         let walls = if self.movers.avoid_statics {
-            parts_of(&static_obstacles)?
+            parts_of(&static_obstacles, "static_obstacles")?
         } else {
             vec![]
         };
@@ -95,15 +96,7 @@ impl ScenarioGenerator {
                 "leaves no room inside the map",
             ));
         }
-        let fixed: Vec<crate::shapes::Part> = self
-            .fixed_obstacles
-            .iter()
-            .map(|s| s.parts())
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| invalid("fixed_obstacles", e.to_string()))?
-            .into_iter()
-            .flatten()
-            .collect();
+        let fixed = self.fixed_parts()?;
         let clear_of_fixed = |p: Vec2| {
             fixed
                 .iter()

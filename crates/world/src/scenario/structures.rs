@@ -3,7 +3,7 @@
 //! target is through the doors, which is what separates a planner that knows the map's
 //! topology from one that reacts to the scan.
 
-use super::layouts::distance_to_parts;
+use super::layouts::{distance_to_parts, parts_of};
 use super::{Bounds, ScenarioError, ScenarioGenerator, Span, check_positive, invalid};
 use crate::shapes::{Part, ShapeSpec};
 use glam::Vec2;
@@ -199,14 +199,6 @@ fn chord(bounds: &Bounds, p: Vec2, w: Vec2) -> Option<(f32, f32)> {
     (hi > lo).then_some((lo, hi))
 }
 
-pub(super) fn parts_of(shapes: &[ShapeSpec]) -> Result<Vec<Part>, ScenarioError> {
-    let mut out = Vec::new();
-    for s in shapes {
-        out.extend(s.parts().map_err(|e| invalid("layout", e.to_string()))?);
-    }
-    Ok(out)
-}
-
 /// Doors between neighbouring rooms: `true` for every wall that has one. Walls are
 /// indexed as in [`RoomWalls`].
 struct RoomWalls {
@@ -343,7 +335,7 @@ impl ScenarioGenerator {
             if !bounds.contains(target, self.targets.wall_margin) {
                 continue;
             }
-            let parts = parts_of(&shapes)?;
+            let parts = parts_of(&shapes, "layout")?;
             if self.layout_keeps_clear(&parts, &fixed, target, g.wall_clearance) {
                 return Ok((shapes, target));
             }
