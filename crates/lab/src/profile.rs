@@ -135,12 +135,7 @@ impl Profile {
         }
         if let Some(g) = &cb.rival_speeds {
             g.validate(file, "compare_baselines.rival_speeds")?;
-            let all = cb.speeds.values();
-            if let Some(v) = g
-                .values()
-                .into_iter()
-                .find(|v| !all.iter().any(|a| (a - v).abs() < 1e-4))
-            {
+            if let Some(v) = g.values().into_iter().find(|v| !cb.speeds.contains(*v)) {
                 return Err(ConfigError::invalid(
                     file,
                     "compare_baselines.rival_speeds",

@@ -18,6 +18,11 @@ pub struct Grid {
 }
 
 impl Grid {
+    /// Whether `v` is one of the grid's values (to 1e-4).
+    pub fn contains(&self, v: f32) -> bool {
+        self.values().iter().any(|a| (a - v).abs() < 1e-4)
+    }
+
     /// The grid's values, computed from the index so that 0.1-steps do not drift
     /// (0.30000001 would print and compare badly), rounded to 1e-6.
     pub fn values(&self) -> Vec<f32> {

@@ -231,6 +231,18 @@ impl Row {
         self.pooled.success_rate.ci95.0 > other.pooled.success_rate.ci95.1
     }
 
+    /// This row against `other` beyond chance: `Greater` or `Less` when the pooled 95%
+    /// intervals are apart, `None` when they overlap.
+    pub fn apart(&self, other: &Row) -> Option<std::cmp::Ordering> {
+        if self.clearly_above(other) {
+            Some(std::cmp::Ordering::Greater)
+        } else if other.clearly_above(self) {
+            Some(std::cmp::Ordering::Less)
+        } else {
+            None
+        }
+    }
+
     pub fn pm(spread: &Spread, pooled: &Stat, digits: usize) -> String {
         if spread.values.len() > 1 {
             format!(

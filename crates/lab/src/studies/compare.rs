@@ -16,6 +16,7 @@ use omninav_baselines::{MoverModel, MppiConfig};
 use omninav_plot as plot;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
+use std::cmp::Ordering;
 
 pub const NAME: &str = "compare-baselines";
 
@@ -339,10 +340,7 @@ fn fig15_success_vs_speed(
             Run::planner(dwa, format!("e2d-dwa-{v:.2}")),
             Run::policies(gru, |s| format!("e2d-ppo-gru-seed{s}-{v:.2}")),
         ];
-        let rivals_here = sec
-            .rival_speeds
-            .as_ref()
-            .is_none_or(|g| g.values().iter().any(|r| (r - v).abs() < 1e-4));
+        let rivals_here = sec.rival_speeds.as_ref().is_none_or(|g| g.contains(v));
         if rivals_here {
             runs.extend(
                 rivals
@@ -427,12 +425,10 @@ fn e2d_ablation_report(per_speed: &[Value]) -> String {
         .iter()
         .filter_map(|(v, rows)| {
             let (a, b) = (pick(rows, &predicted)?, pick(rows, &snapshot)?);
-            let verdict = if a.clearly_above(&b) {
-                "predicted above"
-            } else if b.clearly_above(&a) {
-                "snapshot above"
-            } else {
-                "inconclusive (intervals overlap)"
+            let verdict = match a.apart(&b) {
+                Some(Ordering::Greater) => "predicted above",
+                Some(_) => "snapshot above",
+                None => "inconclusive (intervals overlap)",
             };
             Some(vec![
                 format!("{v:.2}"),
@@ -633,10 +629,10 @@ fn against_best(rows: &[Row]) -> String {
         .filter(|(i, _)| *i != 1)
         .map(|(_, r)| r)
         .max_by(|a, b| a.success_rate.mean.total_cmp(&b.success_rate.mean));
-    match best {
-        Some(b) if gru.clearly_above(b) => format!("above {}", b.planner),
-        Some(b) if b.clearly_above(gru) => format!("below {}", b.planner),
-        Some(b) => format!("level with {}", b.planner),
+    match best.map(|b| (b, gru.apart(b))) {
+        Some((b, Some(Ordering::Greater))) => format!("above {}", b.planner),
+        Some((b, Some(_))) => format!("below {}", b.planner),
+        Some((b, None)) => format!("level with {}", b.planner),
         None => "—".into(),
     }
 }

@@ -133,12 +133,10 @@ fn classical_report(gru: &Row, classical: &[Row]) -> String {
         "—".into(),
     ]];
     rows.extend(classical.iter().map(|r| {
-        let versus = if gru.clearly_above(r) {
-            "PPO-GRU above"
-        } else if r.clearly_above(gru) {
-            "PPO-GRU below"
-        } else {
-            "inconclusive (intervals overlap)"
+        let versus = match gru.apart(r) {
+            Some(std::cmp::Ordering::Greater) => "PPO-GRU above",
+            Some(_) => "PPO-GRU below",
+            None => "inconclusive (intervals overlap)",
         };
         vec![
             r.planner.clone(),
