@@ -4,7 +4,7 @@ mod common;
 
 use common::*;
 use glam::Vec2;
-use omninav::env::{Env, EpisodeMode, OmniWheel, OmniWheelConfig, ScenarioSource};
+use omninav::env::{Env, EpisodeMode, FinalTarget, OmniWheel, OmniWheelConfig, ScenarioSource};
 use omninav::kinematics::Pose;
 use omninav::world::MoverSpec;
 
@@ -97,6 +97,76 @@ fn evaluation_mode_counts_the_collision_undoes_the_move_and_goes_on() {
         "no failure penalty in evaluation"
     );
     assert!(steps.iter().all(|s| s.0.clearance > 0.0));
+}
+
+fn holding(s: omninav::world::Scenario, max_steps: u32) -> OmniWheel {
+    let mut cfg = OmniWheelConfig::with_scenario(ScenarioSource::Fixed(s));
+    cfg.episode.final_target = FinalTarget::Hold;
+    cfg.episode.max_steps = max_steps;
+    OmniWheel::new(cfg).unwrap()
+}
+
+#[test]
+fn a_held_final_target_pays_once_and_the_episode_runs_to_the_step_limit() {
+    let mut env = holding(
+        scenario(Pose::new(0.0, 0.0, 0.0), &[(8.0, 0.0), (8.0, 8.0)]),
+        300,
+    );
+    let steps = drive_to_goal(&mut env, 1);
+    let (last, terminated, truncated) = steps.last().copied().unwrap();
+    assert!(!terminated && truncated, "holding ends only at the limit");
+    assert_eq!(steps.len(), 300);
+    let arrival = steps
+        .iter()
+        .position(|s| s.0.events.all_targets_reached)
+        .unwrap();
+    assert!(arrival < 100, "the 16 m are driven in {arrival} steps");
+    assert!(steps[arrival].0.all_reached && steps[arrival].0.targets_reached == 2);
+    let events: f32 = steps.iter().map(|s| s.0.terms.event).sum();
+    assert_eq!(events, 400.0 + 1000.0, "each target pays once");
+    assert!(
+        steps[arrival..]
+            .iter()
+            .all(|s| s.0.all_reached && s.0.targets_reached == 2)
+    );
+    assert!(steps[..arrival].iter().all(|s| !s.0.all_reached));
+    assert!(last.success() && last.goal_distance < 1.0, "{last:?}");
+    assert_eq!(env.current_target(), 2);
+}
+
+#[test]
+fn a_mover_hitting_the_robot_after_its_last_target_fails_a_held_episode() {
+    // The robot reaches (6, 0) in about 20 steps; a disc pacing across it comes by later.
+    let mover = MoverSpec {
+        start: Vec2::new(6.0, -12.0),
+        end: Vec2::new(6.0, 12.0),
+        radius: 1.0,
+        speed: 1.0,
+        phase: 0.0,
+    };
+    let s = with_mover(scenario(Pose::new(0.0, 0.0, 0.0), &[(6.0, 0.0)]), mover);
+    let mut env = holding(s, 600);
+    let steps = drive_to_goal(&mut env, 1);
+    let (last, terminated, _) = steps.last().copied().unwrap();
+    let arrival = steps
+        .iter()
+        .position(|s| s.0.events.all_targets_reached)
+        .unwrap();
+    assert!(
+        arrival < 40 && steps.len() > arrival + 50,
+        "{} {}",
+        arrival,
+        steps.len()
+    );
+    assert!(
+        terminated && last.events.collision && last.all_reached,
+        "{last:?}"
+    );
+    assert_eq!(last.terms.event, -1500.0);
+    assert!(
+        !last.success(),
+        "a collision after the last target is a failure"
+    );
 }
 
 #[test]

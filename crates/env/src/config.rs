@@ -198,8 +198,30 @@ pub enum EpisodeMode {
     Evaluation,
 }
 
+/// What reaching the last target does to the episode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FinalTarget {
+    /// The episode ends, a success (SPEC §5; the project's default).
+    #[default]
+    End,
+    /// The final-target reward is paid once and the episode goes on to the step limit
+    /// with the last target as the goal: the robot must hold it, and a collision later
+    /// still ends a training episode or fails an evaluation one. The regime study's
+    /// reading (e) (issue 28): §2.3 (6) says a collision "also terminates the episode"
+    /// but says no such thing of the arrival reward, and Fig. 10's 1,750 episodes in 2M
+    /// steps are 1,140 steps each, near the 1,500-step limit.
+    Hold,
+}
+
+impl FinalTarget {
+    pub fn is_end(&self) -> bool {
+        *self == FinalTarget::End
+    }
+}
+
 /// Episode settings. Defaults: dt 0.1 s (the paper's DWA step), 1500 steps, targets
-/// reached within 1.0 m (our decision), training mode.
+/// reached within 1.0 m (our decision), training mode, the episode ends at the last
+/// target.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EpisodeConfig {
@@ -207,6 +229,10 @@ pub struct EpisodeConfig {
     pub max_steps: u32,
     pub target_radius: f32,
     pub mode: EpisodeMode,
+    /// Left out of the serialised form when `End`, so every existing environment (and
+    /// the fingerprint of every shipped policy's env.ron) reads and writes as before.
+    #[serde(skip_serializing_if = "FinalTarget::is_end")]
+    pub final_target: FinalTarget,
 }
 
 impl Default for EpisodeConfig {
@@ -216,6 +242,7 @@ impl Default for EpisodeConfig {
             max_steps: 1500,
             target_radius: 1.0,
             mode: EpisodeMode::Training,
+            final_target: FinalTarget::End,
         }
     }
 }

@@ -33,7 +33,8 @@ mod validate;
 mod vec_env;
 
 pub use config::{
-    ConfigError, EpisodeConfig, EpisodeMode, MixtureEntry, OmniWheelConfig, ScenarioSource,
+    ConfigError, EpisodeConfig, EpisodeMode, FinalTarget, MixtureEntry, OmniWheelConfig,
+    ScenarioSource,
 };
 pub use frame_stack::{FrameHistory, FrameStack, FrameStackState};
 pub use interface::{Env, EnvError, Snapshot, Step};

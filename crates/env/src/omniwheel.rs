@@ -83,6 +83,10 @@ pub struct StepInfo {
     pub step: u32,
     /// Targets reached so far.
     pub targets_reached: usize,
+    /// Every target has been reached, in this step or before (differs from
+    /// `events.all_targets_reached` only when the episode goes on after the last target,
+    /// [`crate::FinalTarget::Hold`]).
+    pub all_reached: bool,
     /// Collisions counted so far (evaluation mode can count several): contacts begun,
     /// including one present at the start.
     pub collisions: u32,
@@ -106,7 +110,7 @@ impl StepInfo {
     /// The episode's success so far: every target reached without a collision or a
     /// step in contact. The one success rule of the project.
     pub fn success(&self) -> bool {
-        self.events.all_targets_reached && self.collisions == 0 && self.contact_steps == 0
+        self.all_reached && self.collisions == 0 && self.contact_steps == 0
     }
 }
 
@@ -305,6 +309,7 @@ impl OmniWheel {
             slip: extra.slip,
             step: self.step,
             targets_reached: self.target,
+            all_reached: self.target >= self.scenario.targets.len(),
             collisions: self.collisions,
             contact_steps: self.contact_steps,
             in_contact: self.in_contact,
@@ -436,7 +441,10 @@ impl Env for OmniWheel {
             .realism
             .apply(self.velocity, command, dt, &mut self.rng);
 
-        let target_pos = self.scenario.targets[self.target];
+        // Once every target is reached (an episode that holds the last one) the last
+        // target stays the goal of the shaping terms.
+        let finished = self.target >= self.scenario.targets.len();
+        let target_pos = self.scenario.targets[self.target.min(self.scenario.targets.len() - 1)];
         let prev_pose = self.pose;
         let d_prev = (target_pos - prev_pose.position()).length();
         let moved = prev_pose.integrate(v_next, dt);
@@ -499,7 +507,7 @@ impl Env for OmniWheel {
         let local_goal = world_to_body(self.pose.theta, target_pos - self.pose.position());
         let d_now = local_goal.length();
         let phi = local_goal.y.atan2(local_goal.x);
-        let reached = d_now <= cfg.episode.target_radius && !(failure && training);
+        let reached = !finished && d_now <= cfg.episode.target_radius && !(failure && training);
         let last = self.target + 1 == self.scenario.targets.len();
         let mut terms = RewardTerms {
             attraction: reward::goal_attraction(rc, d_prev, d_now),
@@ -530,7 +538,8 @@ impl Env for OmniWheel {
             self.target += 1;
             events.all_targets_reached = last;
         }
-        let terminated = (failure && training) || events.all_targets_reached;
+        let terminated = (failure && training)
+            || (events.all_targets_reached && cfg.episode.final_target.is_end());
         let truncated = !terminated && self.step >= cfg.episode.max_steps;
         self.done = terminated || truncated;
         let reward = terms.total();
