@@ -51,8 +51,13 @@ one() {
 export -f one config_of
 export XTASK runs shipped
 
-# Seed-major order: each reading's networks side by side, so a stopped run leaves whole
-# seeds of both networks.
-for seed in $seeds; do
-  for slug in $slugs; do echo "$slug $seed"; done
+# Reading by reading (the slugs in pairs, PPO-GRU and PPO), seed-major within one, so a
+# stopped run leaves whole seeds of both networks of the first readings.
+set -- $slugs
+while [ $# -gt 0 ]; do
+  pair="$1 ${2:-}"
+  shift; [ $# -gt 0 ] && shift
+  for seed in $seeds; do
+    for slug in $pair; do echo "$slug $seed"; done
+  done
 done | xargs -P "${JOBS:-2}" -L 1 bash -c 'one "$0" "$1"'
