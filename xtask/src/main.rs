@@ -61,6 +61,12 @@ enum Command {
     /// with randomised physics against the open-map PPO-GRU and APF, A*, DWA on U-trap
     /// families, dead-end corridors, Table 6 and the E4a grid. Not run by `reproduce`.
     Generalise(ExperimentArgs),
+    /// Not in the paper (issue 28): which reading of the paper gives its fingerprints
+    /// (episodes in 2M steps, reward plateaus, collisions per Table 6 episode)? Trains
+    /// each reading's PPO and PPO-GRU, scores them on Table 6 under the reading, ranks
+    /// every reading and rule against the paper and scores the pre-registered
+    /// predictions. Not run by `reproduce`.
+    RegimeStudy(ExperimentArgs),
     /// Time training end to end (steps/s, CPU use, peak memory) for the Table 4 configs,
     /// and optionally the Python anchors in the same run.
     BenchTraining(bench_training::BenchTrainingArgs),
@@ -100,6 +106,7 @@ fn main() -> anyhow::Result<()> {
         Command::ProtocolStudy(args) => experiment(&args, Experiment::ProtocolStudy),
         Command::MemoryAblation(args) => experiment(&args, Experiment::MemoryAblation),
         Command::Generalise(args) => experiment(&args, Experiment::Generalise),
+        Command::RegimeStudy(args) => experiment(&args, Experiment::RegimeStudy),
         Command::Reproduce(args) => {
             let lab = lab(&args.common)?;
             let start = std::time::Instant::now();

@@ -11,7 +11,7 @@ use crate::options::{RunOptions, configs_dir, shown};
 use crate::progress::Progress;
 use crate::report::{publish, write_overview};
 use crate::settings::{BaselineFiles, PolicyFiles, Settings};
-use crate::studies::{ablation, compare, dynamic, generalise, memory, protocol, sweep};
+use crate::studies::{ablation, compare, dynamic, generalise, memory, protocol, regime, sweep};
 use anyhow::Context;
 use omninav_agent::ActionMode;
 use omninav_env::config::{ConfigError, load_ron};
@@ -60,6 +60,10 @@ pub struct Profile {
     /// profile of your own.
     #[serde(default)]
     pub generalise: Option<generalise::Generalise>,
+    /// The regime study (`cargo xtask regime-study`, issue 28); optional in a profile of
+    /// your own.
+    #[serde(default)]
+    pub regime_study: Option<regime::RegimeStudy>,
 }
 
 impl Profile {
@@ -152,6 +156,9 @@ impl Profile {
         if let Some(g) = &self.generalise {
             g.validate(file, &self.policies)?;
         }
+        if let Some(r) = &self.regime_study {
+            r.validate(file, &self.policies)?;
+        }
         let s = &self.sweep_friction_inertia;
         s.taus.validate(file, "sweep_friction_inertia.taus")?;
         s.mus.validate(file, "sweep_friction_inertia.mus")?;
@@ -183,6 +190,8 @@ pub enum Experiment {
     MemoryAblation,
     /// Not in the paper (issue 15): a generalist among trap and corridor families.
     Generalise,
+    /// Not in the paper (issue 28): which reading of the paper gives its numbers?
+    RegimeStudy,
 }
 
 impl Experiment {
@@ -204,6 +213,7 @@ impl Experiment {
             Experiment::ProtocolStudy => protocol::NAME,
             Experiment::MemoryAblation => memory::NAME,
             Experiment::Generalise => generalise::NAME,
+            Experiment::RegimeStudy => regime::NAME,
         }
     }
 }
@@ -285,6 +295,13 @@ impl Lab {
                     .as_ref()
                     .with_context(|| missing("generalise"))?;
                 generalise::run(ctx, sec)
+            }
+            Experiment::RegimeStudy => {
+                let sec = p
+                    .regime_study
+                    .as_ref()
+                    .with_context(|| missing("regime_study"))?;
+                regime::run(ctx, sec)
             }
         }
     }
@@ -392,6 +409,67 @@ mod tests {
         assert!(text.contains("colour"));
         let e = omninav_env::config::parse_ron::<Profile>(&text, &file).unwrap_err();
         assert!(e.to_string().contains("colour"), "{e}");
+    }
+
+    #[test]
+    fn a_bad_regime_study_field_is_an_error_naming_it() {
+        let file =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/experiments/smoke.ron");
+        let smoke = Profile::load(&file).unwrap();
+        type Edit = dyn Fn(&mut regime::RegimeStudy);
+        let err = |edit: &Edit| {
+            let mut p = smoke.clone();
+            edit(p.regime_study.as_mut().unwrap());
+            p.validate(&file).unwrap_err().to_string()
+        };
+        let cases: [(&str, &Edit); 7] = [
+            ("regime_study.seeds", &|r| r.seeds = 0),
+            ("regime_study.episodes", &|r| r.episodes = 0),
+            ("regime_study.tolerance", &|r| r.tolerance = 1.5),
+            ("regime_study.readings", &|r| r.readings.clear()),
+            ("regime_study.readings[1]", &|r| {
+                r.readings[1].ppo.slug = r.readings[0].ppo_gru.slug.clone()
+            }),
+            // `ppo` is the main PPO's folder: another config there would retrain it.
+            ("regime_study.readings[1]", &|r| {
+                r.readings[1].ppo.slug = "ppo".into();
+                r.readings[0].ppo.slug = "other".into();
+            }),
+            ("regime_study.readings[1].predicted", &|r| {
+                r.readings[1].predicted[0].id = "F9".into()
+            }),
+        ];
+        for (field, edit) in cases {
+            let e = err(edit);
+            assert!(e.contains(field), "{field}: {e}");
+        }
+    }
+
+    #[test]
+    fn shipped_regime_study_sections_load_with_their_configs() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/experiments");
+        for name in ["smoke", "quick", "paper"] {
+            let p = Profile::load(&dir.join(format!("{name}.ron"))).unwrap();
+            let r = p.regime_study.as_ref().unwrap();
+            assert_eq!(r.readings[0].name, "default", "{name}: the default first");
+            assert_eq!(r.readings[0].ppo.config, p.policies.ppo, "{name}");
+            assert_eq!(r.readings[0].ppo_gru.config, p.policies.ppo_gru, "{name}");
+            for reading in &r.readings {
+                for c in [&reading.ppo.config, &reading.ppo_gru.config] {
+                    let path = dir.join(c);
+                    let t = omninav_agent::TrainConfig::load(&path).unwrap();
+                    omninav_env::OmniWheelConfig::load(&t.env_path(&path)).unwrap();
+                }
+                omninav_env::OmniWheelConfig::load(&dir.join(&reading.table_env)).unwrap();
+            }
+        }
+        // The paper profile's predictions are the pre-registration's: every new reading
+        // has one for each fingerprint.
+        let p = Profile::load(&dir.join("paper.ron")).unwrap();
+        for reading in &p.regime_study.unwrap().readings[1..] {
+            let ids: Vec<&str> = reading.predicted.iter().map(|x| x.id.as_str()).collect();
+            assert_eq!(ids, regime::Fingerprint::ID, "{}", reading.name);
+        }
     }
 
     #[test]

@@ -10,4 +10,5 @@ pub mod dynamic;
 pub mod generalise;
 pub mod memory;
 pub mod protocol;
+pub mod regime;
 pub mod sweep;
