@@ -136,7 +136,7 @@ impl RegimeStudy {
                         format!("`{}` is none of {}", p.id, Fingerprint::ID.join(", ")),
                     );
                 }
-                if !(p.low <= p.high) {
+                if p.low.partial_cmp(&p.high).is_none_or(|o| o.is_gt()) {
                     return bad(
                         &format!("{field}.predicted"),
                         format!("`{}`: low {} above high {}", p.id, p.low, p.high),
