@@ -1,7 +1,8 @@
-//! The paper profile's pretrained policies in docs/results/paper/policies/ still load and
-//! act, and still are the policies of the shipped training configs: a change to the model
-//! format, to a training config or to an environment file would otherwise orphan them
-//! silently (`reproduce --profile paper` would retrain for hours instead of reusing them).
+//! The paper profile's pretrained policies in docs/results/paper/policies/ (its ablation's
+//! and its regime study's) still load and act, and still are the policies of the shipped
+//! training configs: a change to the model format, to a training config or to an
+//! environment file would otherwise orphan them silently (`reproduce --profile paper`
+//! would retrain for hours instead of reusing them).
 
 use omninav_agent::TrainConfig;
 use omninav_env::OmniWheelConfig;
@@ -25,6 +26,11 @@ fn the_shipped_paper_policies_load_act_and_match_their_configs() {
         let file = match slug {
             "ppo-gru" => "ppo-gru.ron",
             "ppo" => "ppo-mlp.ron",
+            // The regime study's readings (issue 28, the paper profile's `regime_study`).
+            "hold-ppo-gru" => "ppo-gru-hold.ron",
+            "hold-ppo" => "ppo-mlp-hold.ron",
+            "collision-continues-ppo-gru" => "ppo-gru-collision-continues.ron",
+            "collision-continues-ppo" => "ppo-mlp-collision-continues.ron",
             other => panic!("{name}: unknown policy {other}"),
         };
         // What the paper profile would train for this seed (Ctx::policy).

@@ -66,6 +66,14 @@ fn show(id: &str, x: f64) -> String {
 }
 
 fn welch_text(d: (f64, f64, f64)) -> String {
+    if d.1.is_nan() {
+        // A reading trained for one seed has no spread to test against: say so rather
+        // than print an interval of NaNs under a "does not hold".
+        return format!(
+            "{:+.1} points, no interval (one training seed): undecided",
+            100.0 * d.0
+        );
+    }
     format!(
         "{:+.1} points [{:+.1}, {:+.1}]",
         100.0 * d.0,
