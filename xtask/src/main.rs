@@ -11,6 +11,7 @@ mod bench_training;
 mod demo;
 mod evaluate;
 mod replay;
+mod rows;
 mod term;
 mod train;
 
@@ -70,6 +71,10 @@ enum Command {
     /// Time training end to end (steps/s, CPU use, peak memory) for the Table 4 configs,
     /// and optionally the Python anchors in the same run.
     BenchTraining(bench_training::BenchTrainingArgs),
+    /// Two table rows of a published summary.json compared at the seed level (the
+    /// seed-aware interval of the difference, the verdict): any published verdict,
+    /// recomputed from the published files.
+    CompareRows(rows::CompareRowsArgs),
     /// Every experiment of the paper above (not the protocol study, the memory
     /// ablation or the generalisation study), in order, sharing the trained policies; writes an
     /// overview of which of the paper's claims hold.
@@ -99,6 +104,7 @@ fn main() -> anyhow::Result<()> {
         Command::BenchTraining(args) => bench_training::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
         Command::Replay(args) => replay::run(&args),
+        Command::CompareRows(args) => rows::run(&args),
         Command::Ablation(args) => experiment(&args, Experiment::Ablation),
         Command::CompareBaselines(args) => experiment(&args, Experiment::CompareBaselines),
         Command::DynamicTest(args) => experiment(&args, Experiment::DynamicTest),

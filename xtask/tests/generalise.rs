@@ -41,7 +41,9 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
     assert_eq!(e4a[0]["cells"].as_array().unwrap().len(), 4);
     let csv = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
     assert!(csv.starts_with("family,planner,"));
-    assert_eq!(csv.lines().count(), 1 + 9 * 8 * 2);
+    // Eight contestants, two episodes on each family but the fixed map, which is driven
+    // once per run: its episodes would be copies.
+    assert_eq!(csv.lines().count(), 1 + 8 * 8 * 2 + 8);
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     for part in [
         "## Path length and time against A*",

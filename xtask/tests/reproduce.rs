@@ -170,16 +170,16 @@ fn smoke_reproduce_writes_every_output_and_reuses_work() {
         let s = summary(out, exp);
         for f in s["files"].as_array().unwrap() {
             let f = f.as_str().unwrap();
-            assert_eq!(
-                published.join(exp).join(f).exists(),
-                !f.ends_with(".csv"),
-                "{exp}/{f}: reports and figures are published, CSVs are not"
+            assert!(
+                omninav_lab::report::published_file(&published.join(exp), f).is_some(),
+                "{exp}/{f}: every file a summary lists is published, the episode CSVs too"
             );
         }
         assert!(published.join(exp).join("summary.json").exists());
     }
     let readme = std::fs::read_to_string(published.join("README.md")).unwrap();
     assert!(readme.contains("ablation/report.md") && readme.contains("holds here"));
+    assert!(readme.contains("## Episode data") && readme.contains("e4a_episodes.csv"));
 
     // A folder with a missing file is redone; the cached episodes make that cheap and
     // give the same table.

@@ -20,21 +20,47 @@ fn the_shipped_paper_policies_load_act_and_match_their_configs() {
         .collect();
     dirs.sort();
     assert!(!dirs.is_empty(), "no policy in {}", shipped.display());
+    // Slug -> training config, as the paper profile names them: its main policies and its
+    // regime study's readings (the folders the profile's pretrained lookup reads).
+    let profile_file = root.join("configs/experiments/paper.ron");
+    let profile = omninav_lab::Profile::load(&profile_file).unwrap();
+    let mut configs: Vec<(String, String)> = vec![
+        ("ppo".into(), profile.policies.ppo.clone()),
+        ("ppo-gru".into(), profile.policies.ppo_gru.clone()),
+    ];
+    for r in profile.regime_study.iter().flat_map(|s| &s.readings) {
+        for p in [&r.ppo, &r.ppo_gru] {
+            configs.push((p.slug.clone(), p.config.clone()));
+        }
+    }
+    let profile_dir = profile_file.parent().unwrap();
     for dir in dirs {
         let name = dir.file_name().unwrap().to_string_lossy().into_owned();
         let (slug, seed) = name.rsplit_once("-seed").expect("<slug>-seed<k>");
-        let file = match slug {
-            "ppo-gru" => "ppo-gru.ron",
-            "ppo" => "ppo-mlp.ron",
-            // The regime study's readings (issue 28, the paper profile's `regime_study`).
-            "hold-ppo-gru" => "ppo-gru-hold.ron",
-            "hold-ppo" => "ppo-mlp-hold.ron",
-            "collision-continues-ppo-gru" => "ppo-gru-collision-continues.ron",
-            "collision-continues-ppo" => "ppo-mlp-collision-continues.ron",
-            other => panic!("{name}: unknown policy {other}"),
-        };
+        let file = &configs
+            .iter()
+            .find(|(s, _)| s == slug)
+            .unwrap_or_else(|| panic!("{name}: no policy of the paper profile has slug {slug}"))
+            .1;
+        let cfg_path = profile_dir.join(file);
+        // A run shipped part-way with its optimiser state, for scripts/paper-train.sh to
+        // resume: its checkpoint must still be of the config, and short of its end.
+        if !dir.join("model.bpk").exists() {
+            let ck = dir.join("checkpoint");
+            assert!(
+                ck.join("adam.bin").exists(),
+                "{name}: neither a policy nor a resumable run"
+            );
+            let mut config = TrainConfig::load(&cfg_path).unwrap();
+            config.seed += seed.parse::<u64>().unwrap();
+            let state: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(ck.join("state.json")).unwrap()).unwrap();
+            let trained: TrainConfig = serde_json::from_value(state["config"].clone()).unwrap();
+            assert_eq!(trained, config, "{name}: a partial run of another config");
+            assert!(state["steps"].as_u64().unwrap() < config.total_steps);
+            continue;
+        }
         // What the paper profile would train for this seed (Ctx::policy).
-        let cfg_path = root.join("configs/train").join(file);
         let mut config = TrainConfig::load(&cfg_path).unwrap();
         config.seed += seed.parse::<u64>().unwrap();
         let env = OmniWheelConfig::load(&config.env_path(&cfg_path)).unwrap();
@@ -43,7 +69,7 @@ fn the_shipped_paper_policies_load_act_and_match_their_configs() {
         let trained: TrainConfig = serde_json::from_value(state["config"].clone()).unwrap();
         assert_eq!(
             trained, config,
-            "{name} was trained with another config than configs/train/{file} gives now"
+            "{name} was trained with another config than {file} gives now"
         );
         assert!(
             state["steps"].as_u64().unwrap() >= config.total_steps,

@@ -144,6 +144,15 @@ impl Ctx {
         }
     }
 
+    /// Whether every episode of `env` is the same episode whatever its seed: a fixed
+    /// layout, driven by mean actions (the planners are deterministic), with no slip
+    /// noise.
+    pub fn deterministic(&self, env: &OmniWheelConfig) -> bool {
+        matches!(env.scenario, omninav_env::ScenarioSource::Fixed(_))
+            && self.settings.policy_actions == ActionMode::Mean
+            && (!env.realism.enabled || env.realism.slip_sigma.iter().all(|&s| s == 0.0))
+    }
+
     /// Episode seeds `first_seed .. first_seed + n`, the same for every planner.
     pub fn seeds(&self, n: u64) -> Vec<u64> {
         (0..n).map(|k| self.settings.first_seed + k).collect()

@@ -111,17 +111,36 @@ impl Episode {
             .collect()
     }
 
-    /// Time stamps every `every` seconds along the path, at most eight of them: a
-    /// robot stuck for minutes would otherwise bury its path under labels.
+    /// Time stamps every `every` seconds along the path (at most eight), the last at the
+    /// episode's end. A stamp that would sit within 4% of the map's diagonal of a later
+    /// one is left out: a robot stuck for minutes would otherwise pile its stamps on one
+    /// spot, and the one kept there is the latest, so the figure says how long it stayed.
     pub fn marks(&self, dt: f32, every: f32) -> Vec<((f64, f64), String)> {
-        let stride = ((every / dt).round() as usize)
-            .max(self.steps.len().div_ceil(8))
-            .max(1);
-        self.steps
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| (i + 1) % stride == 0)
-            .map(|(_, s)| {
+        let n = self.steps.len();
+        if n == 0 {
+            return vec![];
+        }
+        let stride = ((every / dt).round() as usize).max(n.div_ceil(8)).max(1);
+        let diag = (self.scenario.bounds.max - self.scenario.bounds.min).length();
+        let gap = 0.04 * diag;
+        let mut at: Vec<usize> = (1..=n).filter(|i| i % stride == 0).map(|i| i - 1).collect();
+        if at.last() != Some(&(n - 1)) {
+            at.push(n - 1);
+        }
+        let mut kept: Vec<usize> = Vec::new();
+        for &i in at.iter().rev() {
+            let p = self.steps[i].pose.position();
+            if kept
+                .iter()
+                .all(|&j| self.steps[j].pose.position().distance(p) >= gap)
+            {
+                kept.push(i);
+            }
+        }
+        kept.reverse();
+        kept.into_iter()
+            .map(|i| {
+                let s = &self.steps[i];
                 let p = s.pose.position();
                 (
                     (p.x as f64, p.y as f64),
@@ -232,4 +251,28 @@ pub fn path_draws(episodes: &[Episode], dt: f32) -> Vec<plot::PathDraw> {
             marks: e.marks(dt, 5.0),
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn time_marks_end_at_the_episode_end_and_do_not_pile_up() {
+        let env =
+            OmniWheelConfig::load(&crate::options::configs_dir().join("env/u-trap.ron")).unwrap();
+        let apf = Planner::Apf(omninav_baselines::ApfConfig::default());
+        let e = Episode::record(&apf, &env, 0, Backend::default()).unwrap();
+        let dt = env.episode.dt;
+        let marks = e.marks(dt, 5.0);
+        let end = format!("{:.0}s", e.steps.len() as f32 * dt);
+        assert_eq!(marks.last().map(|m| m.1.clone()), Some(end), "{marks:?}");
+        // No two stamps on top of each other.
+        for (i, a) in marks.iter().enumerate() {
+            for b in &marks[i + 1..] {
+                let d = (a.0.0 - b.0.0).hypot(a.0.1 - b.0.1);
+                assert!(d >= 0.04 * 25f64.hypot(20.0) - 1e-6, "{marks:?}");
+            }
+        }
+    }
 }

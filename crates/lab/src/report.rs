@@ -267,11 +267,16 @@ fn overview(
     Ok(s)
 }
 
-/// Copies each experiment's summary.json, report and figures to `<dest>/<experiment>/`
-/// and writes `<dest>/README.md`, the overview: what `docs/results/<profile>/` holds.
-/// The per-episode CSVs stay in the results folder: they are megabytes at the paper's
-/// episode counts, and every figure of the tables is in summary.json.
+/// CSVs larger than this are published gzipped, as `<name>.csv.gz`.
+pub const GZIP_ABOVE_BYTES: usize = 1 << 20;
+
+/// Copies each experiment's summary.json, report, figures and episode CSVs to
+/// `<dest>/<experiment>/` and writes `<dest>/README.md`, the overview: what
+/// `docs/results/<profile>/` holds. A CSV over [`GZIP_ABOVE_BYTES`] is published as
+/// `<name>.gz` (gzip, no time stamp, so the bytes depend on the data only); the overview
+/// lists every CSV with its size.
 pub fn publish(ctx: &Ctx, experiments: &[&str], dest: &Path) -> anyhow::Result<()> {
+    let mut data = Vec::new();
     for exp in experiments {
         let src = ctx.out_dir(exp);
         let to = dest.join(exp);
@@ -284,24 +289,82 @@ pub fn publish(ctx: &Ctx, experiments: &[&str], dest: &Path) -> anyhow::Result<(
         let published = files
             .iter()
             .filter_map(Value::as_str)
-            .filter(|f| !f.ends_with(".csv"))
             .chain(["summary.json"]);
         for f in published {
             if let Some(parent) = to.join(f).parent() {
                 std::fs::create_dir_all(parent)?;
             }
-            std::fs::copy(src.join(f), to.join(f)).with_context(|| {
-                format!("copying {} to {}", src.join(f).display(), to.display())
-            })?;
+            let bytes = std::fs::read(src.join(f))
+                .with_context(|| format!("reading {}", src.join(f).display()))?;
+            if f.ends_with(".csv") {
+                let (name, stored) = publish_csv(f, &bytes)?;
+                write_atomic(&to.join(&name), &stored)?;
+                data.push(vec![
+                    format!("[{exp}/{name}]({exp}/{name})"),
+                    size_text(bytes.len()),
+                    size_text(stored.len()),
+                ]);
+            } else {
+                write_atomic(&to.join(f), &bytes)?;
+            }
         }
     }
     let mut s = overview(ctx, experiments, |e| format!("{e}/report.md"))?;
+    if !data.is_empty() {
+        s.push_str(
+            "## Episode data
+
+Every CSV a summary names, one line per episode (or per training \
+             update); those over 1 MiB gzipped (`gunzip -k`, or `pandas.read_csv` reads them as \
+             they are).
+
+",
+        );
+        s.push_str(&md_table(&["file", "size", "published"], &data));
+    }
     let others = other_published(dest, experiments)?;
     if !others.is_empty() {
-        s.push_str("## Also in this folder\n\n");
+        s.push_str(
+            "## Also in this folder
+
+",
+        );
         s.push_str(&others);
     }
     write_atomic(&dest.join("README.md"), s.as_bytes())
+}
+
+fn size_text(bytes: usize) -> String {
+    if bytes >= 1_000_000 {
+        format!("{:.1} MB", bytes as f64 / 1e6)
+    } else {
+        format!("{:.0} kB", (bytes as f64 / 1e3).ceil())
+    }
+}
+
+/// The name and bytes a CSV is published under: as it is, or gzipped above
+/// [`GZIP_ABOVE_BYTES`].
+pub fn publish_csv(name: &str, bytes: &[u8]) -> anyhow::Result<(String, Vec<u8>)> {
+    use std::io::Write;
+    if bytes.len() <= GZIP_ABOVE_BYTES {
+        return Ok((name.to_string(), bytes.to_vec()));
+    }
+    let mut gz = flate2::GzBuilder::new()
+        .mtime(0)
+        .write(Vec::new(), flate2::Compression::best());
+    gz.write_all(bytes)?;
+    Ok((format!("{name}.gz"), gz.finish()?))
+}
+
+/// The published form of a file a summary lists: `name` itself, or `name.gz` for a CSV
+/// published gzipped. `None` when neither exists.
+pub fn published_file(dir: &Path, name: &str) -> Option<PathBuf> {
+    let plain = dir.join(name);
+    if plain.exists() {
+        return Some(plain);
+    }
+    let gz = dir.join(format!("{name}.gz"));
+    (name.ends_with(".csv") && gz.exists()).then_some(gz)
 }
 
 /// What else a publish folder holds (studies published by their own commands, shipped

@@ -301,10 +301,10 @@ fn verdicts(rows: &[Row], plateaus: &Map<String, Value>, e1b: &[Episode]) -> Vec
     let (ppo, gru, reference) = (&rows[0], &rows[1], &rows[2]);
     let pct = |r: &Row| format!("{:.1}%", 100.0 * r.success_rate.mean);
     let ci = |r: &Row| {
-        let c = r.pooled.success_rate.ci95;
+        let c = r.seed_ci95;
         format!("{} [{:.1}–{:.1}]", pct(r), 100.0 * c.0, 100.0 * c.1)
     };
-    let gru_ci = gru.pooled.success_rate.ci95;
+    let gru_ci = gru.seed_ci95;
     let (pb, gb) = (&e1b[0], &e1b[1]);
     let verb = |e: &Episode| {
         if e.record.success {
@@ -336,7 +336,7 @@ fn verdicts(rows: &[Row], plateaus: &Map<String, Value>, e1b: &[Episode]) -> Vec
         ),
         Verdict::new(
             "E1c",
-            "PPO-GRU succeeds more often than PPO (pooled 95% intervals apart)",
+            "PPO-GRU succeeds more often than PPO (apart at the seed level)",
             "96% vs 68%",
             format!("{} vs {}", ci(gru), ci(ppo)),
             gru.clearly_above(ppo),
@@ -350,14 +350,15 @@ fn verdicts(rows: &[Row], plateaus: &Map<String, Value>, e1b: &[Episode]) -> Vec
         ),
         Verdict::new(
             "E1c",
-            "PPO-GRU's success rate is the paper's (96% inside our 95% interval)",
+            "PPO-GRU's success rate is the paper's (96% inside our seed-aware 95% interval)",
             "96%",
             ci(gru),
             (gru_ci.0..=gru_ci.1).contains(&0.96),
         ),
         Verdict::new(
             "E1c",
-            "both policies beat driving straight at the target (SPEC §9's reference)",
+            "both policies beat driving straight at the target (SPEC §9's reference; apart at \
+             the seed level)",
             "—",
             format!(
                 "PPO {}, PPO-GRU {}, go-to-goal {}",
@@ -403,9 +404,12 @@ fn table6_report(rows: &[Row]) -> String {
     s.push_str(&format!(
         "{} episodes per policy and training seed, the same episode seeds for every row, scored with \
          the paper's reward (Table 5) in evaluation mode. Success: mean over training seeds ± their std, \
-         then the Wilson 95% interval of all episodes pooled.\n\n",
+         the seed-aware 95% interval (a bootstrap that redraws the training seeds, then each seed's \
+         episodes), then in brackets the Wilson 95% interval of all episodes pooled, which treats \
+         every episode as independent. Rows are compared on the seed-aware interval.\n\n",
         rows.first().map_or(0, |r| r.episodes_per_seed)
     ));
+    s.push_str(&per_seed_table(rows));
     s.push_str(&md_figure(
         "table6_success",
         "Success rate, ours and the paper's",
@@ -413,6 +417,45 @@ fn table6_report(rows: &[Row]) -> String {
     s.push_str("How the failed episodes failed (episodes pooled over training seeds; an episode can count in several columns):\n\n");
     s.push_str(&FailureKinds::table(rows));
     s
+}
+
+/// Each row's success per training seed, the Student-t interval over the seed rates and
+/// the IQM (rliable's interquartile mean) where there are enough seeds.
+fn per_seed_table(rows: &[Row]) -> String {
+    let body: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            let rates: Vec<String> = r
+                .runs
+                .iter()
+                .map(|c| format!("{:.0}%", 100.0 * c.rate()))
+                .collect();
+            vec![
+                r.planner.clone(),
+                rates.join(", "),
+                format!(
+                    "[{:.1}–{:.1}]",
+                    100.0 * r.success_rate.ci95.0,
+                    100.0 * r.success_rate.ci95.1
+                ),
+                r.iqm.map_or("— (fewer than 4 seeds)".into(), |q| {
+                    format!("{:.1}%", 100.0 * q)
+                }),
+            ]
+        })
+        .collect();
+    format!(
+        "Per training seed:\n\n{}",
+        md_table(
+            &[
+                "policy",
+                "success by seed",
+                "Student t 95% over seeds",
+                "IQM over seeds"
+            ],
+            &body
+        )
+    )
 }
 
 /// The report's E1a section: the plateaus, final training success and training times.

@@ -11,9 +11,10 @@ use crate::policies::Agent;
 use crate::replays::Replays;
 use crate::report::{Outputs, Verdict, md_verdicts};
 use crate::settings::Grid;
-use crate::stats::{Row, success_bars};
+use crate::stats::{Comparison, Row, seed_interval, success_bars};
 use omninav_baselines::{MoverModel, MppiConfig};
 use omninav_plot as plot;
+use omninav_world::Part;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use std::cmp::Ordering;
@@ -30,6 +31,10 @@ pub struct CompareBaselines {
     pub map_env: String,
     /// The E2c scene's seed (the paper's figure: 1008).
     pub map_seed: u64,
+    /// E2c's verdicts are judged over this many scenes of the same generator, seeds
+    /// `map_seed ..`: one scene is an anecdote. Fewer than [`E2C_MIN_SCENES`] judge
+    /// nothing.
+    pub map_episodes: u64,
     pub speed_env: String,
     pub speeds: Grid,
     pub speed_episodes: u64,
@@ -49,6 +54,9 @@ pub struct CompareBaselines {
 }
 
 const E2A: &str = "E2a";
+
+/// Fewest E2c scenes a verdict is judged on.
+pub const E2C_MIN_SCENES: u64 = 20;
 
 /// The section E2d's replays at obstacle speed `v` are filed under.
 fn e2d_section(v: f32) -> String {
@@ -113,6 +121,7 @@ pub fn run(ctx: &Ctx, sec: &CompareBaselines) -> anyhow::Result<()> {
     let mut e2c_planners = vec![&astar, &dwa, &policy];
     e2c_planners.extend(rivals.iter().map(|(p, _)| p));
     let e2c = fig13_map50(ctx, sec, &mut out, &e2c_planners, dt)?;
+    let e2c_rows = e2c_scenes(ctx, sec, &mut out, [&astar, &dwa], &gru, &rivals)?;
     // Issue 27's ablation rides on E2d: the same MPPI with the movers held where the scan
     // shows them now, against the constant-velocity prediction.
     let mut e2d_rivals = rivals.clone();
@@ -120,7 +129,7 @@ pub fn run(ctx: &Ctx, sec: &CompareBaselines) -> anyhow::Result<()> {
     let per_speed =
         fig15_success_vs_speed(ctx, sec, &mut out, &dwa, &gru, &e2d_rivals, &mut replays)?;
 
-    let verdicts = verdicts(&e2a, &e2b_rows, &e2c, &speed_rows(&per_speed));
+    let verdicts = verdicts(&e2a, &e2b_rows, &e2c_rows, &speed_rows(&per_speed));
     let elapsed = out.elapsed_s();
     let mut s = crate::report::report_header(
         ctx,
@@ -136,7 +145,7 @@ pub fn run(ctx: &Ctx, sec: &CompareBaselines) -> anyhow::Result<()> {
     s.push_str(&e2a_report(&e2a, dt));
     s.push_str(&replays.markdown(E2A));
     s.push_str(&e2b_report(sec, &e2b_rows));
-    s.push_str(&e2c_report(sec, &e2c, dt));
+    s.push_str(&e2c_report(sec, &e2c, &e2c_rows, dt));
     s.push_str(&e2d_report(sec, &per_speed));
     s.push_str(&e2d_ablation_report(&per_speed));
     for &v in &sec.replay_speeds {
@@ -151,7 +160,8 @@ pub fn run(ctx: &Ctx, sec: &CompareBaselines) -> anyhow::Result<()> {
         "e2a": e2a.iter().map(Episode::json).collect::<Vec<_>>(),
         "e2b": { "episodes": sec.nonconvex_episodes, "rows": e2b_rows,
                  "paper": PAPER_E2B.iter().map(|(n, v)| json!({"planner": n, "success_rate": v})).collect::<Vec<_>>() },
-        "e2c": { "seed": sec.map_seed, "episodes": e2c.iter().map(Episode::json).collect::<Vec<_>>() },
+        "e2c": { "seed": sec.map_seed, "episodes": e2c.iter().map(Episode::json).collect::<Vec<_>>(),
+                 "scenes": { "seeds": [sec.map_seed, sec.map_seed + sec.map_episodes], "rows": e2c_rows } },
         "e2d": { "episodes_per_speed": sec.speed_episodes, "speeds": per_speed },
         "replays": replays.json(),
     });
@@ -304,6 +314,44 @@ fn fig13_map50(
     Ok(e2c)
 }
 
+/// E2c over `map_episodes` scenes of the map's generator: the rows of A*, DWA, PPO-GRU
+/// and the rivals, in that order.
+fn e2c_scenes(
+    ctx: &Ctx,
+    sec: &CompareBaselines,
+    out: &mut Outputs,
+    [astar, dwa]: [&Planner; 2],
+    gru: &[Trained],
+    rivals: &[(Planner, &str)],
+) -> anyhow::Result<Vec<Row>> {
+    let env = ctx.env(&sec.map_env)?;
+    let seeds: Vec<u64> = (0..sec.map_episodes).map(|k| sec.map_seed + k).collect();
+    let mut csv = EpisodesCsv::default();
+    let mut rows = Vec::new();
+    let classical = [(astar, "astar"), (dwa, "dwa")];
+    for (p, key) in classical {
+        let runs = Run::planner(p, format!("e2c-{key}"));
+        rows.push(
+            ctx.row(&out.dir, &p.name(), &runs, &env, &seeds, &mut csv)?
+                .0,
+        );
+    }
+    let runs = Run::policies(gru, |s| format!("e2c-ppo-gru-seed{s}"));
+    rows.push(
+        ctx.row(&out.dir, "PPO-GRU", &runs, &env, &seeds, &mut csv)?
+            .0,
+    );
+    for (p, key) in rivals {
+        let runs = Run::planner(p, format!("e2c-{key}"));
+        rows.push(
+            ctx.row(&out.dir, &p.name(), &runs, &env, &seeds, &mut csv)?
+                .0,
+        );
+    }
+    out.text("e2c_episodes.csv", csv.text())?;
+    Ok(rows)
+}
+
 /// E2d (Fig. 15): DWA's, PPO-GRU's and the rivals' rows at each obstacle speed, as
 /// `{ "speed", "rows": [DWA, PPO-GRU, rivals…] }`.
 fn fig15_success_vs_speed(
@@ -372,27 +420,47 @@ fn fig15_success_vs_speed(
         // By position: DWA, PPO-GRU, then the rivals where they were scored.
         for (row, curve) in rows.iter().zip(&mut curves) {
             curve.points.push((x, 100.0 * row.success_rate.mean));
-            let ci = row.pooled.success_rate.ci95;
+            let ci = row.seed_ci95;
             curve.band.push((x, 100.0 * ci.0, 100.0 * ci.1));
         }
         per_speed.push(json!({ "speed": v, "rows": rows }));
     }
     out.text("e2d_episodes.csv", csv.text())?;
+    curves.extend(paper_fig15());
     out.figure("fig15_success_vs_speed", |stem| {
         plot::line_chart(
             stem,
             &plot::LineChart {
-                title: "E2d (Fig. 15): success against obstacle speed (bands: pooled 95% CI)"
+                title: "E2d (Fig. 15): success against obstacle speed (bands: seed-aware 95% CI; \
+                        paper: its text's numbers)"
                     .into(),
                 x_label: "obstacle speed (m/s)".into(),
                 y_label: "success rate (%)".into(),
                 series: curves,
                 y_range: Some((0.0, 100.0)),
-                hlines: vec![],
+                hlines: vec![("paper: DWA's lowest, ≈65% (after 2.0 m/s)".into(), 65.0)],
             },
         )
     })?;
     Ok(per_speed)
+}
+
+/// What the paper's text gives of Fig. 15 (its curves are not tabulated): both planners
+/// at 100% from 0.0 to 0.5 m/s, PPO-GRU within 80–90% at 4.0 m/s; DWA's lowest (≈65%
+/// after 2.0 m/s) is a horizontal line.
+fn paper_fig15() -> Vec<plot::Series> {
+    vec![
+        plot::Series {
+            name: "paper: both 100% up to 0.5 m/s".into(),
+            points: vec![(0.0, 100.0), (0.5, 100.0)],
+            band: vec![],
+        },
+        plot::Series {
+            name: "paper: PPO-GRU 80-90% at 4.0 m/s".into(),
+            points: vec![(3.8, 85.0), (4.0, 85.0)],
+            band: vec![(3.8, 80.0, 90.0), (4.0, 80.0, 90.0)],
+        },
+    ]
 }
 
 /// MPPI's snapshot variant when the rivals hold an MPPI that predicts the movers.
@@ -428,7 +496,7 @@ fn e2d_ablation_report(per_speed: &[Value]) -> String {
             let verdict = match a.apart(&b) {
                 Some(Ordering::Greater) => "predicted above",
                 Some(_) => "snapshot above",
-                None => "inconclusive (intervals overlap)",
+                None => "inconclusive (not apart at the seed level)",
             };
             Some(vec![
                 format!("{v:.2}"),
@@ -457,7 +525,7 @@ fn e2d_ablation_report(per_speed: &[Value]) -> String {
             "predicted",
             "snapshot",
             "difference (points)",
-            "pooled 95% intervals",
+            "seed-aware verdict",
         ],
         &rows,
     ));
@@ -534,8 +602,37 @@ fn e2b_report(sec: &CompareBaselines, e2b_rows: &[Row]) -> String {
     s
 }
 
-fn e2c_report(sec: &CompareBaselines, e2c: &[Episode], dt: f32) -> String {
+fn e2c_report(sec: &CompareBaselines, e2c: &[Episode], rows: &[Row], dt: f32) -> String {
     let mut s = String::from("## E2c — the 50 × 50 m scene (Fig. 13)\n\n");
+    s.push_str(&format!(
+        "The verdicts are judged over {} scenes of the figure's generator (seeds {}–{}), each \
+         planner on the same ones:\n\n",
+        sec.map_episodes,
+        sec.map_seed,
+        sec.map_seed + sec.map_episodes.max(1) - 1
+    ));
+    let body: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            let (mean, lo, hi) = collision_share(r);
+            vec![
+                r.planner.clone(),
+                r.success_text(),
+                format!("{:.0}% [{:.0}–{:.0}]", 100.0 * mean, 100.0 * lo, 100.0 * hi),
+                Row::pm(&r.path_length, &r.pooled.path_length, 1),
+            ]
+        })
+        .collect();
+    s.push_str(&md_table(
+        &[
+            "planner",
+            "success",
+            "episodes with a collision (seed-aware 95%)",
+            "path (m)",
+        ],
+        &body,
+    ));
+    s.push_str(&format!("The figure's scene, seed {}:\n\n", sec.map_seed));
     s.push_str(&md_table(&EPISODE_HEADER, &episode_rows(e2c, dt)));
     s.push_str(&format!(
         "Paper: A* collides (it plans once on the static map and cannot see the movers); DWA succeeds \
@@ -589,8 +686,9 @@ fn e2d_report(sec: &CompareBaselines, per_speed: &[Value]) -> String {
     if versus {
         s.push_str(
             "The last column compares PPO-GRU (row 2) with the classical planner of the highest \
-             success at that speed: above or below when the pooled 95% intervals are apart, \
-             level when they overlap.\n\n",
+             success at that speed: above or below when they are apart at the seed level \
+             (the seed-aware interval of the difference excludes 0 and the pooled Wilson \
+             intervals are apart), level otherwise.\n\n",
         );
     }
     s.push_str(&format!(
@@ -632,19 +730,48 @@ fn against_best(rows: &[Row]) -> String {
     match best.map(|b| (b, gru.apart(b))) {
         Some((b, Some(Ordering::Greater))) => format!("above {}", b.planner),
         Some((b, Some(_))) => format!("below {}", b.planner),
-        Some((b, None)) => format!("level with {}", b.planner),
+        Some((b, None)) => format!("not apart from {}", b.planner),
         None => "—".into(),
     }
 }
 
+/// The share of a row's episodes with a collision: the mean over runs and its
+/// seed-aware interval.
+fn collision_share(r: &Row) -> (f64, f64, f64) {
+    let mean = r.collided.iter().map(|c| c.rate()).sum::<f64>() / r.collided.len().max(1) as f64;
+    let (lo, hi) = seed_interval(&r.collided);
+    (mean, lo, hi)
+}
+
+/// Whether APF's episode ended inside the U: within the bounding box of a static
+/// obstacle of the scene (the U is E2a's only one).
+fn ends_in_trap(e: &Episode) -> bool {
+    let Some(end) = e.steps.last().map(|s| s.pose.position()) else {
+        return false;
+    };
+    e.scenario
+        .static_obstacles
+        .iter()
+        .flat_map(|o| o.parts().unwrap_or_default())
+        .flat_map(|part| match part {
+            Part::Disc { center, radius } => {
+                vec![
+                    center - glam::Vec2::splat(radius),
+                    center + glam::Vec2::splat(radius),
+                ]
+            }
+            Part::Convex(c) => c.vertices().to_vec(),
+        })
+        .fold(None::<(glam::Vec2, glam::Vec2)>, |b, v| {
+            Some(b.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))))
+        })
+        .is_some_and(|(lo, hi)| end.cmpge(lo).all() && end.cmple(hi).all())
+}
+
 /// The paper's claims of E2a–E2d. `e2a` is APF, PPO-GRU (one per training seed), A*,
-/// DWA; `e2c` A*, DWA, PPO-GRU; each speed's rows are DWA then PPO-GRU.
-fn verdicts(
-    e2a: &[Episode],
-    e2b: &[Row],
-    e2c: &[Episode],
-    speeds: &[(f32, Vec<Row>)],
-) -> Vec<Verdict> {
+/// DWA; `e2c` the rows of A*, DWA, PPO-GRU over E2c's scenes; each speed's rows are DWA
+/// then PPO-GRU.
+fn verdicts(e2a: &[Episode], e2b: &[Row], e2c: &[Row], speeds: &[(f32, Vec<Row>)]) -> Vec<Verdict> {
     let outcome = |e: &Episode| {
         let c = e.record.collisions;
         let verb = if e.record.success {
@@ -654,7 +781,8 @@ fn verdicts(
         };
         format!("{verb}, {c} collision{}", if c == 1 { "" } else { "s" })
     };
-    let apf_end = e2a[0].steps.last().map_or(f32::NAN, |s| s.pose.x);
+    let apf_end = e2a[0].steps.last().map(|s| s.pose.position());
+    let apf_caught = !e2a[0].record.success && ends_in_trap(&e2a[0]);
     let gru_a: Vec<&Episode> = e2a
         .iter()
         .filter(|e| e.planner.starts_with("PPO-GRU"))
@@ -674,22 +802,61 @@ fn verdicts(
     let fastest = speeds.last();
     let at_top = |i: usize| fastest.map_or(f64::NAN, |(_, rows)| rows[i].success_rate.mean);
     let gru_beats_dwa = fastest.is_some_and(|(_, rows)| rows[1].clearly_above(&rows[0]));
-    let dwa_slow = slow
+    // DWA's best row up to 0.5 m/s, against its row at the top speed.
+    let dwa_best_slow = slow
         .iter()
-        .map(|(_, rows)| rows[0].success_rate.mean)
-        .fold(f64::NAN, f64::max);
+        .map(|(_, rows)| &rows[0])
+        .max_by(|a, b| a.success_rate.mean.total_cmp(&b.success_rate.mean));
+    let dwa_slow = dwa_best_slow.map_or(f64::NAN, |r| r.success_rate.mean);
+    let dwa_falls = match (dwa_best_slow, fastest) {
+        (Some(best), Some((_, rows))) => {
+            rows[0].success_rate.mean <= best.success_rate.mean - E2D_DROP
+                && rows[0].compare(best, None) == Comparison::Below
+        }
+        _ => false,
+    };
     let top = fastest.map_or(f32::NAN, |(v, _)| *v);
+    let scenes = e2c.first().map_or(0, |r| r.episodes_per_seed) as u64;
+    let enough = scenes >= E2C_MIN_SCENES;
+    // "Most scenes" beyond chance: the seed-aware interval's lower end above one half.
+    let most = |lo: f64| enough && lo > 0.5;
+    let e2c_text = |r: Option<&Row>, what: &str, (mean, lo, hi): (f64, f64, f64)| {
+        r.map_or("not scored".into(), |_| {
+            format!(
+                "{what} in {:.0}% of {scenes} scenes [{:.0}–{:.0}]{}",
+                100.0 * mean,
+                100.0 * lo,
+                100.0 * hi,
+                if enough {
+                    ""
+                } else {
+                    " (too few scenes to judge)"
+                }
+            )
+        })
+    };
+    let success = |r: &Row| (r.success_rate.mean, r.seed_ci95.0, r.seed_ci95.1);
+    let (astar_c, dwa_c, gru_c) = (e2c.first(), e2c.get(1), e2c.get(2));
+    let astar_collides = astar_c.map_or((f64::NAN, 0.0, 0.0), collision_share);
+    let dwa_s = dwa_c.map_or((f64::NAN, 0.0, 0.0), success);
+    let gru_s = gru_c.map_or((f64::NAN, 0.0, 0.0), success);
     vec![
         Verdict::new(
             "E2a",
-            "APF is caught in the U-trap",
+            "APF is caught in the U-trap: it fails and its episode ends inside the U's \
+             bounding box (our U: mouth at x = 4.5, back wall at x = 9.0–9.5)",
             "stuck near x ≈ 6",
-            format!("{}, ends at x = {apf_end:.1}", outcome(&e2a[0])),
-            !e2a[0].record.success,
+            format!(
+                "{}, ends at {}",
+                outcome(&e2a[0]),
+                apf_end.map_or("—".into(), |p| format!("({:.1}, {:.1})", p.x, p.y))
+            ),
+            apf_caught,
         ),
         Verdict::new(
             "E2a",
-            "PPO-GRU gets round the U-trap (most training seeds)",
+            "PPO-GRU gets round the U-trap (more than half of its training seeds; one \
+             deterministic episode each)",
             "succeeds",
             gru_a
                 .iter()
@@ -700,35 +867,40 @@ fn verdicts(
         ),
         Verdict::new(
             "E2b",
-            "PPO-GRU succeeds more often than APF among non-convex obstacles (pooled 95% intervals apart)",
+            "PPO-GRU succeeds more often than APF among non-convex obstacles (apart at the \
+             seed level)",
             "96% vs 42%",
             format!("{:.1}% vs {:.1}%", 100.0 * gru_b, 100.0 * apf_b),
             gru_beats_apf,
         ),
         Verdict::new(
             "E2c",
-            "A* collides with a mover",
+            "A* collides with a mover: in most of E2c's scenes (seed-aware 95% interval of the \
+             share with a collision above 50%, at least 20 scenes)",
             "collides",
-            outcome(&e2c[0]),
-            e2c[0].record.collisions > 0,
+            e2c_text(astar_c, "collides", astar_collides),
+            most(astar_collides.1),
         ),
         Verdict::new(
             "E2c",
-            "DWA reaches every target",
+            "DWA reaches every target: in most of E2c's scenes (seed-aware 95% interval of \
+             success above 50%, at least 20 scenes)",
             "succeeds (Z-shaped swerve)",
-            outcome(&e2c[1]),
-            e2c[1].record.success,
+            e2c_text(dwa_c, "succeeds", dwa_s),
+            most(dwa_s.1),
         ),
         Verdict::new(
             "E2c",
-            "PPO-GRU reaches every target",
+            "PPO-GRU reaches every target: in most of E2c's scenes (seed-aware 95% interval \
+             of success above 50%, at least 20 scenes)",
             "succeeds smoothly",
-            outcome(&e2c[2]),
-            e2c[2].record.success,
+            e2c_text(gru_c, "succeeds", gru_s),
+            most(gru_s.1),
         ),
         Verdict::new(
             "E2d",
-            "both succeed always at obstacle speeds up to 0.5 m/s",
+            "both succeed always at obstacle speeds up to 0.5 m/s (every rate of DWA and \
+             PPO-GRU there at least 95%)",
             "100%",
             if slow.is_empty() {
                 "no speed ≤ 0.5 m/s in this grid".into()
@@ -739,18 +911,19 @@ fn verdicts(
         ),
         Verdict::new(
             "E2d",
-            "DWA's success falls as obstacles speed up",
+            "DWA's success falls as obstacles speed up (at the top speed at least 20 points \
+             below its best up to 0.5 m/s, and apart from it at the seed level)",
             "100% → ≈65% beyond 0.8 m/s",
             format!(
                 "{:.1}% → {:.1}% at {top} m/s",
                 100.0 * dwa_slow,
                 100.0 * at_top(0)
             ),
-            at_top(0) <= dwa_slow - 0.2,
+            dwa_falls,
         ),
         Verdict::new(
             "E2d",
-            "PPO-GRU beats DWA at the highest speed (pooled 95% intervals apart)",
+            "PPO-GRU beats DWA at the highest speed (apart at the seed level)",
             "80–90% vs ≈65% at 4.0 m/s",
             format!(
                 "{:.1}% vs {:.1}% at {top} m/s",
@@ -761,6 +934,9 @@ fn verdicts(
         ),
     ]
 }
+
+/// How far DWA must fall (success, 0–1) for "falls as obstacles speed up".
+const E2D_DROP: f64 = 0.2;
 
 #[cfg(test)]
 mod tests {

@@ -136,7 +136,7 @@ fn classical_report(gru: &Row, classical: &[Row]) -> String {
         let versus = match gru.apart(r) {
             Some(std::cmp::Ordering::Greater) => "PPO-GRU above",
             Some(_) => "PPO-GRU below",
-            None => "inconclusive (intervals overlap)",
+            None => "inconclusive (not apart at the seed level)",
         };
         vec![
             r.planner.clone(),
@@ -269,11 +269,11 @@ fn fig16_snapshots(
 /// The paper's claims of E3: `share` is the mean linear speed over v_max, `in_band` the
 /// shown episode's share of steps with a heading error in 0.3–0.8 rad.
 fn verdicts(row: &Row, share: f64, in_band: f64) -> Vec<Verdict> {
-    let ci = row.pooled.success_rate.ci95;
+    let ci = row.seed_ci95;
     vec![
         Verdict::new(
             "E3",
-            "PPO-GRU's success rate is the paper's (96% inside our 95% interval)",
+            "PPO-GRU's success rate is the paper's (96% inside our seed-aware 95% interval)",
             "96.0%",
             format!(
                 "{:.1}% [{:.1}–{:.1}]",
@@ -342,6 +342,13 @@ fn table7_report(sec: &DynamicTest, row: &Row, share: f64, shown: u64, in_band: 
          averaged over episodes.\n\n",
         sec.episodes, sec.env
     ));
+    s.push_str(
+        "The paper gives two speeds for this test: Table 7 and §4.4's statistics say 2.75 m/s, \
+         84.5% of its 3.26 m/s maximum (2.75 / 3.26 = 84.4%, consistent); the text on Fig. 17 \
+         and the conclusions say 2.57 m/s, the conclusions with the same 84.5% (2.57 / 3.26 \
+         = 78.8%, not consistent). We compare with Table 7's 2.75 m/s and 84.5%; 2.57 m/s may \
+         be the one episode of Fig. 17.\n\n",
+    );
     s.push_str("How the failed episodes failed (pooled over training seeds):\n\n");
     s.push_str(&FailureKinds::table(std::slice::from_ref(row)));
     s.push_str(&md_figure(

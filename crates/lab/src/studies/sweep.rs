@@ -9,6 +9,7 @@ use crate::planner::Trained;
 use crate::policies::Agent;
 use crate::report::{Outputs, Verdict, md_verdicts};
 use crate::settings::Grid;
+use crate::stats::{Count, lag_at_peak, slope_interval};
 use omninav_env::OmniWheelConfig;
 use omninav_env::harness::TrajectoryStep;
 use omninav_plot as plot;
@@ -84,6 +85,9 @@ struct SuccessGrid {
     mus: Vec<f32>,
     /// `values[iy][ix]`: the mean over training seeds at `mus[iy]`, `taus[ix]`.
     values: Vec<Vec<f64>>,
+    /// `counts[iy][ix]`: each training seed's successes in that cell.
+    counts: Vec<Vec<Vec<Count>>>,
+    seeds: usize,
     cells: Vec<Value>,
 }
 
@@ -96,9 +100,16 @@ struct Claims {
     /// The mean over μ at the first and at the last τ.
     first_tau: f64,
     last_tau: f64,
+    /// Least-squares slope of the mean over μ against τ (success per second of lag), and
+    /// its seed-aware 95% interval.
+    slope: f64,
+    slope_ci: (f64, f64),
     worst_iy: usize,
     worst_ix: usize,
     worst: f64,
+    /// The cells within one episode of the worst (its own included), as (iy, ix): a
+    /// one-episode margin decides nothing.
+    near_worst: Vec<(usize, usize)>,
 }
 
 impl SuccessGrid {
@@ -129,15 +140,34 @@ impl SuccessGrid {
             .enumerate()
             .flat_map(|(iy, r)| r.iter().enumerate().map(move |(ix, v)| (iy, ix, *v)))
             .fold((0, 0, f64::INFINITY), |a, b| if b.2 < a.2 { b } else { a });
+        let hits =
+            |iy: usize, ix: usize| -> u32 { self.counts[iy][ix].iter().map(|c| c.hits).sum() };
+        let worst_hits = hits(worst_iy, worst_ix);
+        let near_worst = (0..mus.len())
+            .flat_map(|iy| (0..taus.len()).map(move |ix| (iy, ix)))
+            .filter(|&(iy, ix)| hits(iy, ix) <= worst_hits + 1)
+            .collect();
+        let x: Vec<f64> = taus.iter().map(|&t| t as f64).collect();
+        let columns: Vec<Vec<Vec<Count>>> = (0..taus.len())
+            .map(|ix| {
+                (0..mus.len())
+                    .map(|iy| self.counts[iy][ix].clone())
+                    .collect()
+            })
+            .collect();
+        let (slope, slope_ci) = slope_interval(&x, &columns);
         Claims {
             good,
             good_lo,
             good_hi,
             first_tau,
             last_tau,
+            slope,
+            slope_ci,
             worst_iy,
             worst_ix,
             worst,
+            near_worst,
         }
     }
 }
@@ -152,15 +182,33 @@ impl Claims {
     }
 
     fn over_tau_text(&self) -> String {
-        format!("{} → {}", pct(self.first_tau), pct(self.last_tau))
+        format!(
+            "{} → {}; slope {:+.1} points/s [{:+.1}, {:+.1}]",
+            pct(self.first_tau),
+            pct(self.last_tau),
+            100.0 * self.slope,
+            100.0 * self.slope_ci.0,
+            100.0 * self.slope_ci.1
+        )
     }
 
     fn worst_text(&self, grid: &SuccessGrid) -> String {
+        let ties: Vec<String> = self
+            .near_worst
+            .iter()
+            .filter(|&&c| c != (self.worst_iy, self.worst_ix))
+            .map(|&(iy, ix)| format!("μ = {}, τ = {}", grid.mus[iy], grid.taus[ix]))
+            .collect();
         format!(
-            "{} at μ = {}, τ = {}",
-            pct(self.worst),
+            "{:.1}% at μ = {}, τ = {}{}",
+            100.0 * self.worst,
             grid.mus[self.worst_iy],
-            grid.taus[self.worst_ix]
+            grid.taus[self.worst_ix],
+            if ties.is_empty() {
+                String::new()
+            } else {
+                format!("; within one episode of it: {}", ties.join("; "))
+            }
         )
     }
 }
@@ -180,6 +228,7 @@ fn e4a_grid(
     let seeds = ctx.seeds(sec.episodes);
     let (taus, mus) = (sec.taus.values(), sec.mus.values());
     let mut values = vec![vec![f64::NAN; taus.len()]; mus.len()];
+    let mut counts = vec![vec![Vec::new(); taus.len()]; mus.len()];
     let mut cells = Vec::new();
     let mut csv = EpisodesCsv::default();
     for (iy, &mu) in mus.iter().enumerate() {
@@ -193,6 +242,7 @@ fn e4a_grid(
                 .row(&out.dir, "PPO-GRU", &runs, &cell_env, &seeds, &mut csv)?
                 .0;
             values[iy][ix] = row.success_rate.mean;
+            counts[iy][ix] = row.runs.clone();
             cells.push(json!({ "tau": tau, "mu": mu, "row": row }));
         }
     }
@@ -202,6 +252,8 @@ fn e4a_grid(
         taus,
         mus,
         values,
+        counts,
+        seeds: gru.len(),
         cells,
     })
 }
@@ -212,17 +264,30 @@ fn fig19_success_heatmap(
     sec: &SweepFrictionInertia,
     grid: &SuccessGrid,
 ) -> anyhow::Result<()> {
+    // The colours span the data: a 90-96% grid on a 0-100% scale reads as flat.
+    let (lo, hi) = grid
+        .values
+        .iter()
+        .flatten()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    let pad = ((hi - lo) * 0.05).max(0.005);
     let heat = plot::Heatmap {
         title: format!(
-            "E4a (Fig. 19): PPO-GRU success, {} episodes per cell and seed",
-            sec.episodes
+            "E4a (Fig. 19): PPO-GRU success, mean over {} training seeds of {} episodes per cell \
+             (colours span {:.0}-{:.0}%)",
+            grid.seeds,
+            sec.episodes,
+            100.0 * lo,
+            100.0 * hi
         ),
         x_label: "inertia lag tau (s)".into(),
         y_label: "friction coefficient mu".into(),
         x_values: grid.taus.iter().map(|&v| v as f64).collect(),
         y_values: grid.mus.iter().map(|&v| v as f64).collect(),
         values: grid.values.clone(),
-        value_range: (0.0, 1.0),
+        value_range: ((lo - pad).max(0.0), (hi + pad).min(1.0)),
         cell_text: |v| format!("{:.0}%", 100.0 * v),
         colorbar_label: "success rate".into(),
     };
@@ -246,10 +311,27 @@ fn e4b_slippery_episode(
 ) -> anyhow::Result<Slippery> {
     let env = ctx.env(&sec.trajectory_env)?;
     let e = ctx.trajectory(&gru[0].planner(), &env, sec.trajectory_seed)?;
+    let dt = env.episode.dt as f64;
+    let series = |f: &dyn Fn(&TrajectoryStep) -> f32| -> Vec<f64> {
+        e.steps.iter().map(|s| f(s) as f64).collect()
+    };
+    // The delay each quantity's actual value shows behind its command, read up to four
+    // time constants back.
+    let delay =
+        |tau: f32, cmd: &dyn Fn(&TrajectoryStep) -> f32, act: &dyn Fn(&TrajectoryStep) -> f32| {
+            let max_lag = ((4.0 * tau as f64 / dt).ceil() as usize).max(5);
+            lag_at_peak(&series(cmd), &series(act), dt, max_lag)
+        };
+    let (tl, ta) = (env.realism.tau_linear, env.realism.tau_angular);
     let lag = json!({
         "rms_vx": rms(e.steps.iter().map(|s| s.command.vx - s.velocity.vx)),
         "rms_vy": rms(e.steps.iter().map(|s| s.command.vy - s.velocity.vy)),
         "rms_omega": rms(e.steps.iter().map(|s| s.command.omega - s.velocity.omega)),
+        "lag_vx_s": delay(tl, &|s| s.command.vx, &|s| s.velocity.vx),
+        "lag_vy_s": delay(tl, &|s| s.command.vy, &|s| s.velocity.vy),
+        "lag_omega_s": delay(ta, &|s| s.command.omega, &|s| s.velocity.omega),
+        "tau_linear_s": tl,
+        "tau_angular_s": ta,
     });
     Ok(Slippery {
         env,
@@ -331,20 +413,15 @@ fn fig20_slippery_trajectory(out: &mut Outputs, slippery: &Slippery) -> anyhow::
 fn verdicts(grid: &SuccessGrid, claims: &Claims, slippery: &Slippery) -> Vec<Verdict> {
     let (taus, e, lag) = (&grid.taus, &slippery.episode, &slippery.lag);
     let median_tau = taus[taus.len() / 2];
-    let rms_total = ["rms_vx", "rms_vy", "rms_omega"]
-        .iter()
-        .map(|k| lag[*k].as_f64().unwrap_or(0.0))
-        .sum::<f64>();
     let Claims {
         good,
         good_lo,
         good_hi,
-        first_tau,
-        last_tau,
-        worst_iy,
-        worst_ix,
+        slope_ci,
+        near_worst,
         ..
     } = claims;
+    let (lags_hold, lags_text) = lags_verdict(lag);
     vec![
         Verdict::new(
             "E4a",
@@ -355,34 +432,70 @@ fn verdicts(grid: &SuccessGrid, claims: &Claims, slippery: &Slippery) -> Vec<Ver
         ),
         Verdict::new(
             "E4a",
-            "success falls as the lag τ grows",
+            "success falls as the lag τ grows (least-squares slope over τ of the mean over μ, \
+             its seed-aware 95% interval below 0)",
             "84% → 75%",
             claims.over_tau_text(),
-            last_tau < first_tau,
+            slope_ci.1 < 0.0,
         ),
         Verdict::new(
             "E4a",
-            "the worst cell has the least friction and a long lag",
+            "the worst cell has the least friction and a long lag (so does every cell within \
+             one episode of it: μ the grid's lowest, τ at least its median)",
             "63% at μ = 0.2, τ = 0.45",
             claims.worst_text(grid),
-            *worst_iy == 0 && taus[*worst_ix] >= median_tau,
+            near_worst
+                .iter()
+                .all(|&(iy, ix)| iy == 0 && taus[ix] >= median_tau),
         ),
         Verdict::new(
             "E4b",
-            "on the slippery floor the actual velocity lags the command, and the run still succeeds",
+            "on the slippery floor the actual velocity lags the command (by at least τ/2 at \
+             the cross-covariance peak, in each of v_x, v_y and ω whose command varies), and \
+             the run still succeeds",
             "smooth path, actual lags command",
             format!(
-                "{}; RMS command − actual {:.2}",
+                "{}; {lags_text}",
                 if e.record.success {
                     "succeeds"
                 } else {
                     "fails"
-                },
-                rms_total
+                }
             ),
-            e.record.success && rms_total > 0.0,
+            e.record.success && lags_hold,
         ),
     ]
+}
+
+/// Whether every quantity whose command varies lags it by at least half its time
+/// constant, and the lags as text.
+fn lags_verdict(lag: &Value) -> (bool, String) {
+    let (tl, ta) = (
+        lag["tau_linear_s"].as_f64().unwrap_or(f64::NAN),
+        lag["tau_angular_s"].as_f64().unwrap_or(f64::NAN),
+    );
+    let read: Vec<(&str, Option<f64>, f64)> = [
+        ("v_x", "lag_vx_s", tl),
+        ("v_y", "lag_vy_s", tl),
+        ("ω", "lag_omega_s", ta),
+    ]
+    .into_iter()
+    .map(|(name, key, tau)| (name, lag[key].as_f64(), tau))
+    .collect();
+    let measured: Vec<&(&str, Option<f64>, f64)> = read.iter().filter(|r| r.1.is_some()).collect();
+    let holds = !measured.is_empty()
+        && measured
+            .iter()
+            .all(|(_, l, tau)| l.is_some_and(|l| l >= tau / 2.0 - 1e-9));
+    let text = read
+        .iter()
+        .map(|(name, l, tau)| match l {
+            Some(l) => format!("{name} lags {l:.1} s (τ = {tau:.2} s)"),
+            None => format!("{name}: command constant, no lag read"),
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    (holds, text)
 }
 
 /// The report's E4a section: the claims, the grid, Fig. 19.
@@ -444,6 +557,7 @@ fn e4b_report(slippery: &Slippery) -> String {
             "targets",
             "path (m)",
             "RMS cmd − actual v_x, v_y (m/s), ω (rad/s)",
+            "delay at the cross-covariance peak v_x, v_y, ω (s)",
         ],
         &[vec![
             if e.record.success { "yes" } else { "no" }.into(),
@@ -456,9 +570,16 @@ fn e4b_report(slippery: &Slippery) -> String {
                 lag["rms_vy"].as_f64().unwrap_or(f64::NAN),
                 lag["rms_omega"].as_f64().unwrap_or(f64::NAN)
             ),
+            ["lag_vx_s", "lag_vy_s", "lag_omega_s"]
+                .map(|k| lag[k].as_f64().map_or("—".into(), |l| format!("{l:.1}")))
+                .join(", "),
         ]],
     ));
-    s.push_str("Paper: a smooth path; the actual speed lags the command.\n\n");
+    s.push_str(
+        "Paper: a smooth path; the actual speed lags the command. The delay is the lag (up to \
+         four time constants) at which the actual value's cross-covariance with the command \
+         peaks; the claim asks for at least τ/2 in each quantity whose command varies.\n\n",
+    );
     s.push_str(&md_figure(
         "fig20_slippery_trajectory",
         "The slippery-floor episode",
@@ -468,4 +589,25 @@ fn e4b_report(slippery: &Slippery) -> String {
         "Commanded against actual v_x, v_y and ω",
     ));
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::lags_verdict;
+    use serde_json::json;
+
+    #[test]
+    fn e4b_fails_when_the_actual_velocity_does_not_lag() {
+        let lag = |vx: Option<f64>, vy: Option<f64>, w: Option<f64>| {
+            json!({ "lag_vx_s": vx, "lag_vy_s": vy, "lag_omega_s": w,
+                    "tau_linear_s": 0.4, "tau_angular_s": 0.4 })
+        };
+        assert!(lags_verdict(&lag(Some(0.3), Some(0.2), Some(0.4))).0);
+        // No delay in v_y: the filters did nothing there.
+        let (holds, text) = lags_verdict(&lag(Some(0.3), Some(0.0), Some(0.4)));
+        assert!(!holds, "{text}");
+        // A constant command is not judged, but nothing measured is no evidence.
+        assert!(lags_verdict(&lag(Some(0.3), None, Some(0.3))).0);
+        assert!(!lags_verdict(&lag(None, None, None)).0);
+    }
 }

@@ -17,7 +17,7 @@ use crate::policies::Policy;
 use crate::replays::Replays;
 use crate::report::{Outputs, Verdict, md_verdicts};
 use crate::settings::{Grid, PolicyFiles};
-use crate::stats::{FailureKinds, Row};
+use crate::stats::{Comparison, EQUIVALENCE_MARGIN, FailureKinds, Row};
 use omninav_env::config::ConfigError;
 use omninav_env::harness::EpisodeRecord;
 use omninav_plot as plot;
@@ -376,11 +376,20 @@ fn score_families(
     for (f, fam) in sec.families.iter().enumerate() {
         let env = ctx.env(&fam.env)?;
         csv.extra = vec![("family", fam.name.clone())];
+        // A fixed map driven by mean actions without slip noise is the same episode for
+        // every episode seed: one seed, one outcome per run, no interval from copies.
+        let fixed = fam.kind == FamilyKind::Fixed && ctx.deterministic(&env);
+        let seeds = if fixed { &seeds[..1] } else { &seeds[..] };
         let (mut rows, mut records) = (Vec::new(), Vec::new());
         for c in who {
             // Families by index, so two of the same environment are still two entries.
             let runs = c.runs(&format!("f{f}"));
-            let (row, recs) = ctx.row(&out.dir, &c.name, &runs, &env, &seeds, &mut csv)?;
+            let (row, recs) = ctx.row(&out.dir, &c.name, &runs, &env, seeds, &mut csv)?;
+            let row = if fixed {
+                Row::one_outcome_per_run(&c.name, &recs)
+            } else {
+                row
+            };
             // The learned policies' episodes are the ones to watch; the planners' would
             // multiply the pages by two without a new question.
             if c.trained.is_some() {

@@ -156,7 +156,7 @@ pub(super) fn verdicts(
         v.push(Verdict::new(
             "G5",
             &format!(
-                "{g} beats {} on the trap families (pooled 95% intervals apart)",
+                "{g} beats {} on the trap families (apart at the seed level)",
                 sec.open_map.name
             ),
             "— (issue 15)",
@@ -171,13 +171,23 @@ pub(super) fn verdicts(
         v.push(Verdict::new(
             "G6",
             &format!(
-                "trained without {}, {} is not clearly below {g} on them (pooled)",
+                "trained without {}, {} is as good as {g} on them (equivalent within ± {:.0} \
+                 points at the seed level, or above)",
                 u.left_out.join(", "),
-                u.name
+                u.name,
+                100.0 * EQUIVALENCE_MARGIN
             ),
             "— (issue 15)",
-            format!("{} vs {}", a.success_text(), b.success_text()),
-            !b.clearly_above(a),
+            format!(
+                "{} vs {}: {}",
+                a.success_text(),
+                b.success_text(),
+                a.compare(b, Some(EQUIVALENCE_MARGIN)).text()
+            ),
+            matches!(
+                a.compare(b, Some(EQUIVALENCE_MARGIN)),
+                Comparison::Equivalent | Comparison::Above
+            ),
         ));
     }
     if let Some(rows) = pooled_rows(sec, who, scores, |f| f.kind == FamilyKind::Structured) {
@@ -205,7 +215,8 @@ pub(super) fn verdicts(
             v.push(Verdict::new(
                 "G8",
                 &format!(
-                    "{g}, which never saw doors in training, is clearly above {} there",
+                    "{g}, which never saw doors in training, is clearly above {} there (apart at \
+                     the seed level)",
                     best.planner
                 ),
                 "— (issues 27 and 31; held out for the learned policies)",
@@ -266,11 +277,16 @@ pub(super) fn intro(sec: &Generalise, who: &[Contestant]) -> String {
         "Not an experiment of the paper: issue 15's question, whether one policy gets round \
          traps and dead ends and holds up on any floor. Each learned policy is trained with {} \
          seed(s); every planner ({}, one run each) is scored on the same {} seeded episodes \
-         per training seed of each family. \"Clearly above\" means the pooled 95% (Wilson) \
-         intervals do not overlap. A target is met by the mean over training seeds.\n\n{}\n{}",
+         per training seed of each family (a fixed map driven without noise, one episode per \
+         training seed: its episodes would be copies). \"Clearly above\" means apart at the \
+         seed level: the seed-aware 95% interval of the difference (a bootstrap over training \
+         seeds, then episodes) excludes 0 and the pooled Wilson intervals do not overlap; \
+         \"equivalent\" that it lies within ± {:.0} points. A target is met by the mean over \
+         training seeds.\n\n{}\n{}",
         sec.seeds,
         planners.join(", "),
         sec.episodes,
+        100.0 * EQUIVALENCE_MARGIN,
         md_table(
             &["policy", "training config", "folder", "trained on"],
             &rows
@@ -385,15 +401,7 @@ pub(super) fn unseen_report(
         u.name,
         u.left_out.join(", ")
     );
-    let word = |a: &Row, b: &Row| {
-        if a.clearly_above(b) {
-            "clearly above"
-        } else if b.clearly_above(a) {
-            "clearly below"
-        } else {
-            "within chance"
-        }
-    };
+    let word = |a: &Row, b: &Row| a.compare(b, Some(EQUIVALENCE_MARGIN)).text();
     let body: Vec<Vec<String>> = sec
         .families
         .iter()

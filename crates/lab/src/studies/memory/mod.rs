@@ -6,7 +6,7 @@
 //! observation condition (Table 6 with the full observation, then degraded ones), against
 //! obstacle speed, and — the `trained_under` part — as trained under one of the conditions (one entry each),
 //! scored on it and on the first (full) condition. Which policies beat which, where, is
-//! decided by the pooled 95% intervals ([`Row::clearly_above`]) and written from the data.
+//! decided at the seed level ([`Row::compare`]) and written from the data.
 
 use crate::ctx::Ctx;
 use crate::episodes::{EpisodesCsv, Run};
@@ -15,7 +15,7 @@ use crate::planner::Trained;
 use crate::policies::Policy;
 use crate::report::{Outputs, Verdict, md_verdicts};
 use crate::settings::{Grid, PolicyFiles};
-use crate::stats::{Row, Spread};
+use crate::stats::{Comparison, EQUIVALENCE_MARGIN, Row, Spread};
 use anyhow::Context;
 use omninav_agent::TrainConfig;
 use omninav_env::config::ConfigError;

@@ -34,7 +34,7 @@ pub(super) fn fig_success_vs_speed(
                 .row(&out.dir, &p.name, &runs, &env_v, &seeds, &mut csv)?
                 .0;
             let x = v as f64;
-            let ci = row.pooled.success_rate.ci95;
+            let ci = row.seed_ci95;
             line.points.push((x, 100.0 * row.success_rate.mean));
             line.band.push((x, 100.0 * ci.0, 100.0 * ci.1));
             rows.push(row);
@@ -46,7 +46,7 @@ pub(super) fn fig_success_vs_speed(
         plot::line_chart(
             stem,
             &plot::LineChart {
-                title: "Memory ablation: success against obstacle speed (bands: pooled 95% CI)"
+                title: "Memory ablation: success against obstacle speed (bands: seed-aware 95% CI)"
                     .into(),
                 x_label: "obstacle speed (m/s)".into(),
                 y_label: "success rate (%)".into(),
@@ -125,7 +125,7 @@ pub(super) fn verdicts(
         v.push(Verdict::new(
             "M1",
             &format!(
-                "PPO-GRU beats PPO on Table 6 (`{}`, {}): pooled 95% intervals apart",
+                "PPO-GRU beats PPO on Table 6 (`{}`, {}): apart at the seed level",
                 sec.conditions[0].name, sec.conditions[0].env
             ),
             "96% vs 68%",
@@ -154,23 +154,32 @@ pub(super) fn verdicts(
             ));
         }
         let best = first_max(0..row.len(), |i| row[i].success()).unwrap_or(0);
-        let below: Vec<usize> = (0..row.len())
-            .filter(|&i| row[best].row.clearly_above(&row[i].row))
+        let vs_best = |i: usize| row[i].row.compare(&row[best].row, Some(EQUIVALENCE_MARGIN));
+        let others = (0..row.len()).filter(|&i| i != best);
+        let below: Vec<usize> = others
+            .clone()
+            .filter(|&i| vs_best(i) == Comparison::Below)
+            .collect();
+        let open: Vec<usize> = others
+            .filter(|&i| vs_best(i) == Comparison::Inconclusive)
             .collect();
         v.push(Verdict::new(
             "M3",
             &format!(
-                "on \"{}\" every policy is within chance of the best one",
-                cond.name
+                "on \"{}\" every policy is as good as the best one (equivalent: the seed-aware \
+                 95% interval of the difference within ± {:.0} points)",
+                cond.name,
+                100.0 * EQUIVALENCE_MARGIN
             ),
             "—",
             format!(
-                "best {} {}; clearly below it: {}",
+                "best {} {}; clearly below it: {}; inconclusive: {}",
                 sec.policies[best].name,
                 pct(&row[best]),
-                names(below.iter().copied(), &sec.policies)
+                names(below.iter().copied(), &sec.policies),
+                names(open.iter().copied(), &sec.policies)
             ),
-            below.is_empty(),
+            below.is_empty() && open.is_empty(),
         ));
     }
     for (u, t) in under.iter().zip(&sec.trained_under) {
@@ -232,10 +241,14 @@ pub(super) fn intro(sec: &MemoryAblation, memless: &[bool]) -> String {
     format!(
         "Not an experiment of the paper: issue 16's question, when a policy's memory matters. \
          Each policy is trained with {} seed(s); every one is scored on the same {} seeded \
-         episodes per training seed of each condition. \"Clearly above\" means the pooled 95% \
-         (Wilson) intervals do not overlap; anything else is within chance.\n\n{}",
+         episodes per training seed of each condition. \"Clearly above\" means apart at the \
+         seed level: the seed-aware 95% interval of the difference (a bootstrap over training \
+         seeds, then episodes) excludes 0 and the pooled Wilson intervals do not overlap. \
+         \"Equivalent\" means that interval lies within ± {:.0} points; anything else is \
+         inconclusive.\n\n{}",
         sec.seeds,
         sec.episodes,
+        100.0 * EQUIVALENCE_MARGIN,
         md_table(&["policy", "training config", "folder", "memory"], &rows)
     )
 }
@@ -253,23 +266,24 @@ pub(super) fn answers(
     let cond = |c: usize| format!("\"{}\"", sec.conditions[c].name);
     for i in 0..ps.len() {
         for j in i + 1..ps.len() {
-            let (mut above, mut below, mut level) = (vec![], vec![], vec![]);
+            let (mut above, mut below, mut same, mut open) = (vec![], vec![], vec![], vec![]);
             for (c, row) in scores.iter().enumerate() {
-                if row[i].row.clearly_above(&row[j].row) {
-                    above.push(cond(c));
-                } else if row[j].row.clearly_above(&row[i].row) {
-                    below.push(cond(c));
-                } else {
-                    level.push(cond(c));
+                match row[i].row.compare(&row[j].row, Some(EQUIVALENCE_MARGIN)) {
+                    Comparison::Above => above.push(cond(c)),
+                    Comparison::Below => below.push(cond(c)),
+                    Comparison::Equivalent => same.push(cond(c)),
+                    Comparison::Inconclusive => open.push(cond(c)),
                 }
             }
             s.push_str(&format!(
-                "- **{} against {}**: clearly above on {}; clearly below on {}; within chance on {}.\n",
+                "- **{} against {}**: clearly above on {}; clearly below on {}; equivalent on {}; \
+                 inconclusive on {}.\n",
                 ps[i].name,
                 ps[j].name,
                 list(&above),
                 list(&below),
-                list(&level)
+                list(&same),
+                list(&open)
             ));
         }
     }
@@ -279,11 +293,17 @@ pub(super) fn answers(
         ),
         Some(b) => {
             let memory: Vec<usize> = (0..ps.len()).filter(|&i| !memless[i]).collect();
+            // Enough: every policy with memory shown equivalent to the MLP, or below it.
             let enough: Vec<String> = (0..scores.len())
                 .filter(|&c| {
-                    !memory
-                        .iter()
-                        .any(|&m| scores[c][m].row.clearly_above(&scores[c][b].row))
+                    memory.iter().all(|&m| {
+                        matches!(
+                            scores[c][m]
+                                .row
+                                .compare(&scores[c][b].row, Some(EQUIVALENCE_MARGIN)),
+                            Comparison::Equivalent | Comparison::Below
+                        )
+                    })
                 })
                 .map(cond)
                 .collect();
@@ -292,8 +312,9 @@ pub(super) fn answers(
                 .map(cond)
                 .collect();
             s.push_str(&format!(
-                "\nThe memoryless {} is enough (no policy with memory clearly above it) on: {}. \
-                 Memory matters (some policy with memory clearly above it) on: {}.\n\n",
+                "\nThe memoryless {} is enough (every policy with memory equivalent to it within \
+                 ± 5 points, or below it) on: {}. Memory matters (some policy with memory clearly \
+                 above it) on: {}. Elsewhere the data decide neither.\n\n",
                 ps[b].name,
                 list(&enough),
                 list(&matters)
@@ -310,9 +331,9 @@ pub(super) fn answers(
                     pct(&scores[c][b]),
                     pts,
                     if clear {
-                        "beyond chance"
+                        "apart at the seed level"
                     } else {
-                        "within chance"
+                        "not apart at the seed level"
                     }
                 ));
                 if pts <= 0.0 {

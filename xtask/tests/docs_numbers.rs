@@ -1,0 +1,331 @@
+//! The numbers docs/REPRODUCING.md and docs/AGENT.md quote from the published results are
+//! checked against the summaries they come from (`docs/results/<profile>/<experiment>/
+//! summary.json`): each check names a doc, the text as the doc prints it with `{}` where the
+//! number goes, the summary, a JSON pointer to the number, a scale (100 for a percentage) and
+//! the decimals the doc prints. Numbers copied by hand drifted from the data before; after a
+//! republish, the failing checks name what to update in the docs (or in this table, where a
+//! number's place in a summary moved).
+
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// One number a doc quotes from a summary.json.
+struct Check {
+    /// The doc, relative to the repository root.
+    doc: &'static str,
+    /// The text as the doc prints it, `{}` standing for the number.
+    text: &'static str,
+    /// The summary.json, relative to the repository root.
+    summary: &'static str,
+    /// Where the number is in it (RFC 6901, as `Value::pointer` reads it).
+    pointer: &'static str,
+    /// What the doc prints is the number times this (100 for a percentage).
+    scale: f64,
+    /// Decimals the doc prints.
+    decimals: usize,
+}
+
+const fn c(
+    doc: &'static str,
+    text: &'static str,
+    summary: &'static str,
+    pointer: &'static str,
+    scale: f64,
+    decimals: usize,
+) -> Check {
+    Check {
+        doc,
+        text,
+        summary,
+        pointer,
+        scale,
+        decimals,
+    }
+}
+
+const R: &str = "docs/REPRODUCING.md";
+const A: &str = "docs/AGENT.md";
+const PA: &str = "docs/results/paper/ablation/summary.json";
+const QA: &str = "docs/results/quick/ablation/summary.json";
+const PC: &str = "docs/results/paper/compare-baselines/summary.json";
+const QC: &str = "docs/results/quick/compare-baselines/summary.json";
+const PD: &str = "docs/results/paper/dynamic-test/summary.json";
+const QD: &str = "docs/results/quick/dynamic-test/summary.json";
+const PS: &str = "docs/results/paper/sweep-friction-inertia/summary.json";
+const QS: &str = "docs/results/quick/sweep-friction-inertia/summary.json";
+const PP: &str = "docs/results/paper/protocol-study/summary.json";
+const PR: &str = "docs/results/paper/regime-study/summary.json";
+const QM: &str = "docs/results/quick/memory-ablation/summary.json";
+
+/// E2d's speeds are 0–4 m/s in steps of 0.25 (quick, `speeds/16` is 4 m/s) and of 0.1
+/// (paper, `speeds/40`); E4a's `success_rate` is `[μ index][τ index]`, μ 0.2–0.9, τ
+/// 0.05–0.45; the protocol study's `finals` are the arms' (PPO-GRU normalised, PPO-GRU raw,
+/// PPO normalised, PPO raw) mean then sampled rows on the training task (0–7), then on
+/// Table 6 (8–15), and its `curves` the same arms' six snapshots (102,500 to 615,000 steps).
+#[rustfmt::skip]
+const CHECKS: &[Check] = &[
+    c(R, "PPO-GRU-512 {} ± 0.9 min per seed", PA, "/results/e1a/training_minutes/PPO-GRU/mean", 1.0, 1),
+    c(R, "PPO-GRU-512 23.5 ± {} min per seed", PA, "/results/e1a/training_minutes/PPO-GRU/std", 1.0, 1),
+    c(R, "PPO with 3 × 512 MLPs {} ± 3.3 min per", PA, "/results/e1a/training_minutes/PPO/mean", 1.0, 1),
+    c(R, "PPO with 3 × 512 MLPs 22.9 ± {} min per", PA, "/results/e1a/training_minutes/PPO/std", 1.0, 1),
+    c(R, "seed 0 ran nearly alone in {} min", PA, "/results/e1a/training_minutes/PPO/values/0", 1.0, 1),
+    c(R, "training PPO {} ± 0.0 and PPO-GRU", QA, "/results/e1a/training_minutes/PPO/mean", 1.0, 1),
+    c(R, "training PPO 0.8 ± {} and PPO-GRU", QA, "/results/e1a/training_minutes/PPO/std", 1.0, 1),
+    c(R, "and PPO-GRU {} ± 0.0 min", QA, "/results/e1a/training_minutes/PPO-GRU/mean", 1.0, 1),
+    c(R, "and PPO-GRU 0.9 ± {} min", QA, "/results/e1a/training_minutes/PPO-GRU/std", 1.0, 1),
+    c(R, "compare-baselines' evaluations {} s with ORCA", QC, "/evaluation_s", 1.0, 0),
+    c(R, "dynamic-test {} s (DWA and ORCA", QD, "/evaluation_s", 1.0, 0),
+    c(R, "sweep-friction-inertia {} s; training PPO", QS, "/evaluation_s", 1.0, 0),
+    c(R, "  {} s, compare-baselines 2,231 s", PA, "/evaluation_s", 1.0, 0),
+    c(R, "dynamic-test {} s and sweep-friction-inertia 478 s", PD, "/evaluation_s", 1.0, 0),
+    c(R, "and sweep-friction-inertia {} s", PS, "/evaluation_s", 1.0, 0),
+    c(R, "scoring the 72 snapshots both ways {} s.", PP, "/evaluation_s", 1.0, 0),
+    c(R, "10 minutes, and {} s of", QM, "/evaluation_s", 1.0, 0),
+    c(R, "Table 6 scoring {} s, no training", PR, "/evaluation_s", 1.0, 0),
+    c(R, "| {}% [92.3–98.0] vs 97.5% [94.3–98.9]: no |", QA, "/results/e1c/rows/1/success_rate/mean", 100.0, 1),
+    c(R, "| 96.0% [{}–98.0] vs 97.5% [94.3–98.9]: no |", QA, "/results/e1c/rows/1/pooled/success_rate/ci95/0", 100.0, 1),
+    c(R, "| 96.0% [92.3–{}] vs 97.5% [94.3–98.9]: no |", QA, "/results/e1c/rows/1/pooled/success_rate/ci95/1", 100.0, 1),
+    c(R, "[92.3–98.0] vs {}% [94.3–98.9]: no |", QA, "/results/e1c/rows/0/success_rate/mean", 100.0, 1),
+    c(R, "[92.3–98.0] vs 97.5% [{}–98.9]: no |", QA, "/results/e1c/rows/0/pooled/success_rate/ci95/0", 100.0, 1),
+    c(R, "[92.3–98.0] vs 97.5% [94.3–{}]: no |", QA, "/results/e1c/rows/0/pooled/success_rate/ci95/1", 100.0, 1),
+    c(R, "| {}% [88.4–94.6] vs 97.0% [94.4–98.4]: no, PPO is ahead |", PA, "/results/e1c/rows/1/success_rate/mean", 100.0, 1),
+    c(R, "| 92.0% [{}–94.6] vs 97.0% [94.4–98.4]: no, PPO is ahead |", PA, "/results/e1c/rows/1/pooled/success_rate/ci95/0", 100.0, 1),
+    c(R, "| 92.0% [88.4–{}] vs 97.0% [94.4–98.4]: no, PPO is ahead |", PA, "/results/e1c/rows/1/pooled/success_rate/ci95/1", 100.0, 1),
+    c(R, "[88.4–94.6] vs {}% [94.4–98.4]: no, PPO is ahead |", PA, "/results/e1c/rows/0/success_rate/mean", 100.0, 1),
+    c(R, "[88.4–94.6] vs 97.0% [{}–98.4]: no, PPO is ahead |", PA, "/results/e1c/rows/0/pooled/success_rate/ci95/0", 100.0, 1),
+    c(R, "[88.4–94.6] vs 97.0% [94.4–{}]: no, PPO is ahead |", PA, "/results/e1c/rows/0/pooled/success_rate/ci95/1", 100.0, 1),
+    c(R, "| {}%: yes | 92.0% ± 3.5 over seeds", QA, "/results/e1c/rows/1/success_rate/mean", 100.0, 1),
+    c(R, "| 96.0%: yes | 92.0% ± {} over seeds", PA, "/results/e1c/rows/1/success_rate/std", 100.0, 1),
+    c(R, "over seeds ({}, 94, 88): no", PA, "/results/e1c/rows/1/success_rate/values/0", 100.0, 0),
+    c(R, "over seeds (94, {}, 88): no", PA, "/results/e1c/rows/1/success_rate/values/1", 100.0, 0),
+    c(R, "over seeds (94, 94, {}): no", PA, "/results/e1c/rows/1/success_rate/values/2", 100.0, 0),
+    c(R, "| {} vs 0.03: no | 0.10 vs 0.04: no |", QA, "/results/e1c/rows/1/collisions/mean", 1.0, 2),
+    c(R, "| 0.04 vs {}: no | 0.10 vs 0.04: no |", QA, "/results/e1c/rows/0/collisions/mean", 1.0, 2),
+    c(R, "| 0.04 vs 0.03: no | {} vs 0.04: no |", PA, "/results/e1c/rows/1/collisions/mean", 1.0, 2),
+    c(R, "| 0.04 vs 0.03: no | 0.10 vs {}: no |", PA, "/results/e1c/rows/0/collisions/mean", 1.0, 2),
+    c(R, "| yes ({} vs 33.1 rad) |", QA, "/results/e1b/1/total_turning_rad", 1.0, 1),
+    c(R, "| yes (5.0 vs {} rad) |", QA, "/results/e1b/0/total_turning_rad", 1.0, 1),
+    c(R, "| PPO-GRU passes ({} rad);", PA, "/results/e1b/1/total_turning_rad", 1.0, 1),
+    c(R, "touches the disc, turning {} rad", PA, "/results/e1b/0/total_turning_rad", 1.0, 1),
+    c(R, "| {}% vs 0%: yes | 97.7%", QC, "/results/e2b/rows/4/success_rate/mean", 100.0, 1),
+    c(R, "| 97.5% vs {}%: yes | 97.7%", QC, "/results/e2b/rows/0/success_rate/mean", 100.0, 0),
+    c(R, "| {}% [95.3–98.9] vs 0%: yes |", PC, "/results/e2b/rows/3/success_rate/mean", 100.0, 1),
+    c(R, "| 97.7% [{}–98.9] vs 0%: yes |", PC, "/results/e2b/rows/3/pooled/success_rate/ci95/0", 100.0, 1),
+    c(R, "| 97.7% [95.3–{}] vs 0%: yes |", PC, "/results/e2b/rows/3/pooled/success_rate/ci95/1", 100.0, 1),
+    c(R, "| 97.7% [95.3–98.9] vs {}%: yes |", PC, "/results/e2b/rows/0/success_rate/mean", 100.0, 0),
+    c(R, "| {}% vs 57.0%: yes |", QC, "/results/e2d/speeds/16/rows/1/success_rate/mean", 100.0, 1),
+    c(R, "| 73.0% vs {}%: yes |", QC, "/results/e2d/speeds/16/rows/0/success_rate/mean", 100.0, 1),
+    c(R, "| {}% [70.0–77.0] vs 60.5% [53.6–67.0]: yes |", PC, "/results/e2d/speeds/40/rows/1/success_rate/mean", 100.0, 1),
+    c(R, "| 73.7% [{}–77.0] vs 60.5% [53.6–67.0]: yes |", PC, "/results/e2d/speeds/40/rows/1/pooled/success_rate/ci95/0", 100.0, 1),
+    c(R, "| 73.7% [70.0–{}] vs 60.5% [53.6–67.0]: yes |", PC, "/results/e2d/speeds/40/rows/1/pooled/success_rate/ci95/1", 100.0, 1),
+    c(R, "[70.0–77.0] vs {}% [53.6–67.0]: yes |", PC, "/results/e2d/speeds/40/rows/0/success_rate/mean", 100.0, 1),
+    c(R, "[70.0–77.0] vs 60.5% [{}–67.0]: yes |", PC, "/results/e2d/speeds/40/rows/0/pooled/success_rate/ci95/0", 100.0, 1),
+    c(R, "[70.0–77.0] vs 60.5% [53.6–{}]: yes |", PC, "/results/e2d/speeds/40/rows/0/pooled/success_rate/ci95/1", 100.0, 1),
+    c(R, "| no ({}% at 0 m/s) |", QC, "/results/e2d/speeds/0/rows/1/success_rate/mean", 100.0, 1),
+    c(R, "| no ({}% each at 0 m/s);", PC, "/results/e2d/speeds/0/rows/0/success_rate/mean", 100.0, 1),
+    c(R, "| no ({}% each at 0 m/s);", PC, "/results/e2d/speeds/0/rows/1/success_rate/mean", 100.0, 1),
+    c(R, "PPO-GRU {}–90.0% at 0.1–0.5 m/s", PC, "/results/e2d/speeds/3/rows/1/success_rate/mean", 100.0, 1),
+    c(R, "PPO-GRU 88.7–{}% at 0.1–0.5 m/s", PC, "/results/e2d/speeds/5/rows/1/success_rate/mean", 100.0, 1),
+    c(R, "at 0.1–0.5 m/s, DWA {}–100% |", PC, "/results/e2d/speeds/5/rows/0/success_rate/mean", 100.0, 0),
+    c(R, "at 0.1–0.5 m/s, DWA 99–{}% |", PC, "/results/e2d/speeds/2/rows/0/success_rate/mean", 100.0, 0),
+    c(R, "| {}% [94.8–98.3]: yes | 91.8% [89.4–93.8]: no |", QD, "/results/e3/row/success_rate/mean", 100.0, 1),
+    c(R, "| 97.0% [{}–98.3]: yes | 91.8% [89.4–93.8]: no |", QD, "/results/e3/row/pooled/success_rate/ci95/0", 100.0, 1),
+    c(R, "| 97.0% [94.8–{}]: yes | 91.8% [89.4–93.8]: no |", QD, "/results/e3/row/pooled/success_rate/ci95/1", 100.0, 1),
+    c(R, "[94.8–98.3]: yes | {}% [89.4–93.8]: no |", PD, "/results/e3/row/success_rate/mean", 100.0, 1),
+    c(R, "[94.8–98.3]: yes | 91.8% [{}–93.8]: no |", PD, "/results/e3/row/pooled/success_rate/ci95/0", 100.0, 1),
+    c(R, "[94.8–98.3]: yes | 91.8% [89.4–{}]: no |", PD, "/results/e3/row/pooled/success_rate/ci95/1", 100.0, 1),
+    c(R, "| {}%: yes | 78.7%: no | yes |", QD, "/results/e3/share_of_v_max", 100.0, 1),
+    c(R, "| 81.3%: yes | {}%: no | yes |", PD, "/results/e3/share_of_v_max", 100.0, 1),
+    c(R, "| {}% at μ 0.2, τ 0.4: yes |", PS, "/results/e4a/success_rate/0/7", 100.0, 0),
+    c(R, "(88–{}% at quick, 90–96% at paper)", QS, "/results/e4a/success_rate/3/4", 100.0, 0),
+    c(R, "(88–97% at quick, {}–96% at paper)", PS, "/results/e4a/success_rate/0/7", 100.0, 0),
+    c(R, "(88–97% at quick, 90–{}% at paper)", PS, "/results/e4a/success_rate/6/2", 100.0, 0),
+    c(R, "| {}–97%: no (better) | 92–96%: no (better) |", QS, "/results/e4a/success_rate/6/2", 100.0, 0),
+    c(R, "| 93–{}%: no (better) | 92–96%: no (better) |", QS, "/results/e4a/success_rate/3/4", 100.0, 0),
+    c(R, "| 93–97%: no (better) | {}–96%: no (better) |", PS, "/results/e4a/success_rate/2/6", 100.0, 0),
+    c(R, "| 93–97%: no (better) | 92–{}%: no (better) |", PS, "/results/e4a/success_rate/6/2", 100.0, 0),
+    c(R, "score {}, 98 and 95%, the GRU's 94, 94 and 88%", PA, "/results/e1c/rows/0/success_rate/values/0", 100.0, 0),
+    c(R, "score 98, {} and 95%, the GRU's 94, 94 and 88%", PA, "/results/e1c/rows/0/success_rate/values/1", 100.0, 0),
+    c(R, "score 98, 98 and {}%, the GRU's 94, 94 and 88%", PA, "/results/e1c/rows/0/success_rate/values/2", 100.0, 0),
+    c(R, "{}% against PPO's lower 94.4%), and if anything", PA, "/results/e1c/rows/1/pooled/success_rate/ci95/1", 100.0, 1),
+    c(R, "94.6% against PPO's lower {}%), and if anything", PA, "/results/e1c/rows/0/pooled/success_rate/ci95/0", 100.0, 1),
+    c(R, "Of PPO-GRU's {} failed Table 6", PA, "/results/e1c/rows/1/failures/failed", 1.0, 0),
+    c(R, "episodes ({} pooled), 23 reached every target", PA, "/results/e1c/rows/1/failures/episodes", 1.0, 0),
+    c(R, "episodes (300 pooled), {} reached every target", PA, "/results/e1c/rows/1/failures/all_targets_reached", 1.0, 0),
+    c(R, "PPO's {} failures are all of the first", PA, "/results/e1c/rows/0/failures/failed", 1.0, 0),
+    c(R, "On Table 7's {} episodes, 48 of PPO-GRU's 49 failures", PD, "/results/e3/row/failures/episodes", 1.0, 0),
+    c(R, "On Table 7's 600 episodes, {} of PPO-GRU's 49 failures", PD, "/results/e3/row/failures/touched_mover", 1.0, 0),
+    c(R, "On Table 7's 600 episodes, 48 of PPO-GRU's {} failures", PD, "/results/e3/row/failures/failed", 1.0, 0),
+    c(R, "  {} m), and seeds 1 and 2 drive 11–13 m", PC, "/results/e2a/1/path_length", 1.0, 1),
+    c(R, "seeds 1 and 2 drive {}–13 m", PC, "/results/e2a/3/path_length", 1.0, 0),
+    c(R, "seeds 1 and 2 drive 11–{} m", PC, "/results/e2a/2/path_length", 1.0, 0),
+    c(R, "both DWA ({} of 200) and PPO-GRU (105 of 600) time out", PC, "/results/e2d/speeds/0/rows/0/failures/timed_out", 1.0, 0),
+    c(R, "both DWA (39 of {}) and PPO-GRU (105 of 600) time out", PC, "/results/e2d/speeds/0/rows/0/failures/episodes", 1.0, 0),
+    c(R, "both DWA (39 of 200) and PPO-GRU ({} of 600) time out", PC, "/results/e2d/speeds/0/rows/1/failures/timed_out", 1.0, 0),
+    c(R, "both DWA (39 of 200) and PPO-GRU (105 of {}) time out", PC, "/results/e2d/speeds/0/rows/1/failures/episodes", 1.0, 0),
+    c(R, "default with {} of 8", PR, "/results/fingerprints/0/matched", 1.0, 0),
+    c(R, "|ln ratio| {} against 1.04); (e) matches 1 of 8", PR, "/results/fingerprints/1/distance", 1.0, 2),
+    c(R, "|ln ratio| 1.77 against {}); (e) matches 1 of 8", PR, "/results/fingerprints/0/distance", 1.0, 2),
+    c(R, "|ln ratio| 1.77 against 1.04); (e) matches {} of 8", PR, "/results/fingerprints/2/matched", 1.0, 0),
+    c(R, "PPO-GRU {}% against PPO 97.0%, Welch", PR, "/results/readings/0/policies/1/row/success_rate/mean", 100.0, 1),
+    c(R, "PPO-GRU 92.0% against PPO {}%, Welch", PR, "/results/readings/0/policies/0/row/success_rate/mean", 100.0, 1),
+    c(R, "(PPO-GRU {}%, PPO 91.5%, two seeds)", PR, "/results/readings/1/policies/1/row/success_rate/mean", 100.0, 1),
+    c(R, "(PPO-GRU 89.0%, PPO {}%, two seeds)", PR, "/results/readings/1/policies/0/row/success_rate/mean", 100.0, 1),
+    c(R, "drives ({} m/s mean, 322 m", PR, "/results/readings/2/policies/1/row/mean_linear_speed/mean", 1.0, 2),
+    c(R, "drives (2.37 m/s mean, {} m", PR, "/results/readings/2/policies/1/row/path_length/mean", 1.0, 0),
+    c(R, "({}% success, 19% with every target,", PR, "/results/readings/2/policies/1/success/0", 100.0, 0),
+    c(R, "(17% success, {}% with every target,", PR, "/results/readings/2/policies/1/success_targets/0", 100.0, 0),
+    c(R, "plateaus fell to {} and", PR, "/results/fingerprints/2/values/3/1", 1.0, 0),
+    c(A, "| PPO-GRU, normalised obs | {}% ± 30.1 [24.5–34.7] |", PP, "/results/finals/0/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO-GRU, normalised obs | 29.3% ± {} [24.5–34.7] |", PP, "/results/finals/0/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO-GRU, normalised obs | 29.3% ± 30.1 [{}–34.7] |", PP, "/results/finals/0/row/pooled/success_rate/ci95/0", 100.0, 1),
+    c(A, "| PPO-GRU, normalised obs | 29.3% ± 30.1 [24.5–{}] |", PP, "/results/finals/0/row/pooled/success_rate/ci95/1", 100.0, 1),
+    c(A, "| PPO-GRU, normalised obs | 29.3% ± 30.1 [24.5–34.7] | {}% ± 28.4 |", PP, "/results/finals/1/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO-GRU, normalised obs | 29.3% ± 30.1 [24.5–34.7] | 21.7% ± {} |", PP, "/results/finals/1/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO-GRU, normalised obs | 29.3% ± 30.1 [24.5–34.7] | 21.7% ± 28.4 | {}% ± 29.6 [16.8–26.0] |", PP, "/results/finals/8/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO-GRU, normalised obs | 29.3% ± 30.1 [24.5–34.7] | 21.7% ± 28.4 | 21.0% ± {} [16.8–26.0] |", PP, "/results/finals/8/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO-GRU, normalised obs | 29.3% ± 30.1 [24.5–34.7] | 21.7% ± 28.4 | 21.0% ± 29.6 [{}–26.0] |", PP, "/results/finals/8/row/pooled/success_rate/ci95/0", 100.0, 1),
+    c(A, "| PPO-GRU, normalised obs | 29.3% ± 30.1 [24.5–34.7] | 21.7% ± 28.4 | 21.0% ± 29.6 [16.8–{}] |", PP, "/results/finals/8/row/pooled/success_rate/ci95/1", 100.0, 1),
+    c(A, "| PPO-GRU, normalised obs | 29.3% ± 30.1 [24.5–34.7] | 21.7% ± 28.4 | 21.0% ± 29.6 [16.8–26.0] | {}% ± 20.6 |", PP, "/results/finals/9/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO-GRU, normalised obs | 29.3% ± 30.1 [24.5–34.7] | 21.7% ± 28.4 | 21.0% ± 29.6 [16.8–26.0] | 14.3% ± {} |", PP, "/results/finals/9/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | {}% ± 3.0 [87.2–93.7] |", PP, "/results/finals/2/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | 91.0% ± {} [87.2–93.7] |", PP, "/results/finals/2/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | 91.0% ± 3.0 [{}–93.7] |", PP, "/results/finals/2/row/pooled/success_rate/ci95/0", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | 91.0% ± 3.0 [87.2–{}] |", PP, "/results/finals/2/row/pooled/success_rate/ci95/1", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | 91.0% ± 3.0 [87.2–93.7] | {}% ± 4.6 |", PP, "/results/finals/3/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | 91.0% ± 3.0 [87.2–93.7] | 91.0% ± {} |", PP, "/results/finals/3/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | 91.0% ± 3.0 [87.2–93.7] | 91.0% ± 4.6 | {}% ± 6.7 [86.5–93.2] |", PP, "/results/finals/10/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | 91.0% ± 3.0 [87.2–93.7] | 91.0% ± 4.6 | 90.3% ± {} [86.5–93.2] |", PP, "/results/finals/10/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | 91.0% ± 3.0 [87.2–93.7] | 91.0% ± 4.6 | 90.3% ± 6.7 [{}–93.2] |", PP, "/results/finals/10/row/pooled/success_rate/ci95/0", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | 91.0% ± 3.0 [87.2–93.7] | 91.0% ± 4.6 | 90.3% ± 6.7 [86.5–{}] |", PP, "/results/finals/10/row/pooled/success_rate/ci95/1", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | 91.0% ± 3.0 [87.2–93.7] | 91.0% ± 4.6 | 90.3% ± 6.7 [86.5–93.2] | {}% ± 0.6 |", PP, "/results/finals/11/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO-GRU, raw obs | 91.0% ± 3.0 [87.2–93.7] | 91.0% ± 4.6 | 90.3% ± 6.7 [86.5–93.2] | 89.3% ± {} |", PP, "/results/finals/11/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO, normalised obs | {}% ± 34.4 [70.5–80.2] |", PP, "/results/finals/4/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO, normalised obs | 75.7% ± {} [70.5–80.2] |", PP, "/results/finals/4/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO, normalised obs | 75.7% ± 34.4 [{}–80.2] |", PP, "/results/finals/4/row/pooled/success_rate/ci95/0", 100.0, 1),
+    c(A, "| PPO, normalised obs | 75.7% ± 34.4 [70.5–{}] |", PP, "/results/finals/4/row/pooled/success_rate/ci95/1", 100.0, 1),
+    c(A, "| PPO, normalised obs | 75.7% ± 34.4 [70.5–80.2] | {}% ± 41.9 |", PP, "/results/finals/5/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO, normalised obs | 75.7% ± 34.4 [70.5–80.2] | 69.3% ± {} |", PP, "/results/finals/5/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO, normalised obs | 75.7% ± 34.4 [70.5–80.2] | 69.3% ± 41.9 | {}% ± 38.8 [65.3–75.5] |", PP, "/results/finals/12/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO, normalised obs | 75.7% ± 34.4 [70.5–80.2] | 69.3% ± 41.9 | 70.7% ± {} [65.3–75.5] |", PP, "/results/finals/12/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO, normalised obs | 75.7% ± 34.4 [70.5–80.2] | 69.3% ± 41.9 | 70.7% ± 38.8 [{}–75.5] |", PP, "/results/finals/12/row/pooled/success_rate/ci95/0", 100.0, 1),
+    c(A, "| PPO, normalised obs | 75.7% ± 34.4 [70.5–80.2] | 69.3% ± 41.9 | 70.7% ± 38.8 [65.3–{}] |", PP, "/results/finals/12/row/pooled/success_rate/ci95/1", 100.0, 1),
+    c(A, "| PPO, normalised obs | 75.7% ± 34.4 [70.5–80.2] | 69.3% ± 41.9 | 70.7% ± 38.8 [65.3–75.5] | {}% ± 46.5 |", PP, "/results/finals/13/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO, normalised obs | 75.7% ± 34.4 [70.5–80.2] | 69.3% ± 41.9 | 70.7% ± 38.8 [65.3–75.5] | 66.7% ± {} |", PP, "/results/finals/13/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO, raw obs | {}% ± 2.9 [92.7–97.5] |", PP, "/results/finals/6/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO, raw obs | 95.7% ± {} [92.7–97.5] |", PP, "/results/finals/6/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO, raw obs | 95.7% ± 2.9 [{}–97.5] |", PP, "/results/finals/6/row/pooled/success_rate/ci95/0", 100.0, 1),
+    c(A, "| PPO, raw obs | 95.7% ± 2.9 [92.7–{}] |", PP, "/results/finals/6/row/pooled/success_rate/ci95/1", 100.0, 1),
+    c(A, "| PPO, raw obs | 95.7% ± 2.9 [92.7–97.5] | {}% ± 1.0 |", PP, "/results/finals/7/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO, raw obs | 95.7% ± 2.9 [92.7–97.5] | 97.0% ± {} |", PP, "/results/finals/7/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO, raw obs | 95.7% ± 2.9 [92.7–97.5] | 97.0% ± 1.0 | {}% ± 3.1 [88.8–94.8] |", PP, "/results/finals/14/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO, raw obs | 95.7% ± 2.9 [92.7–97.5] | 97.0% ± 1.0 | 92.3% ± {} [88.8–94.8] |", PP, "/results/finals/14/row/success_rate/std", 100.0, 1),
+    c(A, "| PPO, raw obs | 95.7% ± 2.9 [92.7–97.5] | 97.0% ± 1.0 | 92.3% ± 3.1 [{}–94.8] |", PP, "/results/finals/14/row/pooled/success_rate/ci95/0", 100.0, 1),
+    c(A, "| PPO, raw obs | 95.7% ± 2.9 [92.7–97.5] | 97.0% ± 1.0 | 92.3% ± 3.1 [88.8–{}] |", PP, "/results/finals/14/row/pooled/success_rate/ci95/1", 100.0, 1),
+    c(A, "| PPO, raw obs | 95.7% ± 2.9 [92.7–97.5] | 97.0% ± 1.0 | 92.3% ± 3.1 [88.8–94.8] | {}% ± 3.5 |", PP, "/results/finals/15/row/success_rate/mean", 100.0, 1),
+    c(A, "| PPO, raw obs | 95.7% ± 2.9 [92.7–97.5] | 97.0% ± 1.0 | 92.3% ± 3.1 [88.8–94.8] | 92.0% ± {} |", PP, "/results/finals/15/row/success_rate/std", 100.0, 1),
+    c(A, "2-core Intel Xeon, {} s of", PP, "/evaluation_s", 1.0, 0),
+    c(A, "training rate passes {}% by 205k (seed 2)", PP, "/results/curves/1/training_success/1/values/2", 100.0, 0),
+    c(A, "(seed 2) and {}% by 307k (seed 0) steps", PP, "/results/curves/1/training_success/2/values/0", 100.0, 0),
+    c(A, "(seed 0) steps, and {}% by\n  512k on seed 1;", PP, "/results/curves/1/training_success/4/values/1", 100.0, 0),
+    c(A, "PPO's {}% by 205k (seed 2)", PP, "/results/curves/3/training_success/1/values/2", 100.0, 0),
+    c(A, "{}% by 410k (seed 1)", PP, "/results/curves/3/training_success/3/values/1", 100.0, 0),
+    c(A, "{}% by 512k (seed 0)", PP, "/results/curves/3/training_success/4/values/0", 100.0, 0),
+    c(A, "PPO-GRU is at {}%, 2% and 44% at 615k", PP, "/results/curves/0/training_success/5/values/0", 100.0, 0),
+    c(A, "PPO-GRU is at 8%, {}% and 44% at 615k", PP, "/results/curves/0/training_success/5/values/1", 100.0, 0),
+    c(A, "PPO-GRU is at 8%, 2% and {}% at 615k", PP, "/results/curves/0/training_success/5/values/2", 100.0, 0),
+    c(A, "(scored {}/4/62% on 50", PP, "/results/curves/0/mean_success/5/values/0", 100.0, 0),
+    c(A, "(scored 16/{}/62% on 50", PP, "/results/curves/0/mean_success/5/values/1", 100.0, 0),
+    c(A, "(scored 16/4/{}% on 50", PP, "/results/curves/0/mean_success/5/values/2", 100.0, 0),
+    c(A, "and PPO at {}%, 96%, 98%:", PP, "/results/curves/2/training_success/5/values/0", 100.0, 0),
+    c(A, "and PPO at 22%, {}%, 98%:", PP, "/results/curves/2/training_success/5/values/1", 100.0, 0),
+    c(A, "and PPO at 22%, 96%, {}%:", PP, "/results/curves/2/training_success/5/values/2", 100.0, 0),
+    c(A, "normalised arms 88–{}% time out", PP, "/results/finals/8/failures/timed_out", 100.0, 0),
+    c(A, "std of the bearing falls from {}", PP, "/results/normaliser/0/groups/goal_bearing/std", 1.0, 2),
+    c(A, "  to {} between 102k and 615k steps", PP, "/results/normaliser/1/groups/goal_bearing/std", 1.0, 2),
+    c(A, "(PPO-GRU seed 0; PPO {} → 0.19)", PP, "/results/normaliser/2/groups/goal_bearing/std", 1.0, 2),
+    c(A, "(PPO-GRU seed 0; PPO 0.41 → {})", PP, "/results/normaliser/3/groups/goal_bearing/std", 1.0, 2),
+    c(A, "(raw obs: {} vs 91.0%, 95.7 vs 97.0% on the training task;", PP, "/results/finals/2/row/success_rate/mean", 100.0, 1),
+    c(A, "(raw obs: 91.0 vs {}%, 95.7 vs 97.0% on the training task;", PP, "/results/finals/3/row/success_rate/mean", 100.0, 1),
+    c(A, "(raw obs: 91.0 vs 91.0%, {} vs 97.0% on the training task;", PP, "/results/finals/6/row/success_rate/mean", 100.0, 1),
+    c(A, "(raw obs: 91.0 vs 91.0%, 95.7 vs {}% on the training task;", PP, "/results/finals/7/row/success_rate/mean", 100.0, 1),
+    c(A, "on the training task; {} vs 89.3%, 92.3 vs 92.0%", PP, "/results/finals/10/row/success_rate/mean", 100.0, 1),
+    c(A, "on the training task; 90.3 vs {}%, 92.3 vs 92.0%", PP, "/results/finals/11/row/success_rate/mean", 100.0, 1),
+    c(A, "on the training task; 90.3 vs 89.3%, {} vs 92.0%", PP, "/results/finals/14/row/success_rate/mean", 100.0, 1),
+    c(A, "on the training task; 90.3 vs 89.3%, 92.3 vs {}%", PP, "/results/finals/15/row/success_rate/mean", 100.0, 1),
+    c(A, "(PPO-GRU raw seed 1 at 512k: {}% vs 96%;", PP, "/results/curves/1/mean_success/4/values/1", 100.0, 0),
+    c(A, "(PPO-GRU raw seed 1 at 512k: 50% vs {}%;", PP, "/results/curves/1/sampled_success/4/values/1", 100.0, 0),
+    c(A, "seed 0 at 512k: {}% vs 100%)", PP, "/results/curves/3/mean_success/4/values/0", 100.0, 0),
+    c(A, "seed 0 at 512k: 66% vs {}%)", PP, "/results/curves/3/sampled_success/4/values/0", 100.0, 0),
+    c(A, "catches up by 615k ({}% vs 94%; 94% vs 96%)", PP, "/results/curves/1/mean_success/5/values/1", 100.0, 0),
+    c(A, "catches up by 615k (86% vs {}%; 94% vs 96%)", PP, "/results/curves/1/sampled_success/5/values/1", 100.0, 0),
+    c(A, "catches up by 615k (86% vs 94%; {}% vs 96%)", PP, "/results/curves/3/mean_success/5/values/0", 100.0, 0),
+    c(A, "catches up by 615k (86% vs 94%; 94% vs {}%)", PP, "/results/curves/3/sampled_success/5/values/0", 100.0, 0),
+    c(A, "collisions with movers ({}% of its", PP, "/results/finals/6/failures/collided", 100.0, 0),
+    c(A, "failures on the training task, {}% on Table 6)", PP, "/results/finals/14/failures/collided", 100.0, 0),
+    c(A, "mostly timeouts ({}%/69%)", PP, "/results/finals/2/failures/timed_out", 100.0, 0),
+    c(A, "mostly timeouts (74%/{}%)", PP, "/results/finals/10/failures/timed_out", 100.0, 0),
+    c(A, "(on the training task {}% of their steps idle", PP, "/results/finals/2/failures/idle_share", 100.0, 0),
+    c(A, "(training rate {}–98%, scored 86–100%)", PP, "/results/curves/1/training_success/5/values/2", 100.0, 0),
+    c(A, "(training rate 88–{}%, scored 86–100%)", PP, "/results/curves/3/training_success/5/values/1", 100.0, 0),
+    c(A, "(training rate 88–98%, scored {}–100%)", PP, "/results/curves/1/mean_success/5/values/1", 100.0, 0),
+    c(A, "(training rate 88–98%, scored 86–{}%)", PP, "/results/curves/3/mean_success/5/values/1", 100.0, 0),
+];
+
+fn read(root: &Path, file: &str) -> String {
+    std::fs::read_to_string(root.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"))
+}
+
+#[test]
+fn the_numbers_the_docs_quote_are_the_published_summaries() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut docs: BTreeMap<&str, String> = BTreeMap::new();
+    let mut summaries: BTreeMap<&str, Value> = BTreeMap::new();
+    let mut failures = Vec::new();
+    for check in CHECKS {
+        assert_eq!(
+            check.text.matches("{}").count(),
+            1,
+            "{}: `{}` must hold one {{}}",
+            check.doc,
+            check.text
+        );
+        let doc = docs
+            .entry(check.doc)
+            .or_insert_with(|| read(&root, check.doc));
+        let summary = summaries.entry(check.summary).or_insert_with(|| {
+            serde_json::from_str::<Value>(&read(&root, check.summary))
+                .unwrap_or_else(|e| panic!("{}: {e}", check.summary))
+        });
+        let Some(value) = summary.pointer(check.pointer).and_then(Value::as_f64) else {
+            failures.push(format!(
+                "{}: `{}`: {} holds no number at {}",
+                check.doc, check.text, check.summary, check.pointer
+            ));
+            continue;
+        };
+        let number = format!("{:.*}", check.decimals, value * check.scale);
+        let expected = check.text.replacen("{}", &number, 1);
+        if !doc.contains(&expected) {
+            failures.push(format!(
+                "{}: no `{}`: {} {} now holds {} (× {}, {} decimals: {})",
+                check.doc,
+                expected,
+                check.summary,
+                check.pointer,
+                value,
+                check.scale,
+                check.decimals,
+                number
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} numbers quoted in the docs differ from the published summaries:\n{}",
+        failures.len(),
+        CHECKS.len(),
+        failures.join("\n")
+    );
+}
