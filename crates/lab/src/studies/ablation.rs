@@ -433,11 +433,15 @@ fn per_seed_table(rows: &[Row]) -> String {
             vec![
                 r.planner.clone(),
                 rates.join(", "),
-                format!(
-                    "[{:.1}–{:.1}]",
-                    100.0 * r.success_rate.ci95.0,
-                    100.0 * r.success_rate.ci95.1
-                ),
+                if r.runs.len() > 1 {
+                    format!(
+                        "[{:.1}–{:.1}]",
+                        100.0 * r.success_rate.ci95.0,
+                        100.0 * r.success_rate.ci95.1
+                    )
+                } else {
+                    "— (one run)".into()
+                },
                 r.iqm.map_or("— (fewer than 4 seeds)".into(), |q| {
                     format!("{:.1}%", 100.0 * q)
                 }),
