@@ -13,6 +13,7 @@ use crate::report::{Outputs, Verdict, md_verdicts};
 use crate::settings::Grid;
 use crate::stats::{Comparison, Row, seed_interval, success_bars};
 use omninav_baselines::{MoverModel, MppiConfig};
+use omninav_env::OmniWheelConfig;
 use omninav_plot as plot;
 use omninav_world::Part;
 use serde::{Deserialize, Serialize};
@@ -221,23 +222,11 @@ fn e2b_nonconvex(
 ) -> anyhow::Result<Vec<Row>> {
     let env = ctx.env(&sec.nonconvex_env)?;
     let seeds = ctx.seeds(sec.nonconvex_episodes);
-    let mut e2b_rows = Vec::new();
     let mut csv = EpisodesCsv::default();
     let classical = [(apf, "apf"), (astar, "astar"), (dwa, "dwa")]
         .into_iter()
         .chain(rivals.iter().map(|(p, k)| (p, *k)));
-    for (p, key) in classical {
-        let runs = Run::planner(p, format!("e2b-{key}"));
-        e2b_rows.push(
-            ctx.row(&out.dir, &p.name(), &runs, &env, &seeds, &mut csv)?
-                .0,
-        );
-    }
-    let runs = Run::policies(gru, |s| format!("e2b-ppo-gru-seed{s}"));
-    e2b_rows.push(
-        ctx.row(&out.dir, "PPO-GRU", &runs, &env, &seeds, &mut csv)?
-            .0,
-    );
+    let e2b_rows = rows_of(ctx, out, "e2b", classical, gru, &env, &seeds, &mut csv)?;
     out.text("e2b_episodes.csv", csv.text())?;
     let bars = success_bars(&e2b_rows, |name| {
         PAPER_E2B.iter().find(|p| p.0 == name).map(|p| p.1)
@@ -314,8 +303,32 @@ fn fig13_map50(
     Ok(e2c)
 }
 
-/// E2c over `map_episodes` scenes of the map's generator: the rows of A*, DWA, PPO-GRU
-/// and the rivals, in that order.
+/// The rows of the classical planners (each with the slug its records are cached under),
+/// then PPO-GRU's, on `env`'s `seeds`; every record into `csv`. Cache keys
+/// `<prefix>-<slug>` and `<prefix>-ppo-gru-seed<k>`.
+#[allow(clippy::too_many_arguments)]
+fn rows_of<'a>(
+    ctx: &Ctx,
+    out: &Outputs,
+    prefix: &str,
+    classical: impl Iterator<Item = (&'a Planner, &'a str)>,
+    gru: &[Trained],
+    env: &OmniWheelConfig,
+    seeds: &[u64],
+    csv: &mut EpisodesCsv,
+) -> anyhow::Result<Vec<Row>> {
+    let mut rows = Vec::new();
+    for (p, key) in classical {
+        let runs = Run::planner(p, format!("{prefix}-{key}"));
+        rows.push(ctx.row(&out.dir, &p.name(), &runs, env, seeds, csv)?.0);
+    }
+    let runs = Run::policies(gru, |s| format!("{prefix}-ppo-gru-seed{s}"));
+    rows.push(ctx.row(&out.dir, "PPO-GRU", &runs, env, seeds, csv)?.0);
+    Ok(rows)
+}
+
+/// E2c over `map_episodes` scenes of the map's generator: the rows of A*, DWA, the
+/// rivals and PPO-GRU.
 fn e2c_scenes(
     ctx: &Ctx,
     sec: &CompareBaselines,
@@ -327,27 +340,10 @@ fn e2c_scenes(
     let env = ctx.env(&sec.map_env)?;
     let seeds: Vec<u64> = (0..sec.map_episodes).map(|k| sec.map_seed + k).collect();
     let mut csv = EpisodesCsv::default();
-    let mut rows = Vec::new();
-    let classical = [(astar, "astar"), (dwa, "dwa")];
-    for (p, key) in classical {
-        let runs = Run::planner(p, format!("e2c-{key}"));
-        rows.push(
-            ctx.row(&out.dir, &p.name(), &runs, &env, &seeds, &mut csv)?
-                .0,
-        );
-    }
-    let runs = Run::policies(gru, |s| format!("e2c-ppo-gru-seed{s}"));
-    rows.push(
-        ctx.row(&out.dir, "PPO-GRU", &runs, &env, &seeds, &mut csv)?
-            .0,
-    );
-    for (p, key) in rivals {
-        let runs = Run::planner(p, format!("e2c-{key}"));
-        rows.push(
-            ctx.row(&out.dir, &p.name(), &runs, &env, &seeds, &mut csv)?
-                .0,
-        );
-    }
+    let classical = [(astar, "astar"), (dwa, "dwa")]
+        .into_iter()
+        .chain(rivals.iter().map(|(p, k)| (p, *k)));
+    let rows = rows_of(ctx, out, "e2c", classical, gru, &env, &seeds, &mut csv)?;
     out.text("e2c_episodes.csv", csv.text())?;
     Ok(rows)
 }
@@ -769,8 +765,8 @@ fn ends_in_trap(e: &Episode) -> bool {
 }
 
 /// The paper's claims of E2a–E2d. `e2a` is APF, PPO-GRU (one per training seed), A*,
-/// DWA; `e2c` the rows of A*, DWA, PPO-GRU over E2c's scenes; each speed's rows are DWA
-/// then PPO-GRU.
+/// DWA; `e2c` the rows over E2c's scenes (A*, DWA and PPO-GRU found by name); each
+/// speed's rows are DWA then PPO-GRU.
 fn verdicts(e2a: &[Episode], e2b: &[Row], e2c: &[Row], speeds: &[(f32, Vec<Row>)]) -> Vec<Verdict> {
     let outcome = |e: &Episode| {
         let c = e.record.collisions;
@@ -836,7 +832,8 @@ fn verdicts(e2a: &[Episode], e2b: &[Row], e2c: &[Row], speeds: &[(f32, Vec<Row>)
         })
     };
     let success = |r: &Row| (r.success_rate.mean, r.seed_ci95.0, r.seed_ci95.1);
-    let (astar_c, dwa_c, gru_c) = (e2c.first(), e2c.get(1), e2c.get(2));
+    let named = |name: &str| e2c.iter().find(|r| r.planner == name);
+    let (astar_c, dwa_c, gru_c) = (named("A*"), named("DWA"), named("PPO-GRU"));
     let astar_collides = astar_c.map_or((f64::NAN, 0.0, 0.0), collision_share);
     let dwa_s = dwa_c.map_or((f64::NAN, 0.0, 0.0), success);
     let gru_s = gru_c.map_or((f64::NAN, 0.0, 0.0), success);
@@ -1003,5 +1000,17 @@ mod tests {
             p.y.abs() < m.radius + 1.0,
             "disc at {p} when the robot arrives"
         );
+    }
+
+    #[test]
+    fn apf_is_caught_inside_the_u_and_a_planner_that_gets_round_is_not() {
+        use crate::episodes::Episode;
+        use crate::planner::Planner;
+        let u = env("u-trap");
+        let record = |p: Planner| Episode::record(&p, &u, 0, Default::default()).unwrap();
+        let apf = record(Planner::Apf(Default::default()));
+        assert!(!apf.record.success && super::ends_in_trap(&apf));
+        let astar = record(Planner::AStar(Default::default()));
+        assert!(astar.record.success && !super::ends_in_trap(&astar));
     }
 }
