@@ -13,13 +13,6 @@ use std::path::{Path, PathBuf};
 /// (summary folder under docs/results, file) published before issue 29, with the command
 /// that republishes it.
 const STALE: &[(&str, &str)] = &[
-    // `cargo xtask reproduce --profile paper --publish docs/results/paper`
-    ("paper/ablation", "e1a_training_curves.csv"),
-    ("paper/ablation", "e1c_episodes.csv"),
-    ("paper/compare-baselines", "e2b_episodes.csv"),
-    ("paper/compare-baselines", "e2d_episodes.csv"),
-    ("paper/dynamic-test", "e3_episodes.csv"),
-    ("paper/sweep-friction-inertia", "e4a_episodes.csv"),
     // `cargo xtask protocol-study --profile paper` (its policies are not shipped: the
     // study trains them, about 3 hours on 2 cores)
     ("paper/protocol-study", "final_episodes.csv"),

@@ -215,6 +215,31 @@ pub fn lag_at_peak(command: &[f64], actual: &[f64], dt: f64, max_lag: usize) -> 
         .map(|(lag, _)| lag as f64 * dt)
 }
 
+/// The time constant (s) of the first-order lag that best maps `command` to `actual`:
+/// the least-squares `k` of `actual[t] − actual[t−1] = k · (command[t] − actual[t−1])`,
+/// as `dt / k`. Unlike the cross-covariance peak, it does not read 0 when the command
+/// changes step to step (a first-order filter's impulse response peaks at lag 0). `None`
+/// when the command barely varies or the fit finds no lag (`k ≤ 0`).
+pub fn first_order_tau(command: &[f64], actual: &[f64], dt: f64) -> Option<f64> {
+    let n = command.len().min(actual.len());
+    if n < 3 {
+        return None;
+    }
+    let mc = command[..n].iter().sum::<f64>() / n as f64;
+    let sd = (command[..n].iter().map(|c| (c - mc).powi(2)).sum::<f64>() / n as f64).sqrt();
+    if sd < 1e-3 {
+        return None;
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for t in 1..n {
+        let gap = command[t] - actual[t - 1];
+        num += (actual[t] - actual[t - 1]) * gap;
+        den += gap * gap;
+    }
+    let k = num / den;
+    (den > 0.0 && k > 0.0).then(|| dt / k)
+}
+
 /// Interquartile mean, rliable's IQM: the mean of what is left after dropping
 /// ⌊n/4⌋ values at each end (scipy's `trim_mean(x, 0.25)`).
 pub fn iqm(values: &[f64]) -> f64 {
@@ -845,5 +870,26 @@ mod tests {
         assert_eq!(lag_at_peak(&command, &command, dt, 30), Some(0.0));
         // A constant command says nothing.
         assert_eq!(lag_at_peak(&[1.0; 50], &[1.0; 50], dt, 10), None);
+        // The fitted time constant recovers τ, also under a command that changes every
+        // step, where the peak reads 0; with no filter it is one step.
+        let mut x = 0x2545_f491u64;
+        let jumpy: Vec<f64> = (0..400)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                (x % 1000) as f64 / 500.0 - 1.0
+            })
+            .collect();
+        let mut filtered = vec![0.0; jumpy.len()];
+        for t in 1..jumpy.len() {
+            filtered[t] = filtered[t - 1] + dt / tau * (jumpy[t] - filtered[t - 1]);
+        }
+        assert_eq!(lag_at_peak(&jumpy, &filtered, dt, 30), Some(0.0));
+        let fit = first_order_tau(&jumpy, &filtered, dt).unwrap();
+        assert!((fit - tau).abs() < 1e-9, "{fit}");
+        let none = first_order_tau(&jumpy, &jumpy, dt).unwrap();
+        assert!((none - dt).abs() < 1e-9, "{none}");
+        assert_eq!(first_order_tau(&[1.0; 50], &[1.0; 50], dt), None);
     }
 }

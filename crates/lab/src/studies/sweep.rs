@@ -9,7 +9,7 @@ use crate::planner::Trained;
 use crate::policies::Agent;
 use crate::report::{Outputs, Verdict, md_verdicts};
 use crate::settings::Grid;
-use crate::stats::{Count, lag_at_peak, slope_interval};
+use crate::stats::{Count, first_order_tau, lag_at_peak, slope_interval};
 use omninav_env::OmniWheelConfig;
 use omninav_env::harness::TrajectoryStep;
 use omninav_plot as plot;
@@ -71,6 +71,8 @@ pub fn run(ctx: &Ctx, sec: &SweepFrictionInertia) -> anyhow::Result<()> {
         "verdicts": verdicts,
         "e4a": { "taus": taus, "mus": mus, "episodes_per_cell": sec.episodes,
                  "success_rate": values, "cells": cells,
+                 "trend": { "slope_per_s": claims.slope, "slope_ci95": claims.slope_ci },
+                 "near_worst": claims.near_worst.iter().map(|&(iy, ix)| json!({ "mu": mus[iy], "tau": taus[ix] })).collect::<Vec<_>>(),
                  "paper": { "good_region": [0.77, 0.84], "over_tau": [0.84, 0.75], "worst": { "success_rate": 0.63, "mu": 0.2, "tau": 0.45 } } },
         "e4b": { "episode": e.json(), "tracking_error": lag, "mu": tenv.realism.mu, "tau": tenv.realism.tau_linear },
     });
@@ -274,13 +276,10 @@ fn fig19_success_heatmap(
         });
     let pad = ((hi - lo) * 0.05).max(0.005);
     let heat = plot::Heatmap {
+        // The colour bar gives the range; the title says what a cell is.
         title: format!(
-            "E4a (Fig. 19): PPO-GRU success, mean over {} training seeds of {} episodes per cell \
-             (colours span {:.0}-{:.0}%)",
-            grid.seeds,
-            sec.episodes,
-            100.0 * lo,
-            100.0 * hi
+            "E4a (Fig. 19): PPO-GRU success, mean of {} seeds x {} episodes",
+            grid.seeds, sec.episodes
         ),
         x_label: "inertia lag tau (s)".into(),
         y_label: "friction coefficient mu".into(),
@@ -322,6 +321,9 @@ fn e4b_slippery_episode(
             let max_lag = ((4.0 * tau as f64 / dt).ceil() as usize).max(5);
             lag_at_peak(&series(cmd), &series(act), dt, max_lag)
         };
+    let fit = |cmd: &dyn Fn(&TrajectoryStep) -> f32, act: &dyn Fn(&TrajectoryStep) -> f32| {
+        first_order_tau(&series(cmd), &series(act), dt)
+    };
     let (tl, ta) = (env.realism.tau_linear, env.realism.tau_angular);
     let lag = json!({
         "rms_vx": rms(e.steps.iter().map(|s| s.command.vx - s.velocity.vx)),
@@ -330,6 +332,9 @@ fn e4b_slippery_episode(
         "lag_vx_s": delay(tl, &|s| s.command.vx, &|s| s.velocity.vx),
         "lag_vy_s": delay(tl, &|s| s.command.vy, &|s| s.velocity.vy),
         "lag_omega_s": delay(ta, &|s| s.command.omega, &|s| s.velocity.omega),
+        "tau_fit_vx_s": fit(&|s| s.command.vx, &|s| s.velocity.vx),
+        "tau_fit_vy_s": fit(&|s| s.command.vy, &|s| s.velocity.vy),
+        "tau_fit_omega_s": fit(&|s| s.command.omega, &|s| s.velocity.omega),
         "tau_linear_s": tl,
         "tau_angular_s": ta,
     });
@@ -450,9 +455,9 @@ fn verdicts(grid: &SuccessGrid, claims: &Claims, slippery: &Slippery) -> Vec<Ver
         ),
         Verdict::new(
             "E4b",
-            "on the slippery floor the actual velocity lags the command (by at least τ/2 at \
-             the cross-covariance peak, in each of v_x, v_y and ω whose command varies), and \
-             the run still succeeds",
+            "on the slippery floor the actual velocity lags the command (the time constant of \
+             the best first-order fit of actual to command at least τ/2, in each of v_x, v_y \
+             and ω whose command varies), and the run still succeeds",
             "smooth path, actual lags command",
             format!(
                 "{}; {lags_text}",
@@ -467,34 +472,43 @@ fn verdicts(grid: &SuccessGrid, claims: &Claims, slippery: &Slippery) -> Vec<Ver
     ]
 }
 
-/// Whether every quantity whose command varies lags it by at least half its time
-/// constant, and the lags as text.
+/// Whether every quantity whose command varies lags it by at least half its filter's
+/// time constant, read as the time constant of the best first-order fit; the lags as
+/// text (the fit, and the cross-covariance peak beside it).
 fn lags_verdict(lag: &Value) -> (bool, String) {
     let (tl, ta) = (
         lag["tau_linear_s"].as_f64().unwrap_or(f64::NAN),
         lag["tau_angular_s"].as_f64().unwrap_or(f64::NAN),
     );
-    let read: Vec<(&str, Option<f64>, f64)> = [
-        ("v_x", "lag_vx_s", tl),
-        ("v_y", "lag_vy_s", tl),
-        ("ω", "lag_omega_s", ta),
-    ]
-    .into_iter()
-    .map(|(name, key, tau)| (name, lag[key].as_f64(), tau))
-    .collect();
-    let measured: Vec<&(&str, Option<f64>, f64)> = read.iter().filter(|r| r.1.is_some()).collect();
+    let read: Vec<(&str, Option<f64>, Option<f64>, f64)> =
+        [("v_x", "vx", tl), ("v_y", "vy", tl), ("ω", "omega", ta)]
+            .into_iter()
+            .map(|(name, key, tau)| {
+                (
+                    name,
+                    lag[format!("tau_fit_{key}_s")].as_f64(),
+                    lag[format!("lag_{key}_s")].as_f64(),
+                    tau,
+                )
+            })
+            .collect();
+    let measured: Vec<_> = read.iter().filter(|r| r.1.is_some()).collect();
     let holds = !measured.is_empty()
         && measured
             .iter()
-            .all(|(_, l, tau)| l.is_some_and(|l| l >= tau / 2.0 - 1e-9));
+            .all(|(_, fit, _, tau)| fit.is_some_and(|f| f >= tau / 2.0 - 1e-9));
     let text = read
         .iter()
-        .map(|(name, l, tau)| match l {
-            Some(l) => format!("{name} lags {l:.1} s (τ = {tau:.2} s)"),
-            None => format!("{name}: command constant, no lag read"),
+        .map(|(name, fit, peak, tau)| match fit {
+            Some(f) => format!(
+                "{name} lags with a fitted τ of {f:.2} s (filter τ = {tau:.2} s; cross-covariance \
+                 peak at {})",
+                peak.map_or("—".into(), |p| format!("{p:.1} s"))
+            ),
+            None => format!("{name}: command constant or no lag fitted"),
         })
         .collect::<Vec<_>>()
-        .join(", ");
+        .join("; ");
     (holds, text)
 }
 
@@ -557,7 +571,8 @@ fn e4b_report(slippery: &Slippery) -> String {
             "targets",
             "path (m)",
             "RMS cmd − actual v_x, v_y (m/s), ω (rad/s)",
-            "delay at the cross-covariance peak v_x, v_y, ω (s)",
+            "fitted first-order τ v_x, v_y, ω (s)",
+            "cross-covariance peak v_x, v_y, ω (s)",
         ],
         &[vec![
             if e.record.success { "yes" } else { "no" }.into(),
@@ -570,15 +585,21 @@ fn e4b_report(slippery: &Slippery) -> String {
                 lag["rms_vy"].as_f64().unwrap_or(f64::NAN),
                 lag["rms_omega"].as_f64().unwrap_or(f64::NAN)
             ),
+            ["tau_fit_vx_s", "tau_fit_vy_s", "tau_fit_omega_s"]
+                .map(|k| lag[k].as_f64().map_or("—".into(), |l| format!("{l:.2}")))
+                .join(", "),
             ["lag_vx_s", "lag_vy_s", "lag_omega_s"]
                 .map(|k| lag[k].as_f64().map_or("—".into(), |l| format!("{l:.1}")))
                 .join(", "),
         ]],
     ));
     s.push_str(
-        "Paper: a smooth path; the actual speed lags the command. The delay is the lag (up to \
-         four time constants) at which the actual value's cross-covariance with the command \
-         peaks; the claim asks for at least τ/2 in each quantity whose command varies.\n\n",
+        "Paper: a smooth path; the actual speed lags the command. The fitted τ is the time \
+         constant of the first-order lag that best maps the command to the actual value \
+         (least squares of each step's change against command − actual); the claim asks for at \
+         least τ/2 in each quantity whose command varies. The cross-covariance peak (up to four \
+         time constants) is shown beside it: it reads 0 for a command that changes every step, \
+         since a first-order filter's impulse response peaks at lag 0.\n\n",
     );
     s.push_str(&md_figure(
         "fig20_slippery_trajectory",
@@ -599,12 +620,12 @@ mod tests {
     #[test]
     fn e4b_fails_when_the_actual_velocity_does_not_lag() {
         let lag = |vx: Option<f64>, vy: Option<f64>, w: Option<f64>| {
-            json!({ "lag_vx_s": vx, "lag_vy_s": vy, "lag_omega_s": w,
-                    "tau_linear_s": 0.4, "tau_angular_s": 0.4 })
+            json!({ "tau_fit_vx_s": vx, "tau_fit_vy_s": vy, "tau_fit_omega_s": w,
+                    "lag_vx_s": 0.0, "tau_linear_s": 0.4, "tau_angular_s": 0.4 })
         };
         assert!(lags_verdict(&lag(Some(0.3), Some(0.2), Some(0.4))).0);
-        // No delay in v_y: the filters did nothing there.
-        let (holds, text) = lags_verdict(&lag(Some(0.3), Some(0.0), Some(0.4)));
+        // One step's worth in v_y: the filters did nothing there.
+        let (holds, text) = lags_verdict(&lag(Some(0.3), Some(0.1), Some(0.4)));
         assert!(!holds, "{text}");
         // A constant command is not judged, but nothing measured is no evidence.
         assert!(lags_verdict(&lag(Some(0.3), None, Some(0.3))).0);
