@@ -145,12 +145,19 @@ impl Ctx {
     }
 
     /// Whether every episode of `env` is the same episode whatever its seed: a fixed
-    /// layout, driven by mean actions (the planners are deterministic), with no slip
-    /// noise.
+    /// layout, driven by mean actions (the planners are deterministic), with none of
+    /// what the episode seed draws: no slip noise, no randomised τ or μ, no sector
+    /// dropout.
     pub fn deterministic(&self, env: &OmniWheelConfig) -> bool {
+        let r = &env.realism;
+        let seeded_physics = r.enabled
+            && (r.slip_sigma.iter().any(|&s| s != 0.0)
+                || r.tau_range.is_some()
+                || r.mu_range.is_some());
         matches!(env.scenario, omninav_env::ScenarioSource::Fixed(_))
             && self.settings.policy_actions == ActionMode::Mean
-            && (!env.realism.enabled || env.realism.slip_sigma.iter().all(|&s| s == 0.0))
+            && !seeded_physics
+            && env.observation.dropout == 0.0
     }
 
     /// Episode seeds `first_seed .. first_seed + n`, the same for every planner.
