@@ -90,6 +90,16 @@ pub const RESAMPLES: usize = 4000;
 /// (integer draws only, no floating point in the sampling).
 const BOOTSTRAP_SEED: u64 = 0x5eed_b007;
 
+/// One run's rate after drawing its episodes with replacement (the hits counted first,
+/// so a draw below `hits` is a hit).
+fn resampled_rate(run: Count, rng: &mut ChaCha8Rng) -> f64 {
+    let n = run.episodes.max(1);
+    let hits = (0..run.episodes)
+        .filter(|_| rng.random_range(0..n) < run.hits)
+        .count();
+    hits as f64 / n as f64
+}
+
 /// One two-stage draw of the mean success rate over runs: `runs.len()` runs drawn with
 /// replacement, then each drawn run's episodes drawn with replacement.
 fn draw(runs: &[Count], rng: &mut ChaCha8Rng) -> f64 {
@@ -97,11 +107,7 @@ fn draw(runs: &[Count], rng: &mut ChaCha8Rng) -> f64 {
     let mut total = 0.0;
     for _ in 0..k {
         let run = runs[rng.random_range(0..k)];
-        let n = run.episodes.max(1);
-        let hits = (0..run.episodes)
-            .filter(|_| rng.random_range(0..n) < run.hits)
-            .count();
-        total += hits as f64 / n as f64;
+        total += resampled_rate(run, rng);
     }
     total / k as f64
 }
@@ -173,20 +179,20 @@ pub fn slope_interval(x: &[f64], cells: &[Vec<Vec<Count>>]) -> (f64, (f64, f64))
         .map(|_| {
             let seeds: Vec<usize> = (0..k).map(|_| rng.random_range(0..k)).collect();
             let ys: Vec<f64> = (0..x.len())
-                .map(|j| {
-                    mean_at(j, &seeds, &mut |c: Count| {
-                        let n = c.episodes.max(1);
-                        let hits = (0..c.episodes)
-                            .filter(|_| rng.random_range(0..n) < c.hits)
-                            .count();
-                        hits as f64 / n as f64
-                    })
-                })
+                .map(|j| mean_at(j, &seeds, &mut |c: Count| resampled_rate(c, &mut rng)))
                 .collect();
             slope(x, &ys)
         })
         .collect();
     (slope(x, &point), percentiles(draws))
+}
+
+/// Whether the first `n` values of a command vary by less than `1e-3` of their units
+/// (standard deviation): too little for any lag to be read from them.
+fn barely_varies(command: &[f64], n: usize) -> bool {
+    let mean = command[..n].iter().sum::<f64>() / n as f64;
+    let var = command[..n].iter().map(|c| (c - mean).powi(2)).sum::<f64>() / n as f64;
+    var.sqrt() < 1e-3
 }
 
 /// The delay (s) at which `actual` best follows `command`: the lag in `0..=max_lag`
@@ -197,12 +203,11 @@ pub fn lag_at_peak(command: &[f64], actual: &[f64], dt: f64, max_lag: usize) -> 
     if n < 2 {
         return None;
     }
-    let mean = |v: &[f64]| v[..n].iter().sum::<f64>() / n as f64;
-    let (mc, ma) = (mean(command), mean(actual));
-    let var = command[..n].iter().map(|c| (c - mc).powi(2)).sum::<f64>() / n as f64;
-    if var.sqrt() < 1e-3 {
+    if barely_varies(command, n) {
         return None;
     }
+    let mean = |v: &[f64]| v[..n].iter().sum::<f64>() / n as f64;
+    let (mc, ma) = (mean(command), mean(actual));
     (0..=max_lag.min(n - 1))
         .map(|lag| {
             let cov: f64 = (0..n - lag)
@@ -225,9 +230,7 @@ pub fn first_order_tau(command: &[f64], actual: &[f64], dt: f64) -> Option<f64> 
     if n < 3 {
         return None;
     }
-    let mc = command[..n].iter().sum::<f64>() / n as f64;
-    let sd = (command[..n].iter().map(|c| (c - mc).powi(2)).sum::<f64>() / n as f64).sqrt();
-    if sd < 1e-3 {
+    if barely_varies(command, n) {
         return None;
     }
     let (mut num, mut den) = (0.0, 0.0);
@@ -442,12 +445,10 @@ impl Row {
         let spread =
             |f: &dyn Fn(&Summary) -> f64| Spread::of(&per.iter().map(f).collect::<Vec<_>>());
         let all: Vec<EpisodeRecord> = runs.iter().flatten().cloned().collect();
-        let counts: Vec<Count> = runs.iter().map(|r| Count::of(r, |e| e.success)).collect();
-        let rates: Vec<f64> = counts.iter().map(|c| c.rate()).collect();
         Self {
-            seed_ci95: seed_interval(&counts),
-            iqm: (counts.len() >= IQM_MIN_RUNS).then(|| iqm(&rates)),
-            runs: counts,
+            seed_ci95: nan_pair(),
+            iqm: None,
+            runs: runs.iter().map(|r| Count::of(r, |e| e.success)).collect(),
             collided: runs
                 .iter()
                 .map(|r| Count::of(r, |e| e.collisions > 0))
@@ -464,6 +465,7 @@ impl Row {
             pooled: Summary::of(planner, &all),
             failures: Failures::of(&all).kinds,
         }
+        .rejudged()
     }
 
     /// A row of a deterministic scene: the first episode of each run stands for the run
@@ -553,8 +555,9 @@ impl Row {
             .collect()
     }
 
-    /// The row as read from a published summary, its seed-aware interval and IQM
-    /// recomputed (a row published before they were recorded lacks them).
+    /// The row with its seed-aware interval and IQM computed from its counts: how
+    /// [`Row::of`] fills them, and how a row read from a summary published before they
+    /// were recorded gets them.
     pub fn rejudged(mut self) -> Self {
         let counts = self.counts();
         let rates: Vec<f64> = counts.iter().map(|c| c.rate()).collect();
