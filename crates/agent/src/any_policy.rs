@@ -6,7 +6,7 @@
 
 use crate::checkpoint::{TrainError, read_state};
 use crate::config::{PolicyKind, TrainConfig};
-use crate::controller::{ActionMode, PolicyController};
+use crate::controller::{ActionMode, HostView, PolicyController};
 use crate::policy::{BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic};
 use crate::train::{EpisodeOutcome, Trainer, UpdateMetrics};
 use burn::tensor::Device;
@@ -190,6 +190,11 @@ impl AnyController {
     /// Call at the start of every episode.
     pub fn reset(&mut self) {
         each!(self, c => c.reset())
+    }
+
+    /// The policy's arithmetic as data ([`PolicyController::host`]).
+    pub fn host(&self) -> HostView<'_> {
+        each!(self, c => c.host())
     }
 }
 

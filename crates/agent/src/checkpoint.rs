@@ -95,6 +95,22 @@ pub(crate) fn ck_err(path: &Path, e: impl std::fmt::Display) -> TrainError {
     }
 }
 
+/// 64-bit FNV-1a: enough to tell two sets of weights apart, with no dependency.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// The name a policy's weights go by in caches and exported models: [`fnv1a`] of its
+/// [`MODEL_FILE`], in hex. burn writes a random id per parameter into the file, so the
+/// same weights trained twice hash differently.
+pub fn model_hash(dir: &Path) -> Result<String, TrainError> {
+    let path = dir.join(MODEL_FILE);
+    let bytes = std::fs::read(&path).map_err(|e| ck_err(&path, e))?;
+    Ok(format!("{:016x}", fnv1a(&bytes)))
+}
+
 /// The folder holding the newest complete checkpoint saved as `dir`: `dir` itself, or
 /// the previous checkpoint if a save was interrupted between its two renames.
 pub fn checkpoint_to_read(dir: &Path) -> PathBuf {

@@ -183,6 +183,25 @@ impl<P: ActorCritic> PolicyController<P> {
     pub fn model(&self) -> &P {
         &self.model
     }
+
+    /// What the policy computes, as data: the engine's network, its flat parameters (in
+    /// the network's [`crate::host::Layout`]) and the frozen observation normaliser. An
+    /// exporter writes the same arithmetic from these.
+    pub fn host(&self) -> HostView<'_> {
+        HostView {
+            net: &self.net,
+            params: &self.params,
+            obs_norm: &self.obs_norm,
+        }
+    }
+}
+
+/// A trained policy's arithmetic, borrowed from its controller ([`PolicyController::host`]).
+#[derive(Clone, Copy, Debug)]
+pub struct HostView<'a> {
+    pub net: &'a HostNet,
+    pub params: &'a [f32],
+    pub obs_norm: &'a ObsNormalizer,
 }
 
 impl<P: BuildPolicy> PolicyController<P> {

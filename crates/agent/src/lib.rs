@@ -39,6 +39,6 @@ pub use any_policy::{AnyController, AnyPolicy, AnyTrainer};
 pub use backend::Backend;
 pub use checkpoint::{CheckpointState, TrainError, read_state};
 pub use config::{Activation, PolicyConfig, PolicyKind, PpoConfig, TrainConfig};
-pub use controller::{ActionMode, PolicyController};
+pub use controller::{ActionMode, HostView, PolicyController};
 pub use policy::{ActorCritic, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic};
 pub use train::{EpisodeOutcome, Trainer, UpdateMetrics};

@@ -3,7 +3,6 @@
 //! experiment share.
 
 use crate::progress::Task;
-use anyhow::Context;
 use omninav_agent::checkpoint;
 use omninav_agent::{ActionMode, AnyController, Backend, PolicyKind};
 use omninav_baselines::{
@@ -42,16 +41,13 @@ impl PolicyRef {
     pub fn open(dir: &Path, name: Option<&str>) -> anyhow::Result<Self> {
         let dir = checkpoint::checkpoint_to_read(dir);
         let state = checkpoint::read_state(&dir)?;
-        let weights = dir.join(checkpoint::MODEL_FILE);
-        let bytes =
-            std::fs::read(&weights).with_context(|| format!("reading {}", weights.display()))?;
         let policy = &state.config.policy;
         Ok(Self {
             name: name.map(str::to_string).unwrap_or_else(|| policy.label()),
             kind: policy.kind,
             checkpoint: dir,
             steps: state.steps,
-            model_hash: format!("{:016x}", fnv1a(&bytes)),
+            model_hash: checkpoint::model_hash(&dir)?,
             actions: ActionMode::Mean,
         })
     }
@@ -75,13 +71,6 @@ impl Trained {
     pub fn planner(&self) -> Planner {
         Planner::Policy(self.policy.clone())
     }
-}
-
-/// 64-bit FNV-1a: enough to tell two sets of weights apart, with no dependency.
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
-    })
 }
 
 /// A controller described as data: cheap to clone, shareable across threads, and

@@ -1,0 +1,160 @@
+//! What an exported policy promises its caller: the observation it reads (layout,
+//! scaling, frames), the action it gives (units, limits), the control period, its
+//! recurrent state and when to reset it. Written into the model as JSON
+//! (`metadata_props["omninav.contract"]`), so a runtime that knows nothing of omninav
+//! can drive the policy correctly from the file alone.
+
+use omninav_env::{ObservationLayout, OmniWheelConfig};
+use serde::{Deserialize, Serialize};
+
+/// The metadata key holding the [`Contract`] as JSON.
+pub const CONTRACT_KEY: &str = "omninav.contract";
+
+/// The ONNX operator set the graph uses: opset 17 has every operator the graphs need
+/// (GRU and LSTM with `linear_before_reset`, Squeeze/Unsqueeze with axes as inputs,
+/// Clip with bounds as inputs) and is read by onnxruntime, tract, TensorRT and OpenVINO.
+pub const OPSET: i64 = 17;
+/// The ONNX IR version of opset 17.
+pub const IR_VERSION: i64 = 8;
+
+/// The graph's input and output names (Isaac Lab's convention: `(obs, h_in) → (actions,
+/// h_out)`).
+pub mod names {
+    pub const OBS: &str = "obs";
+    pub const H_IN: &str = "h_in";
+    pub const C_IN: &str = "c_in";
+    pub const ACTIONS: &str = "actions";
+    pub const TWIST: &str = "twist";
+    pub const LOG_STD: &str = "log_std";
+    pub const VALUE: &str = "value";
+    pub const H_OUT: &str = "h_out";
+    pub const C_OUT: &str = "c_out";
+}
+
+/// One stretch of the observation vector.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ObsField {
+    pub name: String,
+    pub start: usize,
+    pub len: usize,
+    /// What the values are and how they are scaled.
+    pub meaning: String,
+}
+
+/// The LiDAR behind the sector values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Lidar {
+    pub beams: usize,
+    pub sectors: usize,
+    pub range_m: f32,
+    /// Body-frame angle where sector 0 starts (rad, counter-clockwise from the robot's
+    /// x axis): −π, straight behind.
+    pub first_sector_start_rad: f32,
+    pub sector_width_rad: f32,
+}
+
+/// The action's meaning.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Action {
+    /// `actions`: the Gaussian's mean, in the environment's normalised units; the
+    /// environment clips each to [−1, 1].
+    pub names: Vec<String>,
+    /// `twist = clip(actions, −1, 1) · [linear, linear, angular]`: m/s, m/s, rad/s in the
+    /// body frame (x forward, y left, ω counter-clockwise).
+    pub linear_limit_mps: f32,
+    pub angular_limit_radps: f32,
+}
+
+/// One recurrent state tensor: fed back from `output` to `input` every step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    pub input: String,
+    pub output: String,
+    /// Values per batch row.
+    pub size: usize,
+}
+
+/// Everything a caller needs to drive the exported policy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Contract {
+    /// Bumped when the graph's interface changes.
+    pub format: u32,
+    /// `"mlp"`, `"gru"` or `"lstm"`.
+    pub kind: String,
+    /// The policy's label (e.g. "PPO-GRU-512").
+    pub label: String,
+    /// Environment steps it was trained for.
+    pub steps: u64,
+    pub obs_dim: usize,
+    pub observation: Vec<ObsField>,
+    pub lidar: Lidar,
+    /// The arena diagonal the goal distance is divided by (m), for the policy's own
+    /// environment's first scenario; a generated arena of other bounds has its own.
+    pub arena_diagonal_m: f32,
+    /// Whether the graph standardises the observation itself (`clip((x − μ)/σ, ±c)`,
+    /// the training run's frozen statistics): feed the raw observation either way.
+    pub normaliser_in_graph: bool,
+    pub action: Action,
+    /// The control period: one call per environment step of `dt_s` seconds.
+    pub dt_s: f32,
+    /// The recurrent state, empty for an MLP.
+    pub state: Vec<State>,
+    /// When the state is zeroed.
+    pub reset: String,
+    /// FNV-1a of the checkpoint's `model.bpk`, as omninav's caches name the policy.
+    pub model_hash: String,
+    /// FNV-1a of the run's config (`state.json`'s `config`) and environment (`env.ron`).
+    pub config_hash: String,
+    pub opset: i64,
+    pub producer: String,
+}
+
+impl Contract {
+    /// The observation's stretches for `env`'s layout.
+    pub fn observation_fields(env: &OmniWheelConfig) -> Vec<ObsField> {
+        let layout = ObservationLayout::of(env);
+        let field = |name: &str, start, len, meaning: &str| ObsField {
+            name: name.into(),
+            start,
+            len,
+            meaning: meaning.into(),
+        };
+        let mut fields = vec![
+            field(
+                "goal_distance",
+                ObservationLayout::GOAL_DISTANCE,
+                1,
+                "distance to the current target ÷ the arena diagonal",
+            ),
+            field(
+                "goal_bearing",
+                ObservationLayout::GOAL_BEARING,
+                1,
+                "bearing of the current target in the body frame ÷ π (atan2(y, x), counter-clockwise)",
+            ),
+            field(
+                "lidar_sectors",
+                ObservationLayout::SCAN_START,
+                layout.sectors,
+                "per-sector minimum range ÷ the LiDAR range; sector k covers body angles [−π + k·w, −π + (k+1)·w)",
+            ),
+        ];
+        let v = layout.velocity_start();
+        if env.observation.velocity {
+            fields.push(field(
+                "velocity",
+                v,
+                3,
+                "body velocity (v_x, v_y) ÷ the linear limit and ω ÷ the angular limit",
+            ));
+        } else {
+            fields.push(field(
+                "velocity",
+                v,
+                3,
+                "zeros: the policy was trained without its velocity",
+            ));
+        }
+        fields
+    }
+}
