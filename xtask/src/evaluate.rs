@@ -8,7 +8,7 @@ use omninav_env::OmniWheelConfig;
 use omninav_env::config::load_ron;
 use omninav_env::harness::{EpisodeRecord, Summary};
 use omninav_lab::Progress;
-use omninav_lab::planner::{self, Planner, PolicyRef};
+use omninav_lab::planner::{self, OnnxRef, Planner, PolicyRef};
 use std::path::{Path, PathBuf};
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -23,6 +23,8 @@ pub enum PlannerArg {
     Orca,
     /// A trained policy: give `--checkpoint`.
     Policy,
+    /// An exported policy (`cargo xtask export`) run by tract: give `--model`.
+    Onnx,
 }
 
 #[derive(clap::Args)]
@@ -46,6 +48,9 @@ pub struct EvaluateArgs {
     /// Checkpoint folder of a trained policy (for `--planner policy`).
     #[arg(long)]
     checkpoint: Option<PathBuf>,
+    /// An exported policy.onnx (for `--planner onnx`).
+    #[arg(long)]
+    model: Option<PathBuf>,
     /// How a trained policy acts: its mean action, or actions sampled from its Gaussian
     /// with a generator seeded by each episode's seed.
     #[arg(long, value_enum, default_value = "mean")]
@@ -61,11 +66,12 @@ pub struct EvaluateArgs {
 }
 
 /// The controller `kind` names: a planner with its parameters (`params`, or the paper's
-/// values in `configs/baselines/`), or the policy in `checkpoint`.
+/// values in `configs/baselines/`), the policy of the checkpoint folder `source`, or the
+/// exported policy file `source`.
 pub fn planner_of(
     kind: PlannerArg,
     params: Option<&Path>,
-    checkpoint: Option<&Path>,
+    source: Option<&Path>,
     actions: ActionsArg,
 ) -> anyhow::Result<Planner> {
     let params = |default: &str| {
@@ -79,19 +85,26 @@ pub fn planner_of(
         PlannerArg::Mppi => Planner::Mppi(load_ron(&params("configs/baselines/mppi.ron"))?),
         PlannerArg::Orca => Planner::Orca(load_ron(&params("configs/baselines/orca.ron"))?),
         PlannerArg::Policy => {
-            let dir = checkpoint.context("--planner policy needs --checkpoint DIR")?;
+            let dir = source.context("--planner policy needs --checkpoint DIR")?;
             Planner::Policy(PolicyRef::open(dir, None)?.with_actions(actions.into()))
+        }
+        PlannerArg::Onnx => {
+            let model = source.context("--planner onnx needs --model policy.onnx")?;
+            anyhow::ensure!(
+                matches!(actions, ActionsArg::Mean),
+                "an exported policy is scored with its mean action"
+            );
+            Planner::Onnx(OnnxRef::open(model)?)
         }
     })
 }
 
 fn planner(args: &EvaluateArgs) -> anyhow::Result<Planner> {
-    planner_of(
-        args.planner,
-        args.params.as_deref(),
-        args.checkpoint.as_deref(),
-        args.actions,
-    )
+    let source = match args.planner {
+        PlannerArg::Onnx => args.model.as_deref(),
+        _ => args.checkpoint.as_deref(),
+    };
+    planner_of(args.planner, args.params.as_deref(), source, args.actions)
 }
 
 pub fn run(args: &EvaluateArgs) -> anyhow::Result<()> {

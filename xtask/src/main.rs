@@ -10,6 +10,7 @@ mod args;
 mod bench_training;
 mod demo;
 mod evaluate;
+mod export;
 mod replay;
 mod rows;
 mod term;
@@ -36,6 +37,10 @@ enum Command {
     Train(train::TrainArgs),
     /// Score a planner or a trained policy on seeded episodes through the one harness.
     Evaluate(evaluate::EvaluateArgs),
+    /// A trained policy as ONNX (MLP, GRU or LSTM; normaliser inside the graph; the
+    /// contract in its metadata), checked against the engine with tract before it is
+    /// written (docs/DEPLOYING.md).
+    Export(export::ExportArgs),
     /// Watch an episode: one seeded episode driven by one or more controllers (`--vs`),
     /// written as one self-contained HTML player (no network needed).
     Replay(replay::ReplayArgs),
@@ -103,6 +108,7 @@ fn main() -> anyhow::Result<()> {
         Command::Train(args) => train::run(&args),
         Command::BenchTraining(args) => bench_training::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
+        Command::Export(args) => export::run(&args),
         Command::Replay(args) => replay::run(&args),
         Command::CompareRows(args) => rows::run(&args),
         Command::Ablation(args) => experiment(&args, Experiment::Ablation),

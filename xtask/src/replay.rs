@@ -54,13 +54,18 @@ fn controller(spec: &str, actions: ActionsArg) -> anyhow::Result<Planner> {
     if let Some(dir) = spec.strip_prefix("policy:") {
         return planner_of(PlannerArg::Policy, None, Some(Path::new(dir)), actions);
     }
+    if let Some(model) = spec.strip_prefix("onnx:") {
+        return planner_of(PlannerArg::Onnx, None, Some(Path::new(model)), actions);
+    }
     let kind = <PlannerArg as clap::ValueEnum>::from_str(spec, true).map_err(|_| {
         anyhow::anyhow!(
-            "--vs {spec:?}: expected go-to-goal, apf, astar, dwa, mppi, orca or policy:<checkpoint folder>"
+            "--vs {spec:?}: expected go-to-goal, apf, astar, dwa, mppi, orca, policy:<checkpoint folder> or onnx:<policy.onnx>"
         )
     })?;
-    if matches!(kind, PlannerArg::Policy) {
-        anyhow::bail!("--vs policy needs its folder: policy:<checkpoint folder>");
+    if matches!(kind, PlannerArg::Policy | PlannerArg::Onnx) {
+        anyhow::bail!(
+            "--vs {spec} needs its source: policy:<checkpoint folder> or onnx:<policy.onnx>"
+        );
     }
     planner_of(kind, None, None, actions)
 }

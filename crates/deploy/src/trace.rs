@@ -3,7 +3,7 @@
 //! action mean the engine answered. A runtime fed the same observations, with its state
 //! zeroed at each episode's first step, must answer the same actions.
 
-use crate::runtime::twist_of;
+use crate::runtime::{OnnxPolicy, twist_of};
 use omninav_agent::AnyController;
 use omninav_env::harness::{Controller, EpisodeBrief, EpisodeRecord, Percept, evaluate};
 use omninav_env::{EnvError, OmniWheelConfig};
@@ -31,6 +31,22 @@ pub struct Trace {
 impl Trace {
     pub fn steps(&self) -> usize {
         self.episodes.iter().map(|e| e.obs.len()).sum()
+    }
+
+    /// The largest |engine − runtime| over every action component, the runtime's state
+    /// zeroed at each episode's first step and carried otherwise.
+    pub fn max_difference(&self, onnx: &mut OnnxPolicy) -> f32 {
+        let mut worst = 0.0f32;
+        for e in &self.episodes {
+            onnx.reset();
+            for (obs, want) in e.obs.iter().zip(&e.actions) {
+                let got = onnx.step(obs).actions;
+                for (g, w) in got.iter().zip(want) {
+                    worst = worst.max((g - w).abs());
+                }
+            }
+        }
+        worst
     }
 
     /// Rolls `policy` (its mean action) out on `env`'s harness episodes.

@@ -28,22 +28,6 @@ fn table6() -> OmniWheelConfig {
     OmniWheelConfig::load(&repo().join("configs/env/table6.ron")).unwrap()
 }
 
-/// The largest |engine − runtime| over every action component of `trace`, the runtime's
-/// state zeroed at each episode's first step and carried otherwise.
-fn max_difference(onnx: &mut OnnxPolicy, trace: &Trace) -> f32 {
-    let mut worst = 0.0f32;
-    for e in &trace.episodes {
-        onnx.reset();
-        for (obs, want) in e.obs.iter().zip(&e.actions) {
-            let got = onnx.step(obs).actions;
-            for (g, w) in got.iter().zip(want) {
-                worst = worst.max((g - w).abs());
-            }
-        }
-    }
-    worst
-}
-
 fn config(kind: PolicyKind, activation: Activation) -> PolicyConfig {
     PolicyConfig {
         kind,
@@ -124,7 +108,7 @@ fn every_kind_of_policy_exports_with_the_engines_actions() {
         assert_eq!(onnx.contract(), &exported.contract);
         let trace = Trace::record(ctl, &env, "table6", "test", 0, STEPS).unwrap();
         assert!(trace.steps() >= STEPS);
-        let worst = max_difference(&mut onnx, &trace);
+        let worst = trace.max_difference(&mut onnx);
         let case = format!("{kind:?} {activation:?} normalised {normalised}");
         assert!(worst <= TOLERANCE, "{case}: actions differ by {worst}");
         // The actions move: a test of constant outputs would prove nothing.
@@ -153,7 +137,7 @@ fn the_shipped_paper_policies_export_with_the_engines_actions() {
             AnyController::load(&dir, obs_dim, ACTION_DIM, Backend::default().device()).unwrap();
         let trace =
             Trace::record(ctl, &env, "table6", &exported.contract.model_hash, 0, STEPS).unwrap();
-        let worst = max_difference(&mut onnx, &trace);
+        let worst = trace.max_difference(&mut onnx);
         assert!(worst <= TOLERANCE, "{slug}: actions differ by {worst}");
     }
 }

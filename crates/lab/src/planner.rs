@@ -42,12 +42,13 @@ impl PolicyRef {
         let dir = checkpoint::checkpoint_to_read(dir);
         let state = checkpoint::read_state(&dir)?;
         let policy = &state.config.policy;
+        let model_hash = checkpoint::model_hash(&dir)?;
         Ok(Self {
             name: name.map(str::to_string).unwrap_or_else(|| policy.label()),
             kind: policy.kind,
             checkpoint: dir,
             steps: state.steps,
-            model_hash: checkpoint::model_hash(&dir)?,
+            model_hash,
             actions: ActionMode::Mean,
         })
     }
@@ -56,6 +57,29 @@ impl PolicyRef {
     pub fn with_actions(mut self, actions: ActionMode) -> Self {
         self.actions = actions;
         self
+    }
+}
+
+/// An exported policy (`cargo xtask export`), run by tract; named by the hash of its
+/// bytes, so that a cached result of another export is never taken for this one.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OnnxRef {
+    pub name: String,
+    pub model: PathBuf,
+    pub hash: String,
+}
+
+impl OnnxRef {
+    pub fn open(model: &Path) -> anyhow::Result<Self> {
+        let bytes = std::fs::read(model)
+            .map_err(|e| anyhow::anyhow!("reading {}: {e}", model.display()))?;
+        let policy = omninav_deploy::OnnxPolicy::from_bytes(&bytes)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", model.display()))?;
+        Ok(Self {
+            name: format!("{} (ONNX)", policy.contract().label),
+            model: model.to_path_buf(),
+            hash: format!("{:016x}", checkpoint::fnv1a(&bytes)),
+        })
     }
 }
 
@@ -85,6 +109,8 @@ pub enum Planner {
     Mppi(MppiConfig),
     Orca(OrcaConfig),
     Policy(PolicyRef),
+    /// An exported policy run by tract (its mean action).
+    Onnx(OnnxRef),
 }
 
 impl Planner {
@@ -97,6 +123,7 @@ impl Planner {
             Planner::Mppi(c) => Mppi::new(*c).name(),
             Planner::Orca(_) => "ORCA".into(),
             Planner::Policy(p) => p.name.clone(),
+            Planner::Onnx(o) => o.name.clone(),
         }
     }
 
@@ -120,6 +147,10 @@ impl Planner {
                     .with_name(p.name.clone())
                     .with_actions(p.actions),
             ),
+            Planner::Onnx(o) => Box::new(omninav_deploy::OnnxController::new(
+                omninav_deploy::OnnxPolicy::load(&o.model)?,
+                o.name.clone(),
+            )),
         })
     }
 }
