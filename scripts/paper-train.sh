@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Trains the `paper` profile's policies (configs/experiments/paper.ron: PPO with
-# configs/train/ppo-mlp.ron and PPO-GRU with configs/train/ppo-gru.ron, 3 seeds) into the
+# configs/train/ppo-mlp.ron and PPO-GRU with configs/train/ppo-gru.ron, 5 seeds) into the
 # folders the experiments use, results/policies/paper/<slug>-seed<k>/, and copies each
 # finished policy (model, state, configs, metrics; no optimiser state) to
 # docs/results/paper/policies/<slug>-seed<k>/, where `cargo xtask reproduce --profile
-# paper` finds it without training.
+# paper` finds it without training, and exports it there as policy.onnx.
 #
 # A run starts from a partial policy shipped with its optimiser state
 # (docs/results/paper/policies/<slug>-seed<k>/checkpoint/), else from the protocol
@@ -16,11 +16,11 @@
 #
 # Usage: scripts/paper-train.sh [SLUG...]   (default: ppo-gru ppo)
 # XTASK overrides the runner (default: cargo run --release -q -p xtask --), SEEDS the
-# seeds ("0 1 2"), ARM_PPO_GRU / ARM_PPO the study arm a run starts from.
+# seeds ("0 1 2 3 4"), ARM_PPO_GRU / ARM_PPO the study arm a run starts from.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 xtask=${XTASK:-cargo run --release -q -p xtask --}
-seeds=${SEEDS:-0 1 2}
+seeds=${SEEDS:-0 1 2 3 4}
 slugs=${*:-ppo-gru ppo}
 runs=results/policies/paper
 shipped=docs/results/paper/policies
@@ -56,6 +56,9 @@ for slug in $slugs; do
     cp "$run/checkpoint/model.bpk" "$run/checkpoint/state.json" "$run/config.ron" \
       "$run/env.ron" "$run/metrics.csv" "$tmp/"
     rm -rf "$out" && mv "$tmp" "$out"
+    # The ONNX graph beside it (docs/DEPLOYING.md), checked against the engine first.
+    $xtask export --checkpoint "$out" > "$run.export.log" 2>&1 ||
+      { echo "export failed: see $run.export.log"; exit 1; }
     echo "$(date -u +%H:%M:%S) $out done"
   done
 done

@@ -516,22 +516,22 @@ impl Graph {
 
     fn init_f32(&mut self, name: &str, dims: &[usize], data: &[f32]) -> String {
         debug_assert_eq!(dims.iter().product::<usize>(), data.len(), "{name}");
-        self.initializers.push(TensorProto {
-            dims: dims.iter().map(|&d| d as i64).collect(),
-            data_type: DataType::Float as i32,
-            name: name.into(),
-            raw_data: data.iter().flat_map(|v| v.to_le_bytes()).collect(),
-            ..Default::default()
-        });
-        name.into()
+        let raw = data.iter().flat_map(|v| v.to_le_bytes()).collect();
+        self.init(name, dims, DataType::Float, raw)
     }
 
     fn init_i64(&mut self, name: &str, dims: &[usize], data: &[i64]) -> String {
+        let raw = data.iter().flat_map(|v| v.to_le_bytes()).collect();
+        self.init(name, dims, DataType::Int64, raw)
+    }
+
+    /// An initialiser from its little-endian bytes (`raw_data`).
+    fn init(&mut self, name: &str, dims: &[usize], ty: DataType, raw: Vec<u8>) -> String {
         self.initializers.push(TensorProto {
             dims: dims.iter().map(|&d| d as i64).collect(),
-            data_type: DataType::Int64 as i32,
+            data_type: ty as i32,
             name: name.into(),
-            raw_data: data.iter().flat_map(|v| v.to_le_bytes()).collect(),
+            raw_data: raw,
             ..Default::default()
         });
         name.into()
