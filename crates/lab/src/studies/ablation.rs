@@ -10,7 +10,7 @@ use crate::planner::Trained;
 use crate::policies::Agent;
 use crate::replays::Replays;
 use crate::report::{Outputs, Verdict, md_verdicts};
-use crate::stats::{FailureKinds, Row, Spread, success_bars};
+use crate::stats::{Count, FailureKinds, Row, Spread, difference_interval, success_bars};
 use omninav_plot as plot;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
@@ -290,6 +290,21 @@ fn table6(
 }
 
 /// The paper's claims of E1a–E1c against `rows` (PPO, PPO-GRU, the reference).
+/// Whether runs `a` have fewer episodes with a collision than runs `b` beyond chance:
+/// the seed-aware 95% interval of the difference of the shares lies below 0. A
+/// difference of a few episodes in hundreds is no claim. With the interval.
+fn collides_less(a: &[Count], b: &[Count]) -> (bool, (f64, f64)) {
+    let (lo, hi) = difference_interval(a, b);
+    (hi < 0.0, (lo, hi))
+}
+
+fn pooled_share(runs: &[Count]) -> f64 {
+    let (h, n) = runs
+        .iter()
+        .fold((0, 0), |(h, n), c| (h + c.hits, n + c.episodes));
+    h as f64 / n.max(1) as f64
+}
+
 fn verdicts(rows: &[Row], plateaus: &Map<String, Value>, e1b: &[Episode]) -> Vec<Verdict> {
     let plateau = |k: &str| {
         plateaus
@@ -341,13 +356,26 @@ fn verdicts(rows: &[Row], plateaus: &Map<String, Value>, e1b: &[Episode]) -> Vec
             format!("{} vs {}", ci(gru), ci(ppo)),
             gru.clearly_above(ppo),
         ),
-        Verdict::new(
-            "E1c",
-            "PPO-GRU collides less often than PPO",
-            "0.32 vs 1.85 per episode",
-            format!("{:.2} vs {:.2}", gru.collisions.mean, ppo.collisions.mean),
-            gru.collisions.mean < ppo.collisions.mean,
-        ),
+        {
+            let (less, (lo, hi)) = collides_less(&gru.collided, &ppo.collided);
+            Verdict::new(
+                "E1c",
+                "PPO-GRU collides less often than PPO (the share of episodes with a collision, \
+                 apart at the seed level)",
+                "0.32 vs 1.85 per episode",
+                format!(
+                    "{:.2} vs {:.2} per episode; {:.1}% vs {:.1}% of episodes collide, \
+                     difference [{:+.1}, {:+.1}] points",
+                    gru.collisions.mean,
+                    ppo.collisions.mean,
+                    100.0 * pooled_share(&gru.collided),
+                    100.0 * pooled_share(&ppo.collided),
+                    100.0 * lo,
+                    100.0 * hi
+                ),
+                less,
+            )
+        },
         Verdict::new(
             "E1c",
             "PPO-GRU's success rate is the paper's (96% inside our seed-aware 95% interval)",
@@ -547,4 +575,30 @@ fn e1b_report(e1b: &[Episode], dt: f32) -> String {
         "Trajectories with the crossing disc at three times (PPO-GRU's run)",
     ));
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn runs(hits: &[u32]) -> Vec<Count> {
+        hits.iter()
+            .map(|&h| Count {
+                hits: h,
+                episodes: 100,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn colliding_less_needs_a_difference_beyond_the_seeds_spread() {
+        // The paper profile's five seeds, PPO-GRU against PPO: 33 against 25 episodes of
+        // 500 with a collision. Not a claim either way.
+        let (less, (lo, hi)) = collides_less(&runs(&[5, 6, 12, 6, 4]), &runs(&[2, 2, 5, 8, 8]));
+        assert!(!less && lo < 0.0 && hi > 0.0, "[{lo}, {hi}]");
+        // The paper's own gap (0.32 against 1.85 collisions per episode) is one.
+        assert!(collides_less(&runs(&[10, 12, 9, 11, 13]), &runs(&[60, 55, 70, 62, 58])).0);
+        // Older summaries have no counts: nothing is claimed.
+        assert!(!collides_less(&[], &runs(&[50])).0);
+    }
 }
