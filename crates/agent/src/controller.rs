@@ -251,10 +251,19 @@ impl<P: ActorCritic> omninav_env::harness::Controller for PolicyController<P> {
     }
 
     fn act(&mut self, percept: &omninav_env::harness::Percept) -> omninav_kinematics::BodyTwist {
-        let a = PolicyController::act(self, percept.observation);
-        let (lin, ang) = (self.limits.linear, self.limits.angular);
-        // The environment clips actions to [−1, 1]; clip here so the twist means the same.
-        let c = |x: f32| x.clamp(-1.0, 1.0);
-        omninav_kinematics::BodyTwist::new(c(a[0]) * lin, c(a[1]) * lin, c(a[2]) * ang)
+        twist_of(
+            &PolicyController::act(self, percept.observation),
+            self.limits,
+        )
     }
+}
+
+/// An action (normalised units) as the body twist the harness applies: each component
+/// clipped to [−1, 1], as the environment clips actions, so the twist means the same,
+/// and scaled to the limits. Every policy controller (and an exported policy's) answers
+/// through it.
+pub fn twist_of(a: &[f32], limits: SpeedLimits) -> omninav_kinematics::BodyTwist {
+    let (lin, ang) = (limits.linear, limits.angular);
+    let c = |x: f32| x.clamp(-1.0, 1.0);
+    omninav_kinematics::BodyTwist::new(c(a[0]) * lin, c(a[1]) * lin, c(a[2]) * ang)
 }

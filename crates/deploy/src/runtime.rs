@@ -3,6 +3,7 @@
 
 use crate::contract::Contract;
 use crate::export::read_contract;
+use omninav_agent::controller::twist_of;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
 use omninav_kinematics::{BodyTwist, SpeedLimits};
 use prost::Message;
@@ -122,8 +123,8 @@ fn model_err(path: &Path, e: impl std::fmt::Display) -> RuntimeError {
 }
 
 /// An exported policy as a harness controller: it answers with the clipped mean action
-/// scaled to the episode's limits, as the checkpoint's own controller does, so the two
-/// score the same episodes alike.
+/// scaled to the episode's limits through [`twist_of`], as the checkpoint's own
+/// controller does, so the two score the same episodes alike.
 pub struct OnnxController {
     policy: OnnxPolicy,
     name: String,
@@ -172,13 +173,4 @@ impl Controller for OnnxController {
     fn act(&mut self, percept: &Percept) -> BodyTwist {
         twist_of(&self.policy.step(percept.observation).actions, self.limits)
     }
-}
-
-/// An action mean as the body twist the harness applies: each component clipped to
-/// [−1, 1] (as the environment clips) and scaled to the limits, the arithmetic of
-/// `omninav_agent::PolicyController`'s controller.
-pub fn twist_of(a: &[f32], limits: SpeedLimits) -> BodyTwist {
-    let (lin, ang) = (limits.linear, limits.angular);
-    let c = |x: f32| x.clamp(-1.0, 1.0);
-    BodyTwist::new(c(a[0]) * lin, c(a[1]) * lin, c(a[2]) * ang)
 }

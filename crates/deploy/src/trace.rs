@@ -3,8 +3,9 @@
 //! action mean the engine answered. A runtime fed the same observations, with its state
 //! zeroed at each episode's first step, must answer the same actions.
 
-use crate::runtime::{OnnxPolicy, twist_of};
+use crate::runtime::OnnxPolicy;
 use omninav_agent::AnyController;
+use omninav_agent::controller::twist_of;
 use omninav_env::harness::{Controller, EpisodeBrief, EpisodeRecord, Percept, evaluate};
 use omninav_env::{EnvError, OmniWheelConfig};
 use omninav_kinematics::{BodyTwist, SpeedLimits};
