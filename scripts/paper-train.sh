@@ -14,7 +14,7 @@
 # policy of one uninterrupted run. Finished policies are skipped: the script can be
 # stopped and started again.
 #
-# Usage: scripts/paper-train.sh [SLUG...]   (default: ppo-gru ppo)
+# Usage: scripts/paper-train.sh [SLUG...]   (default: ppo-gru ppo; also ppo-gru-navigator)
 # XTASK overrides the runner (default: cargo run --release -q -p xtask --), SEEDS the
 # seeds ("0 1 2 3 4"), ARM_PPO_GRU / ARM_PPO the study arm a run starts from.
 set -euo pipefail
@@ -25,11 +25,14 @@ slugs=${*:-ppo-gru ppo}
 runs=results/policies/paper
 shipped=docs/results/paper/policies
 mkdir -p "$runs"
+failed=0
 for slug in $slugs; do
   case $slug in
     ppo-gru) config=configs/train/ppo-gru.ron; arm=${ARM_PPO_GRU:-ppo-gru-raw-obs} ;;
     ppo) config=configs/train/ppo-mlp.ron; arm=${ARM_PPO:-ppo-mlp-raw-obs} ;;
-    *) echo "unknown policy $slug (ppo-gru or ppo)"; exit 2 ;;
+    # Issue 31's navigator (not in the paper; SEEDS="0 1 2"), from scratch.
+    ppo-gru-navigator) config=configs/train/ppo-gru-navigator.ron; arm=none ;;
+    *) echo "unknown policy $slug (ppo-gru, ppo or ppo-gru-navigator)"; exit 2 ;;
   esac
   for seed in $seeds; do
     run="$runs/$slug-seed$seed"
@@ -57,9 +60,11 @@ for slug in $slugs; do
       "$run/env.ron" "$run/metrics.csv" "$tmp/"
     rm -rf "$out" && mv "$tmp" "$out"
     # The ONNX graph beside it (docs/DEPLOYING.md), checked against the engine first.
+    # A failed export is reported and the next run goes on: the policy is shipped already.
     $xtask export --checkpoint "$out" > "$run.export.log" 2>&1 ||
-      { echo "export failed: see $run.export.log"; exit 1; }
+      { echo "export failed: see $run.export.log"; failed=1; }
     echo "$(date -u +%H:%M:%S) $out done"
   done
 done
 echo "$(date -u +%H:%M:%S) all policies done"
+exit $failed

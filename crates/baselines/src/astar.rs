@@ -2,11 +2,11 @@
 //! pursuit.
 
 use crate::command::omni_command;
-use crate::global::{GlobalConfig, GlobalPlanner};
-use crate::plan_error::PlanError;
 use glam::Vec2;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
 use omninav_kinematics::BodyTwist;
+use omninav_plan::PlanError;
+use omninav_plan::{GlobalConfig, GlobalPlanner};
 use omninav_world::{Bounds, Part, ShapeSpec};
 use serde::{Deserialize, Serialize};
 use std::cmp::Ordering;

@@ -10,13 +10,15 @@
 //! - [`Dwa`]: an omnidirectional dynamic window: 7 samples per axis of (v_x, v_y, v_ω)
 //!   within the acceleration limits, 2 s rollouts at 0.1 s scored on goal distance,
 //!   clearance to the current scan points and speed;
-//! - beyond the paper (issue 27): [`DistanceMap`], the static map's distance field;
-//!   [`GlobalPlanner`], A* on a fine grid inflated from the footprint with costs and
-//!   smoothing (also behind [`AStar`] when its `fine` field is set); [`MoverTracker`],
+//! - beyond the paper (issue 27): [`MoverTracker`],
 //!   the movers as the scan shows them, tracked at constant velocity; and [`Mppi`],
 //!   MPPI-Omni after Nav2's MPPI controller with a critic on the tracked movers;
 //!   [`Orca`], ORCA (by `dodgy_2d`) against the tracked movers and the static parts,
 //!   along the same route ([`Route`]).
+//!
+//! It re-exports [`DistanceMap`], [`GlobalPlanner`] and [`PlanError`] from `omninav-plan`,
+//! where the fine-grid global planner lives (also behind [`AStar`] when its `fine` field is
+//! set), so that the environment's waypoint goal plans on the same planner.
 //!
 //! Architecture invariant: baselines never read the true state of moving obstacles.
 //! They see what `EpisodeBrief` and `Percept` give: the static map in advance, the scan,
@@ -25,22 +27,17 @@
 mod apf;
 mod astar;
 mod command;
-mod costmap;
 mod dwa;
-mod global;
 mod mppi;
 mod orca;
-mod plan_error;
 mod route;
 mod tracker;
 
 pub use apf::{Apf, ApfConfig};
 pub use astar::{AStar, AStarConfig, Grid, plan};
-pub use costmap::DistanceMap;
 pub use dwa::{Dwa, DwaConfig};
-pub use global::{GlobalConfig, GlobalPlanner};
 pub use mppi::{MoverModel, Mppi, MppiConfig};
+pub use omninav_plan::{DistanceMap, GlobalConfig, GlobalPlanner, PlanError};
 pub use orca::{Orca, OrcaConfig};
-pub use plan_error::PlanError;
 pub use route::{Follower, ReplanConfig, Route};
 pub use tracker::{Detection, MoverTracker, Track, TrackerConfig};

@@ -9,12 +9,12 @@
 //! by their exponentiated negative costs (temperature `temperature`, control cost
 //! `gamma`). Sampling is seeded from the episode's seed, so records reproduce.
 
-use crate::global::{GlobalConfig, GlobalPlanner};
 use crate::route::{Follower, ReplanConfig};
 use crate::tracker::{MoverTracker, TrackerConfig};
 use glam::Vec2;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
 use omninav_kinematics::{BodyTwist, MecanumGeometry, SpeedLimits};
+use omninav_plan::{GlobalConfig, GlobalPlanner};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;

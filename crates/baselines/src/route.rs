@@ -3,11 +3,11 @@
 //! target, sampled densely, the robot's progress along it, the point some metres
 //! ahead, and the distance field to it.
 
-use crate::costmap::DistanceMap;
-use crate::global::GlobalPlanner;
 use crate::tracker::MoverTracker;
 use glam::Vec2;
 use omninav_env::harness::{EpisodeBrief, Percept};
+use omninav_plan::DistanceMap;
+use omninav_plan::GlobalPlanner;
 use serde::{Deserialize, Serialize};
 
 /// The planned legs (one per target) and the route through all of them: a local

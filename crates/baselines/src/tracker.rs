@@ -4,8 +4,8 @@
 //! predicts movers reads them from here, never from the environment's true mover states
 //! (the crate's invariant).
 
-use crate::costmap::DistanceMap;
 use glam::Vec2;
+use omninav_plan::DistanceMap;
 use serde::{Deserialize, Serialize};
 
 /// Tracker parameters (ours).

@@ -14,6 +14,8 @@
 //! - the RON configuration loader every layer above uses ([`config`]);
 //! - the one harness every planner is scored by ([`harness`]): a `Controller` trait and
 //!   `evaluate` over seeded episodes;
+//! - what the goal features point at ([`guidance`]): the target, or a look-ahead waypoint
+//!   of the global path to it, planned per episode on the static map by `omninav-plan`;
 //! - the scripted go-to-goal reference ([`GoToGoal`]), a harness controller that also
 //!   acts from a bare observation.
 //!
@@ -22,6 +24,7 @@
 
 pub mod config;
 mod frame_stack;
+pub mod guidance;
 pub mod harness;
 mod interface;
 pub mod observation;
@@ -37,6 +40,7 @@ pub use config::{
     ScenarioSource,
 };
 pub use frame_stack::{FrameHistory, FrameStack, FrameStackState};
+pub use guidance::{GoalFeatures, WaypointConfig};
 pub use interface::{Env, EnvError, Snapshot, Step};
 pub use observation::ObservationConfig;
 pub use omniwheel::{

@@ -6,6 +6,7 @@
 //! Only the observation vector changes. The world, the contacts, the reward and what the
 //! harness gives classical planners (`Percept::scan`) stay the true ones.
 
+use crate::guidance::GoalFeatures;
 use crate::validate::{ConfigError, require_non_negative, require_positive};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -29,6 +30,12 @@ pub struct ObservationConfig {
     /// Whether the body velocity is observed; off, its three terms read 0 (the length of
     /// the observation stays the same, so one network fits every condition).
     pub velocity: bool,
+    /// What the two goal features point at: the current target (the paper's), or a
+    /// waypoint of the global path to it ([`GoalFeatures::Waypoint`], issue 31). Left out
+    /// of the serialised form when it is the target, so every existing environment (and
+    /// the fingerprint of every shipped policy's env.ron) reads and writes as before.
+    #[serde(skip_serializing_if = "GoalFeatures::is_target")]
+    pub goal: GoalFeatures,
 }
 
 impl Default for ObservationConfig {
@@ -38,6 +45,7 @@ impl Default for ObservationConfig {
             fov_deg: 360.0,
             dropout: 0.0,
             velocity: true,
+            goal: GoalFeatures::Target,
         }
     }
 }
@@ -71,6 +79,10 @@ impl ObservationConfig {
                 "observation.dropout",
                 format!("must be below 1, got {}", self.dropout),
             ));
+        }
+        if let Some(w) = self.goal.waypoint() {
+            w.validate()
+                .map_err(|e| ConfigError::invalid(file, "observation.goal", e))?;
         }
         Ok(())
     }

@@ -1,6 +1,7 @@
 //! `OmniWheel`, the paper's OmniWheel-v0 environment.
 
-use crate::config::{EpisodeMode, OmniWheelConfig};
+use crate::config::{ConfigError, EpisodeMode, OmniWheelConfig};
+use crate::guidance::Guide;
 use crate::interface::{Env, EnvError, Snapshot, Step};
 use crate::realism::{RealismConfig, RealismStep};
 use crate::reward::{self, EventFlags, RewardTerms};
@@ -147,6 +148,11 @@ pub struct OmniWheel {
     /// The realism filters of this episode: the config's, with τ and μ drawn where it
     /// gives ranges. Not in the snapshot: restore derives it again from the seed.
     realism: RealismConfig,
+    /// The episode's global paths when the goal features point at a waypoint; planned at
+    /// reset from the scenario (restore plans them again).
+    guide: Option<Guide>,
+    /// Progress along the current target's path: the index of its nearest point.
+    progress: usize,
 }
 
 /// The stream of `derive_seed(episode seed, ·)` that sector dropout draws from: apart from
@@ -189,6 +195,8 @@ impl OmniWheel {
             seen: Vec::with_capacity(config.lidar.sectors),
             sensor_rng: ChaCha8Rng::seed_from_u64(0),
             realism: config.realism,
+            guide: None,
+            progress: 0,
             config,
         })
     }
@@ -257,19 +265,83 @@ impl OmniWheel {
             .or(self.scenario.targets.last())
             .copied()
             .unwrap_or(Vec2::ZERO);
-        let local = world_to_body(self.pose.theta, t - self.pose.position());
+        self.polar_of(t)
+    }
+
+    /// Distance and body-frame bearing of the world point `p`.
+    fn polar_of(&self, p: Vec2) -> (f32, f32) {
+        let local = world_to_body(self.pose.theta, p - self.pose.position());
         (local.length(), local.y.atan2(local.x))
+    }
+
+    /// Where the goal features point: the guide's waypoint, or the current target.
+    pub fn goal_point(&self) -> Vec2 {
+        let n = self.scenario.targets.len();
+        let leg = self.target.min(n.saturating_sub(1));
+        match &self.guide {
+            Some(g) if self.target < n => g.waypoint(leg, self.progress, self.pose.position()),
+            _ => self
+                .scenario
+                .targets
+                .get(leg)
+                .copied()
+                .unwrap_or(Vec2::ZERO),
+        }
+    }
+
+    /// The goal features of the observation, normalised: the target's distance by the map
+    /// diagonal, a waypoint's by the look-ahead.
+    fn goal_features(&self) -> (f32, f32) {
+        match self.config.observation.goal.waypoint() {
+            None => {
+                let (d, phi) = self.goal_polar();
+                (d / self.scenario.bounds.diagonal(), phi)
+            }
+            Some(w) => {
+                let (d, phi) = self.polar_of(self.goal_point());
+                (d / w.lookahead, phi)
+            }
+        }
+    }
+
+    /// Plans the episode's paths when the goal features need them.
+    fn plan_guide(&mut self) -> Result<(), EnvError> {
+        self.guide = match self.config.observation.goal.waypoint() {
+            None => None,
+            Some(w) => Some(
+                Guide::new(
+                    *w,
+                    &self.scenario,
+                    &self.config.robot.footprint,
+                    0.9 * self.config.episode.target_radius,
+                )
+                .map_err(|e| {
+                    ConfigError::invalid(std::path::Path::new("<config>"), "observation.goal", e)
+                })?,
+            ),
+        };
+        Ok(())
+    }
+
+    /// The distance the attraction term is paid on for a robot at `p` pursuing target
+    /// `leg`, with progress `k` on its path: the straight line to the target, or the path
+    /// length still to go when the episode is guided.
+    fn distance_to_go(&self, leg: usize, k: usize, p: Vec2) -> f32 {
+        match &self.guide {
+            Some(g) => g.remaining(leg, k, p),
+            None => (self.scenario.targets[leg] - p).length(),
+        }
     }
 
     /// The observation of Eq. 3, as [`ObservationConfig`] lets the policy see it. Reads
     /// the LiDAR into `seen` when this step is a reading step.
     fn observation(&mut self) -> Vec<f32> {
-        let (d, phi) = self.goal_polar();
+        let (d, phi) = self.goal_features();
         let limits = self.config.robot.limits;
         let range = self.lidar.config().range;
         let oc = self.config.observation;
         let mut obs = Vec::with_capacity(self.layout.dim());
-        obs.push(d / self.scenario.bounds.diagonal());
+        obs.push(d);
         obs.push(phi / PI);
         if oc.is_full_lidar() {
             obs.extend(self.scan.sectors.iter().map(|r| r / range));
@@ -379,6 +451,8 @@ impl Env for OmniWheel {
         self.done = false;
         self.sensor_rng = ChaCha8Rng::seed_from_u64(derive_seed(self.episode_seed, SENSOR_STREAM));
         self.realism = self.episode_realism();
+        self.progress = 0;
+        self.plan_guide()?;
         let fp = self.config.robot.footprint;
         self.in_contact = self.world.collides(&fp, &self.pose);
         if self.in_contact && self.config.episode.mode == EpisodeMode::Evaluation {
@@ -444,9 +518,10 @@ impl Env for OmniWheel {
         // Once every target is reached (an episode that holds the last one) the last
         // target stays the goal of the shaping terms.
         let finished = self.target >= self.scenario.targets.len();
-        let target_pos = self.scenario.targets[self.target.min(self.scenario.targets.len() - 1)];
+        let leg = self.target.min(self.scenario.targets.len() - 1);
+        let target_pos = self.scenario.targets[leg];
         let prev_pose = self.pose;
-        let d_prev = (target_pos - prev_pose.position()).length();
+        let d_prev = self.distance_to_go(leg, self.progress, prev_pose.position());
         let moved = prev_pose.integrate(v_next, dt);
         self.step += 1;
         self.world.set_time(self.step as f64 * dt as f64);
@@ -504,10 +579,18 @@ impl Env for OmniWheel {
 
         // Shaping terms are measured against the target pursued during this step.
         let rc = &cfg.reward;
-        let local_goal = world_to_body(self.pose.theta, target_pos - self.pose.position());
-        let d_now = local_goal.length();
-        let phi = local_goal.y.atan2(local_goal.x);
-        let reached = !finished && d_now <= cfg.episode.target_radius && !(failure && training);
+        if let Some(g) = &self.guide {
+            self.progress = g.progress(leg, self.pose.position(), self.progress);
+        }
+        let d_target = (target_pos - self.pose.position()).length();
+        let d_now = self.distance_to_go(leg, self.progress, self.pose.position());
+        // The heading term rewards facing where the goal features point.
+        let (_, phi) = if finished {
+            self.polar_of(target_pos)
+        } else {
+            self.polar_of(self.goal_point())
+        };
+        let reached = !finished && d_target <= cfg.episode.target_radius && !(failure && training);
         let last = self.target + 1 == self.scenario.targets.len();
         let mut terms = RewardTerms {
             attraction: reward::goal_attraction(rc, d_prev, d_now),
@@ -536,6 +619,7 @@ impl Env for OmniWheel {
         if reached {
             events.target_reached = Some(self.target);
             self.target += 1;
+            self.progress = 0;
             events.all_targets_reached = last;
         }
         let terminated = (failure && training)
@@ -591,6 +675,9 @@ pub struct OmniWheelState {
     seen: Vec<f32>,
     #[serde(default = "unseeded")]
     sensor_rng: ChaCha8Rng,
+    /// Progress along a guided episode's path; 0 for states saved before it existed.
+    #[serde(default)]
+    progress: usize,
 }
 
 fn unseeded() -> ChaCha8Rng {
@@ -617,6 +704,7 @@ impl Snapshot for OmniWheel {
             done: self.done,
             seen: self.seen.clone(),
             sensor_rng: self.sensor_rng.clone(),
+            progress: self.progress,
         }
     }
 
@@ -640,7 +728,9 @@ impl Snapshot for OmniWheel {
         self.done = s.done;
         self.seen = s.seen;
         self.sensor_rng = s.sensor_rng;
+        self.progress = s.progress;
         self.realism = self.episode_realism();
+        self.plan_guide()?;
         self.world.scan(&self.lidar, &self.pose, &mut self.scan);
         Ok(())
     }
