@@ -47,7 +47,9 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
             .env
             .clone()
             .unwrap_or_else(|| omninav_lab::configs_dir().join("env/table6.ron"));
-        let env = OmniWheelConfig::load(&env_path)?;
+        let mut env = OmniWheelConfig::load(&env_path)?;
+        // The check's episodes are the policy's inputs: its goal features as trained.
+        env.observation.goal = c.goal;
         let obs_dim = ObservationLayout::of(&env).dim();
         let engine = AnyController::load(
             &omninav_agent::checkpoint::checkpoint_to_read(&args.checkpoint),

@@ -20,12 +20,13 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
         assert!(dir.join(f.as_str().unwrap()).exists(), "{f}");
     }
     let r = &s["results"];
-    // Nine families (issue 27's doorways and rooms among them) × eight contestants (three
-    // policies, APF, A*, DWA, and the smoke profile's rivals MPPI and ORCA).
+    // Eleven families (issue 27's doorways and rooms, two held out for issue 31's
+    // navigator) × ten contestants (three policies, the navigator and PPO, APF, A*, DWA,
+    // and the smoke profile's rivals MPPI and ORCA).
     let families = r["families"].as_array().unwrap();
-    assert_eq!(families.len(), 9);
+    assert_eq!(families.len(), 11);
     for f in families {
-        assert_eq!(f["rows"].as_array().unwrap().len(), 8);
+        assert_eq!(f["rows"].as_array().unwrap().len(), 10);
     }
     let ids: Vec<&str> = r["verdicts"]
         .as_array()
@@ -33,17 +34,33 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
         .iter()
         .map(|v| v["id"].as_str().unwrap())
         .collect();
-    assert_eq!(ids, ["G1", "G1a", "G2", "G3", "G4", "G5", "G6", "G7", "G8"]);
+    assert_eq!(
+        ids,
+        [
+            "G1", "G1a", "G2", "G3", "G4", "G5", "G6", "G7", "G8", "N1", "N2", "N3", "N4", "N5a",
+            "N5b", "N6"
+        ]
+    );
+    // The navigator's claims: MPPI is its rival, the held-out families apart, E2d at two
+    // speeds for the navigator, PPO-GRU, PPO, DWA and MPPI.
+    let nav = &r["navigator"];
+    assert_eq!(nav["rival"], "MPPI");
+    assert_eq!(nav["held_out"].as_array().unwrap().len(), 2);
+    let e2d = nav["e2d"]["rows"].as_array().unwrap();
+    assert_eq!(e2d.len(), 5);
+    assert_eq!(e2d[0]["planner"], "PPO-GRU navigator");
+    assert_eq!(e2d[4]["rows"].as_array().unwrap().len(), 2);
     assert!(r["pooled"]["structured"].is_array());
-    // The generalist and the open-map policy over the 2 × 2 grid.
+    // The generalist, the open-map policy and the navigator over the 2 × 2 grid.
     let e4a = r["e4a"].as_array().unwrap();
-    assert_eq!(e4a.len(), 2);
+    assert_eq!(e4a.len(), 3);
+    assert_eq!(e4a[2]["policy"], "PPO-GRU navigator");
     assert_eq!(e4a[0]["cells"].as_array().unwrap().len(), 4);
     let csv = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
     assert!(csv.starts_with("family,planner,"));
-    // Eight contestants, two episodes on each family but the fixed map, which is driven
+    // Ten contestants, two episodes on each family but the fixed map, which is driven
     // once per run: its episodes would be copies.
-    assert_eq!(csv.lines().count(), 1 + 8 * 8 * 2 + 8);
+    assert_eq!(csv.lines().count(), 1 + 10 * 10 * 2 + 10);
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     for part in [
         "## Path length and time against A*",
@@ -53,16 +70,27 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
         "fig_trajectories_corridor.png",
         "fig_trajectories_structured.png",
         "doorways and rooms, pooled",
+        "## The navigator against MPPI",
+        "held out, pooled (families with movers)",
+        "fig_e2d_navigator.png",
     ] {
         assert!(report.contains(part), "{part}");
     }
     let policies = out.path().join("policies/smoke");
-    for slug in ["ppo-gru", "ppo-gru-general", "ppo-gru-general-no-corridors"] {
+    for slug in [
+        "ppo-gru",
+        "ppo-gru-general",
+        "ppo-gru-general-no-corridors",
+        "ppo-gru-navigator",
+    ] {
         assert!(
             policies.join(format!("{slug}-seed0/checkpoint")).exists(),
             "{slug}"
         );
     }
+    // The navigator was trained on waypoint goal features, and is scored on them.
+    let env = std::fs::read_to_string(policies.join("ppo-gru-navigator-seed0/env.ron")).unwrap();
+    assert!(env.contains("Waypoint"), "{env}");
     let again = xtask(&args, out.path());
     assert!(String::from_utf8_lossy(&again.stdout).contains("up to date"));
 }

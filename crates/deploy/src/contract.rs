@@ -4,7 +4,7 @@
 //! (`metadata_props["omninav.contract"]`), so a runtime that knows nothing of omninav
 //! can drive the policy correctly from the file alone.
 
-use omninav_env::{ObservationLayout, OmniWheelConfig};
+use omninav_env::{GoalFeatures, ObservationLayout, OmniWheelConfig};
 use serde::{Deserialize, Serialize};
 
 /// The metadata key holding the [`Contract`] as JSON.
@@ -87,6 +87,12 @@ pub struct Contract {
     pub steps: u64,
     pub obs_dim: usize,
     pub observation: Vec<ObsField>,
+    /// What the goal features point at: the current target, or (issue 31's navigator) a
+    /// waypoint `lookahead` metres ahead on the global path to it, which the caller
+    /// computes (crates/env/src/guidance.rs gives the rule). Absent from contracts written
+    /// before it existed, and from every policy whose goal is the target: read as the target.
+    #[serde(default, skip_serializing_if = "GoalFeatures::is_target")]
+    pub goal: GoalFeatures,
     pub lidar: Lidar,
     /// The arena diagonal the goal distance is divided by (m), for the policy's own
     /// environment's first scenario; a generated arena of other bounds has its own.
@@ -119,19 +125,27 @@ impl Contract {
             len,
             meaning: meaning.into(),
         };
+        let (distance, bearing) = match env.observation.goal {
+            GoalFeatures::Target => (
+                "distance to the current target ÷ the arena diagonal".to_string(),
+                "bearing of the current target in the body frame ÷ π (atan2(y, x), counter-clockwise)",
+            ),
+            GoalFeatures::Waypoint(w) => (
+                format!(
+                    "distance to the waypoint {} m ahead on the global path to the current target (the target within it) ÷ {}",
+                    w.lookahead, w.lookahead
+                ),
+                "bearing of that waypoint in the body frame ÷ π (atan2(y, x), counter-clockwise)",
+            ),
+        };
         let mut fields = vec![
             field(
                 "goal_distance",
                 ObservationLayout::GOAL_DISTANCE,
                 1,
-                "distance to the current target ÷ the arena diagonal",
+                &distance,
             ),
-            field(
-                "goal_bearing",
-                ObservationLayout::GOAL_BEARING,
-                1,
-                "bearing of the current target in the body frame ÷ π (atan2(y, x), counter-clockwise)",
-            ),
+            field("goal_bearing", ObservationLayout::GOAL_BEARING, 1, bearing),
             field(
                 "lidar_sectors",
                 ObservationLayout::SCAN_START,

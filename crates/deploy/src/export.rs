@@ -201,6 +201,7 @@ pub fn export(src: &Source) -> Result<Exported, ExportError> {
         steps: src.steps,
         obs_dim,
         observation: Contract::observation_fields(src.env),
+        goal: src.env.observation.goal,
         lidar: Lidar {
             beams: lidar.beams,
             sectors: lidar.sectors,

@@ -92,6 +92,7 @@ impl Episode {
         seed: u64,
         backend: Backend,
     ) -> anyhow::Result<Self> {
+        let env = &*planner.env_for(env);
         let mut ctl = planner.build(backend, env)?;
         let e = evaluate(ctl.as_mut(), env, &[seed], true)?;
         let mut probe = OmniWheel::new(env.clone())?;

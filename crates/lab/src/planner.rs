@@ -9,8 +9,11 @@ use omninav_baselines::{
     AStar, AStarConfig, Apf, ApfConfig, Dwa, DwaConfig, Mppi, MppiConfig, Orca, OrcaConfig,
 };
 use omninav_env::harness::{Controller, EpisodeRecord, evaluate};
-use omninav_env::{ACTION_DIM, GoToGoal, ObservationLayout, OmniWheelConfig, RewardTerms};
+use omninav_env::{
+    ACTION_DIM, GoToGoal, GoalFeatures, ObservationLayout, OmniWheelConfig, RewardTerms,
+};
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -30,6 +33,11 @@ pub struct PolicyRef {
     /// that results cached before sampled scoring existed keep their keys.
     #[serde(default, skip_serializing_if = "is_mean")]
     pub actions: ActionMode,
+    /// What its goal features pointed at in training (issue 31's navigator: a waypoint of
+    /// the global path), and so must in every episode it is scored on. Left out of the
+    /// serialised form when it is the target, so cached results keep their keys.
+    #[serde(default, skip_serializing_if = "GoalFeatures::is_target")]
+    pub goal: GoalFeatures,
 }
 
 fn is_mean(a: &ActionMode) -> bool {
@@ -43,6 +51,7 @@ impl PolicyRef {
         let state = checkpoint::read_state(&dir)?;
         let policy = &state.config.policy;
         let model_hash = checkpoint::model_hash(&dir)?;
+        let goal = trained_goal(&dir)?;
         Ok(Self {
             name: name.map(str::to_string).unwrap_or_else(|| policy.label()),
             kind: policy.kind,
@@ -50,6 +59,7 @@ impl PolicyRef {
             steps: state.steps,
             model_hash,
             actions: ActionMode::Mean,
+            goal,
         })
     }
 
@@ -60,6 +70,26 @@ impl PolicyRef {
     }
 }
 
+/// The goal features of the environment a checkpoint was trained in: from the `env.ron`
+/// beside it (a shipped policy) or in the run folder above it (a training run's
+/// `checkpoint/`). A checkpoint without one was trained before goal features could be
+/// anything but the target.
+fn trained_goal(dir: &Path) -> anyhow::Result<GoalFeatures> {
+    let Some(path) = [Some(dir), dir.parent()]
+        .into_iter()
+        .flatten()
+        .map(|d| d.join("env.ron"))
+        .find(|p| p.exists())
+    else {
+        return Ok(GoalFeatures::Target);
+    };
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| anyhow::anyhow!("reading {}: {e}", path.display()))?;
+    let env: OmniWheelConfig =
+        ron::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    Ok(env.observation.goal)
+}
+
 /// An exported policy (`cargo xtask export`), run by tract; named by the hash of its
 /// bytes, so that a cached result of another export is never taken for this one.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,6 +97,9 @@ pub struct OnnxRef {
     pub name: String,
     pub model: PathBuf,
     pub hash: String,
+    /// Its contract's goal features (see [`PolicyRef::goal`]).
+    #[serde(default, skip_serializing_if = "GoalFeatures::is_target")]
+    pub goal: GoalFeatures,
 }
 
 impl OnnxRef {
@@ -79,6 +112,7 @@ impl OnnxRef {
             name: format!("{} (ONNX)", policy.contract().label),
             model: model.to_path_buf(),
             hash: format!("{:016x}", checkpoint::fnv1a(&bytes)),
+            goal: policy.contract().goal,
         })
     }
 }
@@ -114,6 +148,23 @@ pub enum Planner {
 }
 
 impl Planner {
+    /// `env` as this planner must be scored on it: a policy's goal features as in its
+    /// training (the target's, or the navigator's waypoint). Everything else, the
+    /// episodes included, is `env`'s, so every planner still drives the same episodes.
+    pub fn env_for<'a>(&self, env: &'a OmniWheelConfig) -> Cow<'a, OmniWheelConfig> {
+        let goal = match self {
+            Planner::Policy(p) => p.goal,
+            Planner::Onnx(o) => o.goal,
+            _ => return Cow::Borrowed(env),
+        };
+        if goal == env.observation.goal {
+            return Cow::Borrowed(env);
+        }
+        let mut e = env.clone();
+        e.observation.goal = goal;
+        Cow::Owned(e)
+    }
+
     pub fn name(&self) -> String {
         match self {
             Planner::GoToGoal => "go-to-goal".into(),
@@ -167,6 +218,7 @@ pub fn run_episodes(
     jobs: usize,
     bar: &dyn Task,
 ) -> anyhow::Result<Vec<EpisodeRecord>> {
+    let env = &*planner.env_for(env);
     let jobs = jobs.clamp(1, seeds.len().max(1));
     let wins = Mutex::new(0usize);
     let done = Mutex::new(0usize);

@@ -485,8 +485,16 @@ mod tests {
             }
             // Every file the section names loads, so a typo fails here, not an hour in.
             let rel = |r: &str| dir.join(r);
-            let u = g.unseen.as_ref().unwrap();
-            for c in [&g.generalist.config, &g.open_map.config, &u.config] {
+            let mut configs = vec![&g.generalist.config, &g.open_map.config];
+            configs.extend(g.unseen.as_ref().map(|u| &u.config));
+            if let Some(n) = &g.navigator {
+                configs.extend(n.policies().into_iter().map(|p| &p.config));
+                omninav_env::OmniWheelConfig::load(&rel(&n.speed_env)).unwrap();
+            }
+            // The paper profile's generalise is issue 31's: the navigator, no unseen set.
+            assert_eq!(g.navigator.is_some(), name != "quick", "{name}");
+            assert_eq!(g.unseen.is_some(), name != "paper", "{name}");
+            for c in configs {
                 let path = rel(c);
                 let t = omninav_agent::TrainConfig::load(&path).unwrap();
                 omninav_env::OmniWheelConfig::load(&t.env_path(&path)).unwrap();
@@ -495,7 +503,8 @@ mod tests {
                 omninav_env::OmniWheelConfig::load(&rel(&f.env)).unwrap();
             }
             omninav_env::OmniWheelConfig::load(&rel(&g.sweep.env)).unwrap();
-            let kinds: Vec<_> = g.families.iter().map(|f| f.kind).collect();
+            // Issue 15's nine families first, in their order; then the held-out ones.
+            let kinds: Vec<_> = g.families.iter().take(9).map(|f| f.kind).collect();
             use generalise::FamilyKind::*;
             assert_eq!(
                 kinds,
@@ -503,6 +512,16 @@ mod tests {
                     Fixed, Trap, Trap, Trap, Corridor, Corridor, Open, Structured, Structured
                 ]
             );
+            assert!(g.families[..9].iter().all(|f| !f.held_out), "{name}");
+            if name == "paper" {
+                // Issue 31: every family but E2a's fixed U-trap has movers.
+                for f in &g.families[1..] {
+                    let env = omninav_env::OmniWheelConfig::load(&rel(&f.env)).unwrap();
+                    let s = env.scenario.scenario(0).unwrap();
+                    assert!(!s.moving_obstacles.is_empty(), "{}", f.name);
+                }
+                assert!(g.families.iter().filter(|f| f.held_out).count() >= 5);
+            }
         }
     }
 
@@ -517,7 +536,7 @@ mod tests {
             edit(p.generalise.as_mut().unwrap());
             p.validate(&file).unwrap_err().to_string()
         };
-        let cases: [(&str, &Edit); 9] = [
+        let cases: [(&str, &Edit); 11] = [
             ("generalise.seeds", &|g| g.seeds = 0),
             ("generalise.episodes", &|g| g.episodes = 0),
             ("generalise.sweep.episodes", &|g| g.sweep.episodes = 0),
@@ -535,6 +554,13 @@ mod tests {
             }),
             ("generalise.unseen.left_out", &|g| {
                 g.unseen.as_mut().unwrap().left_out = vec!["nowhere".into()]
+            }),
+            ("generalise.navigator", &|g| {
+                g.navigator.as_mut().unwrap().targets[0].family = "nowhere".into()
+            }),
+            // Its claims rest on held-out families: a profile without one is refused.
+            ("generalise.navigator", &|g| {
+                g.families.iter_mut().for_each(|f| f.held_out = false)
             }),
         ];
         for (field, edit) in cases {

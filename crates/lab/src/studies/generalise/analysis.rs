@@ -59,7 +59,7 @@ pub(super) fn e4a_grids(
     ctx: &Ctx,
     out: &mut Outputs,
     sec: &Generalise,
-    who: &[Contestant],
+    who: &[&Contestant],
 ) -> anyhow::Result<Vec<Grid2>> {
     let env = ctx.env(&sec.sweep.env)?;
     let seeds = ctx.seeds(sec.sweep.episodes);

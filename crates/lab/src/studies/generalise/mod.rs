@@ -26,7 +26,10 @@ use serde_json::{Value, json};
 use std::path::Path;
 
 mod analysis;
+mod navigator;
 mod report;
+
+pub use navigator::{FamilyTarget, NavigatorPart};
 
 use analysis::{
     Grid2, Trajectories, Versus, e4a_grids, fig_success_per_family, fig_trajectories, versus_astar,
@@ -64,6 +67,11 @@ pub struct Family {
     /// Environment file, relative to the profile file.
     pub env: String,
     pub kind: FamilyKind,
+    /// Held out from the navigator's training (issue 31): a layout kind, a parameter range
+    /// or physics its mixture never showed. Held-out families count toward no pool of the
+    /// generalist's targets (issue 15's are on the families it trained on).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub held_out: bool,
 }
 
 /// A generalist trained with some families' layouts left out of its mixture.
@@ -103,6 +111,9 @@ pub struct Generalise {
     /// Episodes per training seed on each family.
     pub episodes: u64,
     pub sweep: GeneraliseSweep,
+    /// Issue 31's navigator and its rival, when the profile has trained one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub navigator: Option<NavigatorPart>,
 }
 
 impl Generalise {
@@ -139,6 +150,11 @@ impl Generalise {
         });
         if let Some(u) = &unseen {
             policies.push(("unseen", u));
+        }
+        if let Some(n) = &self.navigator {
+            n.validate(self).or_else(|why| bad("navigator", &why))?;
+            policies.push(("navigator.policy", &n.policy));
+            policies.extend(n.also.iter().map(|p| ("navigator.also", p)));
         }
         for (k, (field, p)) in policies.iter().enumerate() {
             if p.name.is_empty() || p.slug.is_empty() {
@@ -240,10 +256,17 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
         Some(u) => Some(ctx.trained_seeds(&u.name, &u.slug, &u.config, sec.seeds)?),
         None => None,
     };
+    let mut nav_trained = Vec::new();
+    if let Some(n) = &sec.navigator {
+        for p in n.policies() {
+            nav_trained.push((p.clone(), train(p)?));
+        }
+    }
     let used: Vec<&Trained> = general
         .iter()
         .chain(&open)
         .chain(unseen.iter().flatten())
+        .chain(nav_trained.iter().flat_map(|(_, t)| t))
         .collect();
     let Some((mut out, inputs)) = ctx.begin(NAME, &sec, &used)? else {
         return Ok(());
@@ -266,6 +289,10 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
             planner: None,
         });
     }
+    let nav = who.len();
+    for (p, t) in nav_trained {
+        who.push(learned(&p, t));
+    }
     let classical = [
         (ctx.apf()?, "apf"),
         (ctx.astar()?, "astar"),
@@ -287,7 +314,40 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
     let mut replays = Replays::default();
     let scores = score_families(ctx, &mut out, &sec, &who, &mut replays)?;
     fig_success_per_family(&mut out, &sec, &who, &scores)?;
-    let grids = e4a_grids(ctx, &mut out, &sec, &who[..2])?;
+    let mut gridded: Vec<&Contestant> = who[..2].iter().collect();
+    if sec.navigator.is_some() {
+        gridded.push(&who[nav]);
+    }
+    let grids = e4a_grids(ctx, &mut out, &sec, &gridded)?;
+    let movers = sec
+        .families
+        .iter()
+        .map(|f| navigator::has_movers(&ctx.env(&f.env)?))
+        .collect::<anyhow::Result<Vec<bool>>>()?;
+    let navigated = match &sec.navigator {
+        Some(part) => {
+            let rival = who
+                .iter()
+                .position(|c| c.slug == part.rival)
+                .ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "generalise.navigator.rival: no planner `{}` in this profile's baselines",
+                        part.rival
+                    )
+                })?;
+            let dwa = who
+                .iter()
+                .position(|c| c.slug == "dwa")
+                .expect("DWA is a contestant");
+            // The navigator first and the rival last, as the speed verdicts read them.
+            let mut swept: Vec<&Contestant> = vec![&who[nav], &who[OPEN_MAP]];
+            swept.extend(who[nav + 1..].iter().filter(|c| c.trained.is_some()));
+            swept.extend([&who[dwa], &who[rival]]);
+            let speeds = navigator::speed_sweep(ctx, &mut out, part, &swept)?;
+            Some((part, speeds, rival))
+        }
+        None => None,
+    };
     let traj = [
         fig_trajectories(ctx, &mut out, &sec, &who, FamilyKind::Trap, "u_trap")?,
         fig_trajectories(ctx, &mut out, &sec, &who, FamilyKind::Corridor, "corridor")?,
@@ -301,7 +361,20 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
         )?,
     ];
     let versus = versus_astar(&sec, &who, &scores, astar);
-    let verdicts = verdicts(&sec, &who, &scores, &grids);
+    let mut verdicts = verdicts(&sec, &who, &scores, &grids);
+    if let Some((part, speeds, rival)) = &navigated {
+        verdicts.extend(navigator::verdicts(
+            &sec,
+            part,
+            &who,
+            &scores,
+            &movers,
+            speeds,
+            grids.last(),
+            nav,
+            *rival,
+        ));
+    }
 
     let elapsed = out.elapsed_s();
     let mut s = crate::report::report_header_seeds(
@@ -313,6 +386,11 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
     );
     s.push_str(&intro(&sec, &who));
     s.push_str(&md_verdicts(&verdicts));
+    if let Some((part, speeds, rival)) = &navigated {
+        s.push_str(&navigator::report(
+            &sec, part, &who, &scores, &movers, speeds, nav, *rival,
+        ));
+    }
     s.push_str(&summary_report(&sec, &who, &scores));
     s.push_str(&versus_report(&versus));
     if let Some(u) = &sec.unseen {
@@ -322,6 +400,11 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
     s.push_str(&trajectories_report(&traj));
     s.push_str(&families_report(&sec, &scores));
     s.push_str(&replays_report(&sec, &replays));
+    // Pools of the navigator's claims: families with movers only.
+    let moved = |f: &Family| {
+        let i = sec.families.iter().position(|g| g.name == f.name);
+        i.is_some_and(|i| movers[i])
+    };
     let results = json!({
         "verdicts": verdicts,
         "replays": replays.json(),
@@ -331,11 +414,25 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
             "episodes_per_seed": sec.episodes, "rows": sc.rows,
         })).collect::<Vec<_>>(),
         "pooled": {
-            "trap": pooled_rows(&sec, &who, &scores, |f| f.kind == FamilyKind::Trap),
-            "corridor": pooled_rows(&sec, &who, &scores, |f| f.kind == FamilyKind::Corridor),
-            "structured": pooled_rows(&sec, &who, &scores, |f| f.kind == FamilyKind::Structured),
+            "trap": pooled_rows(&sec, &who, &scores, |f| f.kind == FamilyKind::Trap && !f.held_out),
+            "corridor": pooled_rows(&sec, &who, &scores, |f| f.kind == FamilyKind::Corridor && !f.held_out),
+            "structured": pooled_rows(&sec, &who, &scores, |f| f.kind == FamilyKind::Structured && !f.held_out),
         },
         "versus_astar": versus,
+        "navigator": navigated.as_ref().map(|(part, speeds, rival)| json!({
+            "policy": part.policy.name,
+            "rival": who[*rival].name,
+            "held_out": sec.families.iter().filter(|f| f.held_out).map(|f| &f.name).collect::<Vec<_>>(),
+            "families_with_movers": sec.families.iter().zip(&movers).filter(|(_, m)| **m).map(|(f, _)| &f.name).collect::<Vec<_>>(),
+            "pooled_held_out": pooled_rows(&sec, &who, &scores, |f| f.held_out && moved(f)),
+            "pooled_in_distribution": pooled_rows(&sec, &who, &scores, |f| !f.held_out && moved(f)),
+            "e2d": {
+                "env": part.speed_env,
+                "speeds": speeds.speeds,
+                "episodes_per_seed": part.speed_episodes,
+                "rows": speeds.names.iter().zip(&speeds.rows).map(|(n, r)| json!({"planner": n, "rows": r})).collect::<Vec<_>>(),
+            },
+        })),
         "e4a": grids.iter().map(|g| json!({
             "policy": g.policy, "taus": g.taus, "mus": g.mus,
             "episodes_per_cell": sec.sweep.episodes, "success_rate": g.values,

@@ -50,12 +50,14 @@ pub(super) fn verdicts(
     let names = |kind: FamilyKind| {
         sec.families
             .iter()
-            .filter(|f| f.kind == kind)
+            .filter(|f| f.kind == kind && !f.held_out)
             .map(|f| format!("\"{}\"", f.name))
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let trap = pooled_rows(sec, who, scores, |f| f.kind == FamilyKind::Trap);
+    let trap = pooled_rows(sec, who, scores, |f| {
+        f.kind == FamilyKind::Trap && !f.held_out
+    });
     if let Some(rows) = &trap {
         let (ours, holds) = against(&rows[GENERALIST], 0.90);
         v.push(Verdict::new(
@@ -81,7 +83,9 @@ pub(super) fn verdicts(
             ));
         }
     }
-    if let Some(rows) = pooled_rows(sec, who, scores, |f| f.kind == FamilyKind::Corridor) {
+    if let Some(rows) = pooled_rows(sec, who, scores, |f| {
+        f.kind == FamilyKind::Corridor && !f.held_out
+    }) {
         let (ours, holds) = against(&rows[GENERALIST], 0.85);
         v.push(Verdict::new(
             "G2",
@@ -123,7 +127,7 @@ pub(super) fn verdicts(
         .families
         .iter()
         .zip(scores)
-        .find(|(f, _)| f.kind == FamilyKind::Open)
+        .find(|(f, _)| f.kind == FamilyKind::Open && !f.held_out)
     {
         let (a, b) = (&sc.rows[GENERALIST], &sc.rows[OPEN_MAP]);
         let gap = 100.0 * (a.success_rate.mean - b.success_rate.mean);
@@ -190,7 +194,9 @@ pub(super) fn verdicts(
             ),
         ));
     }
-    if let Some(rows) = pooled_rows(sec, who, scores, |f| f.kind == FamilyKind::Structured) {
+    if let Some(rows) = pooled_rows(sec, who, scores, |f| {
+        f.kind == FamilyKind::Structured && !f.held_out
+    }) {
         // The best of the planners (not the learned policies) on the pooled families.
         let best = who
             .iter()
@@ -318,7 +324,7 @@ pub(super) fn summary_report(
         ("corridors, pooled", FamilyKind::Corridor),
         ("doorways and rooms, pooled", FamilyKind::Structured),
     ] {
-        if let Some(rows) = pooled_rows(sec, who, scores, |f| f.kind == kind) {
+        if let Some(rows) = pooled_rows(sec, who, scores, |f| f.kind == kind && !f.held_out) {
             body.push(
                 std::iter::once(format!("**{label}**"))
                     .chain(rows.iter().map(Row::success_text))

@@ -1,0 +1,141 @@
+//! The waypoint goal features (issue 31's navigator): the goal features point at the
+//! guide's waypoint, the progress reward is paid along the path (also where the path leads
+//! away from the target), the scenario and the motion are those of the unguided
+//! environment, and a guided episode resumes exactly from a snapshot.
+
+use glam::Vec2;
+use omninav::env::{
+    Env, EpisodeMode, GoalFeatures, OmniWheel, OmniWheelConfig, ScenarioSource, Snapshot,
+    WaypointConfig,
+};
+use omninav::kinematics::{Pose, world_to_body};
+use omninav::world::{Bounds, Scenario, ShapeSpec};
+use std::f32::consts::PI;
+use std::path::Path;
+
+/// A wall across the straight line from the start to the target, open above y = 6.
+fn wall() -> Scenario {
+    Scenario {
+        name: "wall".into(),
+        bounds: Bounds::centred(20.0, 20.0),
+        start: Pose::new(-6.0, 0.0, 0.0),
+        targets: vec![Vec2::new(6.0, 0.0)],
+        static_obstacles: vec![ShapeSpec::Box {
+            center: Vec2::new(0.0, -2.0),
+            half_extents: Vec2::new(0.25, 8.0),
+            angle: 0.0,
+        }],
+        moving_obstacles: vec![],
+    }
+}
+
+fn guided(goal: GoalFeatures) -> OmniWheel {
+    let mut c = OmniWheelConfig::with_scenario(ScenarioSource::Fixed(wall()));
+    c.episode.mode = EpisodeMode::Evaluation;
+    c.observation.goal = goal;
+    OmniWheel::new(c).unwrap()
+}
+
+fn waypoint() -> GoalFeatures {
+    GoalFeatures::Waypoint(WaypointConfig::default())
+}
+
+#[test]
+fn the_goal_features_point_at_the_waypoint_round_the_wall() {
+    let mut e = guided(waypoint());
+    let (obs, _) = e.reset(Some(0)).unwrap();
+    let w = e.goal_point();
+    let pose = e.pose();
+    let local = world_to_body(pose.theta, w - pose.position());
+    assert!((obs[0] - local.length() / 3.0).abs() < 1e-6);
+    assert!((obs[1] - local.y.atan2(local.x) / PI).abs() < 1e-6);
+    // The target lies straight ahead (bearing 0); the waypoint leads up round the wall.
+    assert!(obs[1] > 0.2, "{}", obs[1]);
+    let mut plain = guided(GoalFeatures::Target);
+    let (o, _) = plain.reset(Some(0)).unwrap();
+    assert!(o[1].abs() < 1e-6);
+    // Only the goal features differ.
+    assert_eq!(obs[2..], o[2..]);
+}
+
+#[test]
+fn progress_along_the_path_is_rewarded_where_it_leads_away_from_the_target() {
+    let mut e = guided(waypoint());
+    e.reset(Some(0)).unwrap();
+    // Sideways (+y; the robot faces +x, the target): no nearer the target in a straight
+    // line, but along the path round the wall.
+    let s = e.step(&[0.0, 1.0, 0.0]).unwrap();
+    assert!(s.info.terms.attraction > 0.0, "{:?}", s.info.terms);
+    let mut plain = guided(GoalFeatures::Target);
+    plain.reset(Some(0)).unwrap();
+    let p = plain.step(&[0.0, 1.0, 0.0]).unwrap();
+    assert!(p.info.terms.attraction <= 0.0, "{:?}", p.info.terms);
+    // The motion is the same.
+    assert_eq!(s.info.pose, p.info.pose);
+    // Towards the wall pays less than along the path.
+    let mut at_wall = guided(waypoint());
+    at_wall.reset(Some(0)).unwrap();
+    let w = at_wall.step(&[1.0, 0.0, 0.0]).unwrap();
+    assert!(w.info.terms.attraction < s.info.terms.attraction);
+}
+
+#[test]
+fn a_guided_episode_resumes_exactly_from_a_snapshot() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/env/train-navigator.ron");
+    let config = OmniWheelConfig::load(&path).unwrap();
+    assert!(config.observation.goal.waypoint().is_some());
+    let mut a = OmniWheel::new(config.clone()).unwrap();
+    a.reset(Some(7)).unwrap();
+    let act = |t: usize| [0.8, ((t as f32) * 0.07).sin(), 0.1];
+    for t in 0..40 {
+        if a.step(&act(t)).unwrap().terminated {
+            a.reset(None).unwrap();
+        }
+    }
+    let snap = a.snapshot();
+    let mut b = OmniWheel::new(config).unwrap();
+    b.restore(snap).unwrap();
+    for t in 40..120 {
+        let (sa, sb) = (a.step(&act(t)).unwrap(), b.step(&act(t)).unwrap());
+        assert_eq!(sa.observation, sb.observation, "step {t}");
+        assert_eq!(sa.reward, sb.reward, "step {t}");
+        if sa.terminated || sa.truncated {
+            break;
+        }
+    }
+}
+
+#[test]
+fn a_bad_lookahead_is_an_error_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/env/train-navigator.ron");
+    let text = std::fs::read_to_string(&src)
+        .unwrap()
+        .replace("lookahead: 3.0", "lookahead: 0.1")
+        .replace("\"../", "\"");
+    for part in [
+        "robot.ron",
+        "sensor.ron",
+        "reward-fast.ron",
+        "realism-random.ron",
+    ] {
+        std::fs::copy(
+            src.parent().unwrap().join("..").join(part),
+            dir.path().join(part),
+        )
+        .unwrap();
+    }
+    std::fs::create_dir_all(dir.path().join("scenarios")).unwrap();
+    std::fs::copy(
+        src.parent().unwrap().join("../scenarios/navigator.ron"),
+        dir.path().join("scenarios/navigator.ron"),
+    )
+    .unwrap();
+    let file = dir.path().join("bad.ron");
+    std::fs::write(&file, text).unwrap();
+    let err = OmniWheelConfig::load(&file).unwrap_err().to_string();
+    assert!(
+        err.contains("bad.ron") && err.contains("observation.goal") && err.contains("lookahead"),
+        "{err}"
+    );
+}
