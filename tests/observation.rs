@@ -149,6 +149,7 @@ fn a_degraded_observation_resumes_exactly() {
         fov_deg: 180.0,
         dropout: 0.2,
         velocity: false,
+        ..Default::default()
     };
     let actions: Vec<[f32; 3]> = (0..120)
         .map(|t| [((t as f32) * 0.1).cos(), ((t as f32) * 0.07).sin(), 0.3])

@@ -172,3 +172,30 @@ impl Contract {
         fields
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn the_goal_fields_say_what_they_point_at() {
+        let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/env");
+        let table6 = OmniWheelConfig::load(&configs.join("table6.ron")).unwrap();
+        let nav = OmniWheelConfig::load(&configs.join("train-navigator.ron")).unwrap();
+        let f = Contract::observation_fields(&table6);
+        assert!(f[0].meaning.contains("current target ÷ the arena diagonal"));
+        let g = Contract::observation_fields(&nav);
+        assert!(
+            g[0].meaning.contains("waypoint 3 m ahead"),
+            "{}",
+            g[0].meaning
+        );
+        assert!(g[1].meaning.contains("waypoint"));
+        // The layout is the same: only the goal features' meaning changes.
+        assert_eq!(
+            f.iter().map(|x| (x.start, x.len)).collect::<Vec<_>>(),
+            g.iter().map(|x| (x.start, x.len)).collect::<Vec<_>>()
+        );
+    }
+}

@@ -357,6 +357,49 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_policy_is_scored_with_the_goal_features_it_was_trained_on() {
+        let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/env");
+        let nav = OmniWheelConfig::load(&configs.join("train-navigator.ron")).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        // A training run's folder: env.ron above checkpoint/.
+        let run = dir.path().join("run");
+        std::fs::create_dir_all(run.join("checkpoint")).unwrap();
+        std::fs::write(run.join("env.ron"), ron::to_string(&nav).unwrap()).unwrap();
+        let goal = trained_goal(&run.join("checkpoint")).unwrap();
+        assert_eq!(goal, nav.observation.goal);
+        assert!(goal.waypoint().is_some());
+        // No env.ron at all: the target, as every policy before issue 31.
+        assert_eq!(trained_goal(dir.path()).unwrap(), GoalFeatures::Target);
+
+        let table6 = OmniWheelConfig::load(&configs.join("table6.ron")).unwrap();
+        let policy = |goal| {
+            Planner::Policy(PolicyRef {
+                name: "p".into(),
+                kind: PolicyKind::Gru,
+                checkpoint: run.clone(),
+                steps: 0,
+                model_hash: String::new(),
+                actions: ActionMode::Mean,
+                goal,
+            })
+        };
+        let scored = policy(goal).env_for(&table6).into_owned();
+        assert_eq!(scored.observation.goal, goal);
+        // Everything but the goal features is the family's.
+        let mut back = scored.clone();
+        back.observation.goal = GoalFeatures::Target;
+        assert_eq!(back, table6);
+        assert!(matches!(
+            policy(GoalFeatures::Target).env_for(&table6),
+            Cow::Borrowed(_)
+        ));
+        assert!(matches!(Planner::GoToGoal.env_for(&nav), Cow::Borrowed(_)));
+        // The cache key of a target policy is as before issue 31.
+        let key = serde_json::to_string(&policy(GoalFeatures::Target)).unwrap();
+        assert!(!key.contains("goal"), "{key}");
+    }
+
+    #[test]
     fn records_do_not_depend_on_the_number_of_workers() {
         let env = OmniWheelConfig::load(
             &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/env/table6.ron"),
