@@ -1,5 +1,5 @@
-//! The paper profile's pretrained policies in docs/results/paper/policies/ (its ablation's
-//! and its regime study's) still load and act, and still are the policies of the shipped
+//! The paper profile's pretrained policies in docs/results/paper/policies/ (its ablation's,
+//! its regime study's and its generalisation study's) still load and act, and still are the policies of the shipped
 //! training configs: a change to the model format, to a training config or to an
 //! environment file would otherwise orphan them silently (`reproduce --profile paper`
 //! would retrain for hours instead of reusing them).
@@ -30,6 +30,13 @@ fn the_shipped_paper_policies_load_act_and_match_their_configs() {
     ];
     for r in profile.regime_study.iter().flat_map(|s| &s.readings) {
         for p in [&r.ppo, &r.ppo_gru] {
+            configs.push((p.slug.clone(), p.config.clone()));
+        }
+    }
+    // The generalisation study's (issue 31's navigator among them).
+    for g in &profile.generalise {
+        configs.push((g.generalist.slug.clone(), g.generalist.config.clone()));
+        for p in g.navigator.iter().flat_map(|n| n.policies()) {
             configs.push((p.slug.clone(), p.config.clone()));
         }
     }

@@ -6,9 +6,10 @@ use omninav_deploy::export_checkpoint;
 use std::path::Path;
 
 const SHIPPED: &str = "docs/results/paper/policies";
-/// The paper's two policies: each of their shipped seeds must carry a graph. (The regime
-/// study's variants beside them are exported on demand, to keep the clone small.)
-const MUST_CARRY: [&str; 2] = ["ppo-seed", "ppo-gru-seed"];
+/// The paper's two policies and issue 31's navigator: each of their shipped seeds must
+/// carry a graph. (The regime study's variants beside them are exported on demand, to keep
+/// the clone small.)
+const MUST_CARRY: [&str; 3] = ["ppo-seed", "ppo-gru-seed", "ppo-gru-navigator-seed"];
 
 #[test]
 fn shipped_onnx_models_are_in_sync_with_their_checkpoints() {

@@ -582,13 +582,26 @@ impl Env for OmniWheel {
         if let Some(g) = &self.guide {
             self.progress = g.progress(leg, self.pose.position(), self.progress);
         }
-        let d_target = (target_pos - self.pose.position()).length();
-        let d_now = self.distance_to_go(leg, self.progress, self.pose.position());
-        // The heading term rewards facing where the goal features point.
-        let (_, phi) = if finished {
-            self.polar_of(target_pos)
-        } else {
-            self.polar_of(self.goal_point())
+        let local_goal = world_to_body(self.pose.theta, target_pos - self.pose.position());
+        // (d to the target, d the attraction is paid on, φ of the heading term). Unguided,
+        // as the paper's env always computed them (the shipped environments' episodes are
+        // bit-identical, crates/env/tests/unchanged.rs); guided, the path still to go and
+        // the waypoint's bearing: the heading term rewards facing where the goal features
+        // point.
+        let (d_target, d_now, phi) = match &self.guide {
+            None => {
+                let d = local_goal.length();
+                (d, d, local_goal.y.atan2(local_goal.x))
+            }
+            Some(_) => (
+                (target_pos - self.pose.position()).length(),
+                self.distance_to_go(leg, self.progress, self.pose.position()),
+                if finished {
+                    local_goal.y.atan2(local_goal.x)
+                } else {
+                    self.polar_of(self.goal_point()).1
+                },
+            ),
         };
         let reached = !finished && d_target <= cfg.episode.target_radius && !(failure && training);
         let last = self.target + 1 == self.scenario.targets.len();

@@ -73,3 +73,17 @@ const GOLDEN: [(&str, u64); 6] = [
     ("u-trap.ron", 0xdd588dc85ad945a5),
     ("train.ron + realism-nominal", 0x0e48b2fea8254ac8),
 ];
+
+/// The navigator's environment (issue 31) gives the episodes it gave the shipped
+/// navigator policies' training (the code of commit 5f2ab6c): waypoints, the path reward
+/// and the mixture alike.
+#[test]
+fn the_navigator_environment_is_bit_identical_to_its_training() {
+    let got = fingerprint(load("train-navigator.ron"));
+    if std::env::var_os("OMNINAV_PRINT_FINGERPRINTS").is_some() {
+        println!("train-navigator.ron {got:#018x}");
+    }
+    assert_eq!(got, NAVIGATOR_GOLDEN);
+}
+
+const NAVIGATOR_GOLDEN: u64 = 0xcd4c9df29df56299;

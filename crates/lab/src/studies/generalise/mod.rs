@@ -152,7 +152,6 @@ impl Generalise {
             policies.push(("unseen", u));
         }
         if let Some(n) = &self.navigator {
-            n.validate(self).or_else(|why| bad("navigator", &why))?;
             policies.push(("navigator.policy", &n.policy));
             policies.extend(n.also.iter().map(|p| ("navigator.also", p)));
         }
@@ -200,6 +199,9 @@ impl Generalise {
                     &format!("`{n}` is not the name of a family"),
                 );
             }
+        }
+        if let Some(n) = &self.navigator {
+            n.validate(self).or_else(|why| bad("navigator", &why))?;
         }
         Ok(())
     }
