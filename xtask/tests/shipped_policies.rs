@@ -34,7 +34,7 @@ fn the_shipped_paper_policies_load_act_and_match_their_configs() {
         }
     }
     // The generalisation study's (issue 31's navigator among them).
-    for g in &profile.generalise {
+    if let Some(g) = &profile.generalise {
         configs.push((g.generalist.slug.clone(), g.generalist.config.clone()));
         for p in g.navigator.iter().flat_map(|n| n.policies()) {
             configs.push((p.slug.clone(), p.config.clone()));

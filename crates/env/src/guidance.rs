@@ -10,7 +10,10 @@
 //! ([`omninav_plan::GlobalPlanner`]), one leg per target.
 //!
 //! Per step the guide keeps the robot's progress along the current leg (the nearest path
-//! point, searched forward from the last one) and gives:
+//! point, searched forward from the last one); a robot more than [`LOST`] from every point
+//! of that stretch (it gave way to a mover, or a training episode let it be pushed) gets
+//! the leg planned again from where it stands, as a navigation stack replans, so the
+//! waypoint never lies far off the robot. The guide then gives:
 //! - the waypoint: the path point `lookahead` metres further on (the target itself at the
 //!   leg's end), pulled back along the path while the straight line to it would pass
 //!   nearer a static obstacle than the footprint's inscribed half-width;
@@ -23,7 +26,7 @@
 
 use glam::Vec2;
 use omninav_kinematics::Footprint;
-use omninav_plan::{DistanceMap, GlobalConfig, GlobalPlanner};
+use omninav_plan::{GlobalConfig, GlobalPlanner};
 use omninav_world::Scenario;
 use serde::{Deserialize, Serialize};
 
@@ -94,9 +97,9 @@ const SPACING: f32 = 0.1;
 /// How far ahead of the last progress point the nearest point is searched (m): more than
 /// a step can move (0.4 m at 4 m/s), less than a hairpin's two sides are apart along it.
 const SEARCH_AHEAD: f32 = 2.0;
-/// Beyond this distance from the path the search spans the whole leg (m): the robot was
-/// pushed off (training episodes do not undo a move into a mover).
-const LOST: f32 = 2.0;
+/// Farther than this from the searched stretch of the path the robot has left it (m), and
+/// the leg is planned again from where it stands.
+pub(crate) const LOST: f32 = 2.0;
 
 /// One leg: the path to one target, resampled every [`SPACING`].
 #[derive(Clone, Debug, PartialEq)]
@@ -126,7 +129,9 @@ impl Leg {
 #[derive(Clone, Debug)]
 pub(crate) struct Guide {
     config: WaypointConfig,
-    map: DistanceMap,
+    planner: GlobalPlanner,
+    targets: Vec<Vec2>,
+    reach: f32,
     legs: Vec<Leg>,
     /// A straight line to the waypoint must keep this far from static obstacles (m).
     sight: f32,
@@ -152,42 +157,51 @@ impl Guide {
             .targets
             .iter()
             .map(|&t| {
-                let path = planner
-                    .plan(from, t, reach)
-                    .unwrap_or_else(|_| vec![from, t]);
+                let leg = Self::plan(&planner, from, t, reach);
                 from = t;
-                Leg::new(&path)
+                leg
             })
             .collect();
         Ok(Self {
             config,
-            map: planner.map,
+            planner,
+            targets: scenario.targets.clone(),
+            reach,
             legs,
             sight: 0.5 * footprint.width.min(footprint.length),
         })
+    }
+
+    fn plan(planner: &GlobalPlanner, from: Vec2, to: Vec2, reach: f32) -> Leg {
+        Leg::new(
+            &planner
+                .plan(from, to, reach)
+                .unwrap_or_else(|_| vec![from, to]),
+        )
+    }
+
+    /// Plans leg `leg` again, from `from` to its target.
+    pub(crate) fn replan(&mut self, leg: usize, from: Vec2) {
+        let leg = leg.min(self.legs.len() - 1);
+        self.legs[leg] = Self::plan(&self.planner, from, self.targets[leg], self.reach);
     }
 
     fn leg(&self, leg: usize) -> &Leg {
         &self.legs[leg.min(self.legs.len() - 1)]
     }
 
-    /// The index of the path point nearest `p` on leg `leg`, searched from `from` on.
-    pub(crate) fn progress(&self, leg: usize, p: Vec2, from: usize) -> usize {
+    /// The index of the path point nearest `p` on leg `leg`, searched from `from` up to
+    /// [`SEARCH_AHEAD`] on; `None` when even that point is farther than [`LOST`]: the robot
+    /// has left the path.
+    pub(crate) fn progress(&self, leg: usize, p: Vec2, from: usize) -> Option<usize> {
         let pts = &self.leg(leg).points;
         let from = from.min(pts.len() - 1);
         let ahead = (SEARCH_AHEAD / SPACING) as usize;
-        let nearest = |range: std::ops::Range<usize>| {
-            range
-                .map(|k| (k, (pts[k] - p).length_squared()))
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .expect("a leg has points")
-        };
-        let (k, d2) = nearest(from..(from + ahead + 1).min(pts.len()));
-        if d2 <= LOST * LOST {
-            k
-        } else {
-            nearest(0..pts.len()).0
-        }
+        let (k, d2) = (from..(from + ahead + 1).min(pts.len()))
+            .map(|k| (k, (pts[k] - p).length_squared()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("a leg has points");
+        (d2 <= LOST * LOST).then_some(k)
     }
 
     /// The path length still to go to the leg's target from `p`, at progress `k`.
@@ -213,8 +227,9 @@ impl Guide {
     }
 
     fn in_sight(&self, a: Vec2, b: Vec2) -> bool {
-        let steps = ((b - a).length() / self.map.resolution).ceil().max(1.0) as usize;
-        (1..=steps).all(|s| self.map.distance(a.lerp(b, s as f32 / steps as f32)) >= self.sight)
+        let map = &self.planner.map;
+        let steps = ((b - a).length() / map.resolution).ceil().max(1.0) as usize;
+        (1..=steps).all(|s| map.distance(a.lerp(b, s as f32 / steps as f32)) >= self.sight)
     }
 
     /// The leg's path as resampled (for plots and tests).
@@ -277,7 +292,7 @@ mod tests {
         let mut k = 0;
         let mut last = f32::INFINITY;
         for (i, p) in pts.iter().enumerate().step_by(7) {
-            k = g.progress(0, *p, k);
+            k = g.progress(0, *p, k).unwrap();
             assert!(k >= i.saturating_sub(1), "{k} behind {i}");
             let r = g.remaining(0, k, *p);
             assert!(r < last + 1e-4, "{r} after {last}");
@@ -291,8 +306,23 @@ mod tests {
         let g = guide();
         let t = Vec2::new(6.0, 0.0);
         let near = Vec2::new(5.0, 1.0);
-        let k = g.progress(0, near, 0);
+        let k = g.progress(0, near, g.points(0).len() - 30).unwrap();
         assert_eq!(g.waypoint(0, k, near), t);
+    }
+
+    #[test]
+    fn a_robot_off_the_path_is_lost_and_a_replan_starts_where_it_stands() {
+        let mut g = guide();
+        let off = Vec2::new(-6.0, -6.0);
+        assert_eq!(g.progress(0, off, 0), None);
+        g.replan(0, off);
+        assert_eq!(g.points(0)[0], off);
+        assert_eq!(g.progress(0, off, 0), Some(0));
+        let w = g.waypoint(0, 0, off);
+        assert!(
+            (w - off).length() <= 3.0 + 1e-3 && (w - off).length() > 2.0,
+            "{w}"
+        );
     }
 
     #[test]

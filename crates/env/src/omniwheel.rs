@@ -153,6 +153,9 @@ pub struct OmniWheel {
     guide: Option<Guide>,
     /// Progress along the current target's path: the index of its nearest point.
     progress: usize,
+    /// Where the current target's path was last planned from, when the robot left the
+    /// planned one and it was planned again (restore plans it again from there).
+    leg_from: Option<Vec2>,
 }
 
 /// The stream of `derive_seed(episode seed, ·)` that sector dropout draws from: apart from
@@ -197,6 +200,7 @@ impl OmniWheel {
             realism: config.realism,
             guide: None,
             progress: 0,
+            leg_from: None,
             config,
         })
     }
@@ -452,6 +456,7 @@ impl Env for OmniWheel {
         self.sensor_rng = ChaCha8Rng::seed_from_u64(derive_seed(self.episode_seed, SENSOR_STREAM));
         self.realism = self.episode_realism();
         self.progress = 0;
+        self.leg_from = None;
         self.plan_guide()?;
         let fp = self.config.robot.footprint;
         self.in_contact = self.world.collides(&fp, &self.pose);
@@ -521,7 +526,7 @@ impl Env for OmniWheel {
         let leg = self.target.min(self.scenario.targets.len() - 1);
         let target_pos = self.scenario.targets[leg];
         let prev_pose = self.pose;
-        let d_prev = self.distance_to_go(leg, self.progress, prev_pose.position());
+        let mut d_prev = self.distance_to_go(leg, self.progress, prev_pose.position());
         let moved = prev_pose.integrate(v_next, dt);
         self.step += 1;
         self.world.set_time(self.step as f64 * dt as f64);
@@ -579,8 +584,18 @@ impl Env for OmniWheel {
 
         // Shaping terms are measured against the target pursued during this step.
         let rc = &cfg.reward;
-        if let Some(g) = &self.guide {
-            self.progress = g.progress(leg, self.pose.position(), self.progress);
+        if let Some(g) = &mut self.guide {
+            let here = self.pose.position();
+            match g.progress(leg, here, self.progress) {
+                Some(k) => self.progress = k,
+                None => {
+                    g.replan(leg, here);
+                    self.leg_from = Some(here);
+                    self.progress = 0;
+                    // The step's progress is measured on the new path alone.
+                    d_prev = g.remaining(leg, 0, prev_pose.position());
+                }
+            }
         }
         let local_goal = world_to_body(self.pose.theta, target_pos - self.pose.position());
         // (d to the target, d the attraction is paid on, φ of the heading term). Unguided,
@@ -633,6 +648,7 @@ impl Env for OmniWheel {
             events.target_reached = Some(self.target);
             self.target += 1;
             self.progress = 0;
+            self.leg_from = None;
             events.all_targets_reached = last;
         }
         let terminated = (failure && training)
@@ -688,9 +704,12 @@ pub struct OmniWheelState {
     seen: Vec<f32>,
     #[serde(default = "unseeded")]
     sensor_rng: ChaCha8Rng,
-    /// Progress along a guided episode's path; 0 for states saved before it existed.
+    /// Progress along a guided episode's path, and where its current leg was replanned
+    /// from; 0 and none for states saved before they existed.
     #[serde(default)]
     progress: usize,
+    #[serde(default)]
+    leg_from: Option<Vec2>,
 }
 
 fn unseeded() -> ChaCha8Rng {
@@ -718,6 +737,7 @@ impl Snapshot for OmniWheel {
             seen: self.seen.clone(),
             sensor_rng: self.sensor_rng.clone(),
             progress: self.progress,
+            leg_from: self.leg_from,
         }
     }
 
@@ -742,8 +762,12 @@ impl Snapshot for OmniWheel {
         self.seen = s.seen;
         self.sensor_rng = s.sensor_rng;
         self.progress = s.progress;
+        self.leg_from = s.leg_from;
         self.realism = self.episode_realism();
         self.plan_guide()?;
+        if let (Some(g), Some(from)) = (&mut self.guide, self.leg_from) {
+            g.replan(self.target, from);
+        }
         self.world.scan(&self.lidar, &self.pose, &mut self.scan);
         Ok(())
     }

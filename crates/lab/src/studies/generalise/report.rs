@@ -263,6 +263,22 @@ pub(super) fn intro(sec: &Generalise, who: &[Contestant]) -> String {
             format!("the mixture without: {}", u.left_out.join(", ")),
         ]);
     }
+    if let Some(n) = &sec.navigator {
+        for (k, p) in n.policies().into_iter().enumerate() {
+            rows.push(vec![
+                p.name.clone(),
+                format!("`{}`", p.config),
+                format!("`{}-seed<k>`", p.slug),
+                if k == 0 {
+                    "issue 31's navigator: the navigator mixture, physics randomised, goal \
+                     features on a waypoint of the global path"
+                        .into()
+                } else {
+                    "scored beside the navigator".into()
+                },
+            ]);
+        }
+    }
     let fams: Vec<Vec<String>> = sec
         .families
         .iter()
@@ -271,6 +287,7 @@ pub(super) fn intro(sec: &Generalise, who: &[Contestant]) -> String {
                 f.name.clone(),
                 format!("`{}`", f.env),
                 format!("{:?}", f.kind),
+                if f.held_out { "held out" } else { "" }.into(),
             ]
         })
         .collect();
@@ -297,7 +314,7 @@ pub(super) fn intro(sec: &Generalise, who: &[Contestant]) -> String {
             &["policy", "training config", "folder", "trained on"],
             &rows
         ),
-        md_table(&["family", "environment", "kind"], &fams),
+        md_table(&["family", "environment", "kind", "navigator"], &fams),
     )
 }
 
