@@ -139,3 +139,32 @@ fn a_bad_lookahead_is_an_error_naming_the_field() {
         "{err}"
     );
 }
+
+#[test]
+fn a_robot_driven_off_the_path_gets_a_new_one_and_resumes_exactly_after_it() {
+    let mut a = guided(waypoint());
+    a.reset(Some(0)).unwrap();
+    // Backwards, away from the path that leads up round the wall: 3 m/s for 2 s.
+    for _ in 0..20 {
+        a.step(&[-1.0, -0.3, 0.0]).unwrap();
+    }
+    // The robot left the path more than 2 m behind and the leg was planned again from
+    // there: the waypoint lies within the look-ahead plus that 2 m (on the first path it
+    // would be 5.6 m off, up at the wall's end).
+    let w = a.goal_point();
+    let p = a.pose().position();
+    assert!((w - p).length() <= 3.0 + 2.0, "waypoint {w} robot {p}");
+    let snap = a.snapshot();
+    let mut b = guided(waypoint());
+    b.restore(snap).unwrap();
+    assert_eq!(b.goal_point(), w);
+    for t in 0..60 {
+        let act = [0.6, ((t as f32) * 0.1).sin(), 0.2];
+        let (sa, sb) = (a.step(&act).unwrap(), b.step(&act).unwrap());
+        assert_eq!(sa.observation, sb.observation, "step {t}");
+        assert_eq!(sa.reward, sb.reward, "step {t}");
+        if sa.terminated || sa.truncated {
+            break;
+        }
+    }
+}

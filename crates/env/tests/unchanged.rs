@@ -75,8 +75,9 @@ const GOLDEN: [(&str, u64); 6] = [
 ];
 
 /// The navigator's environment (issue 31) gives the episodes it gave the shipped
-/// navigator policies' training (the code of commit 5f2ab6c): waypoints, the path reward
-/// and the mixture alike.
+/// navigator policies' training (the code of commit 3b0c075): waypoints, the path reward
+/// and the mixture alike. (Its go-to-goal episodes never leave the path, so the replan of
+/// a lost robot is covered by tests/guidance.rs; the value is that of 5f2ab6c too.)
 #[test]
 fn the_navigator_environment_is_bit_identical_to_its_training() {
     let got = fingerprint(load("train-navigator.ron"));
