@@ -168,3 +168,27 @@ fn a_robot_driven_off_the_path_gets_a_new_one_and_resumes_exactly_after_it() {
         }
     }
 }
+
+#[test]
+fn the_global_planner_finds_every_leg_of_the_doorway_and_room_families() {
+    use omninav::baselines::GlobalPlanner;
+    let planner = WaypointConfig::default().planner;
+    for name in ["doorways", "rooms"] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("configs/env/{name}.ron"));
+        let c = OmniWheelConfig::load(&path).unwrap();
+        let mut e = OmniWheel::new(c.clone()).unwrap();
+        // The layouts of the evaluated episodes 0–39 (episode seed k resets to its own).
+        for seed in 0..40 {
+            e.reset(Some(seed)).unwrap();
+            let s = e.scenario().clone();
+            let g = GlobalPlanner::new(planner, &s.bounds, &s.static_obstacles, &c.robot.footprint)
+                .unwrap();
+            let mut from = s.start.position();
+            for (k, &t) in s.targets.iter().enumerate() {
+                let reach = 0.9 * c.episode.target_radius;
+                assert!(g.plan(from, t, reach).is_ok(), "{name} seed {seed} leg {k}");
+                from = t;
+            }
+        }
+    }
+}
