@@ -403,10 +403,7 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
     s.push_str(&families_report(&sec, &scores));
     s.push_str(&replays_report(&sec, &replays));
     // Pools of the navigator's claims: families with movers only.
-    let moved = |f: &Family| {
-        let i = sec.families.iter().position(|g| g.name == f.name);
-        i.is_some_and(|i| movers[i])
-    };
+    let moved = navigator::with_movers(&sec, &movers);
     let results = json!({
         "verdicts": verdicts,
         "replays": replays.json(),

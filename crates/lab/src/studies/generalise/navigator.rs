@@ -3,6 +3,7 @@
 //! against MPPI with predicted movers (the best classical rival) family by family and
 //! speed by speed, with the held-out families kept apart from the in-distribution ones.
 
+use super::report::{failing, pct};
 use super::*;
 
 /// A success target on one family (a fraction).
@@ -135,8 +136,18 @@ pub(super) fn speed_sweep(
     })
 }
 
-fn pct(v: f64) -> String {
-    format!("{:.1}%", 100.0 * v)
+/// Whether a family of `sec` has movers, by name: the test of every pool and verdict of
+/// the navigator's claims (`movers` holds one flag per family, in order).
+pub(super) fn with_movers<'a>(
+    sec: &'a Generalise,
+    movers: &'a [bool],
+) -> impl Fn(&Family) -> bool + 'a {
+    move |f| {
+        sec.families
+            .iter()
+            .position(|g| g.name == f.name)
+            .is_some_and(|i| movers[i])
+    }
 }
 
 /// The families' names where `nav` against `rival` is `cmp`, with both rates.
@@ -188,13 +199,8 @@ pub(super) fn verdicts(
     let n = &part.policy.name;
     let r = &who[rival].name;
     let mut v = Vec::new();
-    let with_movers = |f: &Family| {
-        sec.families
-            .iter()
-            .position(|g| g.name == f.name)
-            .is_some_and(|i| movers[i])
-    };
-    let below = where_(sec, scores, nav, rival, with_movers, Comparison::Below);
+    let with_movers = with_movers(sec, movers);
+    let below = where_(sec, scores, nav, rival, &with_movers, Comparison::Below);
     v.push(Verdict::new(
         "N1",
         &format!("{n} is not clearly below {r} on any family with movers"),
@@ -330,19 +336,6 @@ pub(super) fn verdicts(
     v
 }
 
-/// How a row's failed episodes failed, in words.
-pub(super) fn failing(row: &Row) -> String {
-    let f = &row.failures;
-    if f.failed == 0 {
-        return "no episode failed".into();
-    }
-    format!(
-        "{} of {} failed: {} timed out, {} touched a wall or static obstacle, {} touched a \
-         mover, {} reached every target but with a contact",
-        f.failed, f.episodes, f.timed_out, f.touched_fixed, f.touched_mover, f.all_targets_reached
-    )
-}
-
 /// The navigator's section of the report.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn report(
@@ -386,10 +379,7 @@ pub(super) fn report(
                 },
             ]);
         }
-        let moved = |f: &Family| {
-            let i = sec.families.iter().position(|g| g.name == f.name);
-            i.is_some_and(|i| movers[i])
-        };
+        let moved = with_movers(sec, movers);
         if let Some(rows) = pooled_rows(sec, who, scores, |f| f.held_out == held && moved(f)) {
             body.push(vec![
                 format!("**{split}, pooled (families with movers)**"),

@@ -3,12 +3,12 @@
 
 use super::*;
 
-fn pct(v: f64) -> String {
+pub(super) fn pct(v: f64) -> String {
     format!("{:.1}%", 100.0 * v)
 }
 
 /// How a row's failed episodes failed, in words.
-fn failing(row: &Row) -> String {
+pub(super) fn failing(row: &Row) -> String {
     let f = &row.failures;
     if f.failed == 0 {
         return "no episode failed".into();
