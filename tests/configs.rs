@@ -57,6 +57,26 @@ fn shipped_part_files_equal_the_paper_defaults() {
         },
         RewardConfig::default()
     );
+    // The navigator's preset is the fast one with its three documented changes, no more.
+    let nav: RewardConfig = load_ron(&configs().join("reward-navigator.ron")).unwrap();
+    assert_eq!(
+        (nav.d_ref, nav.d_hard, nav.w_heading),
+        (2.5, 0.1, 0.25),
+        "reward-navigator.ron"
+    );
+    assert!(
+        nav.w_heading < nav.time_cost,
+        "facing the goal must not outweigh the time cost"
+    );
+    assert_eq!(
+        RewardConfig {
+            d_ref: fast.d_ref,
+            d_hard: fast.d_hard,
+            w_heading: fast.w_heading,
+            ..nav
+        },
+        fast
+    );
 }
 
 #[test]

@@ -116,7 +116,7 @@ fn a_bad_lookahead_is_an_error_naming_the_field() {
     for part in [
         "robot.ron",
         "sensor.ron",
-        "reward-fast.ron",
+        "reward-navigator.ron",
         "realism-random.ron",
     ] {
         std::fs::copy(
@@ -190,5 +190,46 @@ fn the_global_planner_finds_every_leg_of_the_doorway_and_room_families() {
                 from = t;
             }
         }
+    }
+}
+
+/// Heads for the waypoint in a straight line at 1 m/s, never turning, blind to the LiDAR
+/// and the movers: how far the waypoint alone leads.
+fn go_to_waypoint(e: &mut OmniWheel) -> bool {
+    loop {
+        let p = e.pose();
+        let local = world_to_body(p.theta, e.goal_point() - p.position());
+        let v = local.normalize_or_zero() * 0.3;
+        let s = e.step(&[v.x, v.y, 0.0]).unwrap();
+        if s.terminated || s.truncated {
+            return s.info.all_reached;
+        }
+    }
+}
+
+#[test]
+fn heading_straight_for_the_waypoint_gets_through_doors_rooms_and_dead_ends() {
+    // The first navigators' guide kept the sight line half the chassis' width off walls
+    // and gave the target itself at a leg's end, round a corner or not: this controller
+    // then finished 3 of 40 doorway episodes, 1 of 40 room and 0 of 40 dead-end ones
+    // entered from inside, pinned on a jamb or a wall. Now 40, 40 and 40 (and 39 of 40
+    // on the held-out three walls of doorways); the misses left are movers it cannot see.
+    for name in [
+        "doorways",
+        "rooms",
+        "held-out-three-doorways",
+        "movers-corridor-inside",
+    ] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("configs/env/{name}.ron"));
+        let mut c = OmniWheelConfig::load(&path).unwrap();
+        c.observation.goal = waypoint();
+        let mut e = OmniWheel::new(c).unwrap();
+        let reached = (0..40)
+            .filter(|&seed| {
+                e.reset(Some(seed)).unwrap();
+                go_to_waypoint(&mut e)
+            })
+            .count();
+        assert!(reached >= 36, "{name}: {reached} of 40 episodes");
     }
 }

@@ -100,6 +100,8 @@ const SEARCH_AHEAD: f32 = 2.0;
 /// Farther than this from the searched stretch of the path the robot has left it (m), and
 /// the leg is planned again from where it stands.
 pub(crate) const LOST: f32 = 2.0;
+/// The waypoint's distance along the path when no farther point is in sight (m).
+const NEAR: f32 = 0.5;
 
 /// One leg: the path to one target, resampled every [`SPACING`].
 #[derive(Clone, Debug, PartialEq)]
@@ -133,7 +135,11 @@ pub(crate) struct Guide {
     targets: Vec<Vec2>,
     reach: f32,
     legs: Vec<Leg>,
-    /// A straight line to the waypoint must keep this far from static obstacles (m).
+    /// A straight line to the waypoint must keep this far from static obstacles (m): the
+    /// planner's inflation, the clearance its path keeps. Half the footprint's width, as
+    /// the first navigators had it, let the line cut a door's jamb by the chassis'
+    /// corners: a go-to-waypoint controller finished 3 of 40 doorway episodes with it and
+    /// 35 with this (`tests/guidance.rs`).
     sight: f32,
 }
 
@@ -152,6 +158,7 @@ impl Guide {
             &scenario.static_obstacles,
             footprint,
         )?;
+        let sight = planner.inflation + 0.5 * config.planner.resolution;
         let mut from = scenario.start.position();
         let legs = scenario
             .targets
@@ -168,7 +175,7 @@ impl Guide {
             targets: scenario.targets.clone(),
             reach,
             legs,
-            sight: 0.5 * footprint.width.min(footprint.length),
+            sight,
         })
     }
 
@@ -216,12 +223,17 @@ impl Guide {
         let l = self.leg(leg);
         let last = l.points.len() - 1;
         let k = k.min(last);
-        let mut w = k + (self.config.lookahead / SPACING).round() as usize;
-        if w >= last {
-            return l.points[last];
-        }
+        // Pulled back at the leg's end as well: a target round a corner (in the next
+        // room) is no waypoint to head for in a straight line.
+        let mut w = (k + (self.config.lookahead / SPACING).round() as usize).min(last);
         while w > k && !self.in_sight(p, l.points[w]) {
             w -= 1;
+        }
+        // Nothing ahead in sight (in a door as narrow as the sight line's clearance): the
+        // path point [`NEAR`] on, a short step along the path, rather than the point
+        // beside the robot, which reads as "arrived".
+        if w == k {
+            w = (k + (NEAR / SPACING).round() as usize).min(last);
         }
         l.points[w]
     }
@@ -231,7 +243,6 @@ impl Guide {
         let steps = ((b - a).length() / map.resolution).ceil().max(1.0) as usize;
         (1..=steps).all(|s| map.distance(a.lerp(b, s as f32 / steps as f32)) >= self.sight)
     }
-
     /// The leg's path as resampled (for plots and tests).
     #[cfg(test)]
     pub(crate) fn points(&self, leg: usize) -> &[Vec2] {

@@ -75,9 +75,11 @@ const GOLDEN: [(&str, u64); 6] = [
 ];
 
 /// The navigator's environment (issue 31) gives the episodes it gave the shipped
-/// navigator policies' training (the code of commit 3b0c075): waypoints, the path reward
-/// and the mixture alike. (Its go-to-goal episodes never leave the path, so the replan of
-/// a lost robot is covered by tests/guidance.rs; the value is that of 5f2ab6c too.)
+/// navigator policies' training: waypoints, the path reward and the mixture alike. (Its
+/// go-to-goal episodes never leave the path, so the replan of a lost robot is covered by
+/// tests/guidance.rs.) The value is that of the second navigators, trained with the
+/// navigator reward preset and the guide's sight line at the planner's clearance; the
+/// first ones' (commits 3b0c075 to 43c7a3e) was 0xcd4c9df29df56299.
 #[test]
 fn the_navigator_environment_is_bit_identical_to_its_training() {
     let got = fingerprint(load("train-navigator.ron"));
@@ -87,4 +89,4 @@ fn the_navigator_environment_is_bit_identical_to_its_training() {
     assert_eq!(got, NAVIGATOR_GOLDEN);
 }
 
-const NAVIGATOR_GOLDEN: u64 = 0xcd4c9df29df56299;
+const NAVIGATOR_GOLDEN: u64 = 0xef080cadebe15750;
