@@ -136,10 +136,11 @@ pub(crate) struct Guide {
     reach: f32,
     legs: Vec<Leg>,
     /// A straight line to the waypoint must keep this far from static obstacles (m): the
-    /// planner's inflation, the clearance its path keeps. Half the footprint's width, as
-    /// the first navigators had it, let the line cut a door's jamb by the chassis'
-    /// corners: a go-to-waypoint controller finished 3 of 40 doorway episodes with it and
-    /// 35 with this (`tests/guidance.rs`).
+    /// planner's inflation (the clearance its path keeps) plus half a cell for the
+    /// distance field's interpolation. Half the footprint's width, as the first
+    /// navigators had it, let the line cut a door's jamb by the chassis' corners: a
+    /// go-to-waypoint controller finished 3 of 40 doorway episodes with it, and 40 with
+    /// this and the two fallbacks of [`Guide::waypoint`] (`tests/guidance.rs`).
     sight: f32,
 }
 
@@ -243,6 +244,7 @@ impl Guide {
         let steps = ((b - a).length() / map.resolution).ceil().max(1.0) as usize;
         (1..=steps).all(|s| map.distance(a.lerp(b, s as f32 / steps as f32)) >= self.sight)
     }
+
     /// The leg's path as resampled (for plots and tests).
     #[cfg(test)]
     pub(crate) fn points(&self, leg: usize) -> &[Vec2] {
