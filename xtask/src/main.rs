@@ -57,22 +57,22 @@ enum Command {
     SweepFrictionInertia(ExperimentArgs),
     /// Not in the paper: observation normalisation on/off, each snapshot scored with the
     /// mean action and with sampled actions (the study behind docs/AGENT.md's protocol).
-    ProtocolStudy(ExperimentArgs),
+    ProtocolStudy(StudyArgs),
     /// Not in the paper (issue 16): when does memory matter? PPO, PPO-GRU, the frame-stack
     /// MLP (any policies of the profile's `memory_ablation`) scored under degraded
     /// observations and against obstacle speed, and trained under one condition. Trains
     /// more policies than `reproduce`, which does not run it.
-    MemoryAblation(ExperimentArgs),
+    MemoryAblation(StudyArgs),
     /// Not in the paper (issue 15): a generalist PPO-GRU trained on a mixture of worlds
     /// with randomised physics against the open-map PPO-GRU and APF, A*, DWA on U-trap
     /// families, dead-end corridors, Table 6 and the E4a grid. Not run by `reproduce`.
-    Generalise(ExperimentArgs),
+    Generalise(StudyArgs),
     /// Not in the paper (issue 28): which reading of the paper gives its fingerprints
     /// (episodes in 2M steps, reward plateaus, collisions per Table 6 episode)? Trains
     /// each reading's PPO and PPO-GRU, scores them on Table 6 under the reading, ranks
     /// every reading and rule against the paper and scores the pre-registered
     /// predictions. Not run by `reproduce`.
-    RegimeStudy(ExperimentArgs),
+    RegimeStudy(StudyArgs),
     /// Time training end to end (steps/s, CPU use, peak memory) for the Table 4 configs,
     /// and optionally the Python anchors in the same run.
     BenchTraining(bench_training::BenchTrainingArgs),
@@ -96,6 +96,18 @@ struct ReproduceArgs {
     publish: Option<std::path::PathBuf>,
 }
 
+/// A study `reproduce` does not run: its own run, and optionally its own publication.
+#[derive(clap::Args)]
+struct StudyArgs {
+    #[command(flatten)]
+    common: ExperimentArgs,
+    /// Also copy the study's report, summary, figures, episode CSVs (over 1 MiB gzipped)
+    /// and replays to `<this folder>/<study>/`, and list it in the folder's README.md
+    /// (how docs/results/paper/generalise/ is made).
+    #[arg(long)]
+    publish: Option<std::path::PathBuf>,
+}
+
 /// Opens the profile the flags name, with progress on the terminal.
 fn lab(args: &ExperimentArgs) -> anyhow::Result<Lab> {
     Lab::open(&args.options(), Arc::new(term::Terminal))
@@ -103,6 +115,14 @@ fn lab(args: &ExperimentArgs) -> anyhow::Result<Lab> {
 
 fn main() -> anyhow::Result<()> {
     let experiment = |args: &ExperimentArgs, e: Experiment| lab(args)?.run(e);
+    let study = |args: &StudyArgs, e: Experiment| {
+        let lab = lab(&args.common)?;
+        lab.run(e)?;
+        match &args.publish {
+            Some(dest) => lab.publish_study(e, dest),
+            None => Ok(()),
+        }
+    };
     match Cli::parse().command {
         Command::Demo(args) => demo::run(&args),
         Command::Train(args) => train::run(&args),
@@ -115,10 +135,10 @@ fn main() -> anyhow::Result<()> {
         Command::CompareBaselines(args) => experiment(&args, Experiment::CompareBaselines),
         Command::DynamicTest(args) => experiment(&args, Experiment::DynamicTest),
         Command::SweepFrictionInertia(args) => experiment(&args, Experiment::SweepFrictionInertia),
-        Command::ProtocolStudy(args) => experiment(&args, Experiment::ProtocolStudy),
-        Command::MemoryAblation(args) => experiment(&args, Experiment::MemoryAblation),
-        Command::Generalise(args) => experiment(&args, Experiment::Generalise),
-        Command::RegimeStudy(args) => experiment(&args, Experiment::RegimeStudy),
+        Command::ProtocolStudy(args) => study(&args, Experiment::ProtocolStudy),
+        Command::MemoryAblation(args) => study(&args, Experiment::MemoryAblation),
+        Command::Generalise(args) => study(&args, Experiment::Generalise),
+        Command::RegimeStudy(args) => study(&args, Experiment::RegimeStudy),
         Command::Reproduce(args) => {
             let lab = lab(&args.common)?;
             let start = std::time::Instant::now();

@@ -91,6 +91,41 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
     // The navigator was trained on waypoint goal features, and is scored on them.
     let env = std::fs::read_to_string(policies.join("ppo-gru-navigator-seed0/env.ron")).unwrap();
     assert!(env.contains("Waypoint"), "{env}");
-    let again = xtask(&args, out.path());
+    // The second run reuses it all and publishes it beside an earlier overview, whose
+    // verdicts stay and whose list of what else the folder holds gains the study.
+    let published = out.path().join("published");
+    std::fs::create_dir_all(published.join("old-study")).unwrap();
+    std::fs::write(published.join("old-study/report.md"), "# old").unwrap();
+    std::fs::write(
+        published.join("README.md"),
+        "# overview\n\nverdicts\n\n## Also in this folder\n\n- [old-study](old-study/report.md)\n",
+    )
+    .unwrap();
+    let mut again_args = args.to_vec();
+    let to = published.to_str().unwrap();
+    again_args.extend(["--publish", to]);
+    let again = xtask(&again_args, out.path());
     assert!(String::from_utf8_lossy(&again.stdout).contains("up to date"));
+    for f in s["files"].as_array().unwrap() {
+        let f = f.as_str().unwrap();
+        assert!(
+            omninav_lab::report::published_file(&published.join("generalise"), f).is_some(),
+            "{f} published"
+        );
+    }
+    let readme = std::fs::read_to_string(published.join("README.md")).unwrap();
+    assert!(readme.starts_with("# overview\n\nverdicts\n\n"), "{readme}");
+    assert!(
+        readme.contains("- [generalise](generalise/report.md)"),
+        "{readme}"
+    );
+    assert!(
+        readme.contains("- [old-study](old-study/report.md)"),
+        "{readme}"
+    );
+    assert_eq!(
+        readme.matches("## Also in this folder").count(),
+        1,
+        "{readme}"
+    );
 }

@@ -9,7 +9,7 @@
 use crate::ctx::Ctx;
 use crate::options::{RunOptions, configs_dir, shown};
 use crate::progress::Progress;
-use crate::report::{publish, write_overview};
+use crate::report::{publish, publish_study, write_overview};
 use crate::settings::{BaselineFiles, PolicyFiles, Settings};
 use crate::studies::{ablation, compare, dynamic, generalise, memory, protocol, regime, sweep};
 use anyhow::Context;
@@ -304,6 +304,16 @@ impl Lab {
                 regime::run(ctx, sec)
             }
         }
+    }
+
+    /// Copies study `e`'s outputs (one `reproduce` does not run) to `<dest>/<study>/` and
+    /// lists it in `<dest>/README.md` ([`crate::report::publish_study`]).
+    pub fn publish_study(&self, e: Experiment, dest: &Path) -> anyhow::Result<()> {
+        let paper = Experiment::PAPER.map(Experiment::name);
+        publish_study(&self.ctx, e.name(), &paper, dest)?;
+        self.ctx
+            .note(&format!("published: {}", dest.join(e.name()).display()));
+        Ok(())
     }
 
     /// Every experiment of the paper in order, sharing the trained policies, then the

@@ -278,36 +278,7 @@ pub const GZIP_ABOVE_BYTES: usize = 1 << 20;
 pub fn publish(ctx: &Ctx, experiments: &[&str], dest: &Path) -> anyhow::Result<()> {
     let mut data = Vec::new();
     for exp in experiments {
-        let src = ctx.out_dir(exp);
-        let to = dest.join(exp);
-        if to.exists() {
-            std::fs::remove_dir_all(&to).with_context(|| format!("removing {}", to.display()))?;
-        }
-        std::fs::create_dir_all(&to)?;
-        let summary: Value = serde_json::from_slice(&std::fs::read(src.join("summary.json"))?)?;
-        let files = summary["files"].as_array().cloned().unwrap_or_default();
-        let published = files
-            .iter()
-            .filter_map(Value::as_str)
-            .chain(["summary.json"]);
-        for f in published {
-            if let Some(parent) = to.join(f).parent() {
-                std::fs::create_dir_all(parent)?;
-            }
-            let bytes = std::fs::read(src.join(f))
-                .with_context(|| format!("reading {}", src.join(f).display()))?;
-            if f.ends_with(".csv") {
-                let (name, stored) = publish_csv(f, &bytes)?;
-                write_atomic(&to.join(&name), &stored)?;
-                data.push(vec![
-                    format!("[{exp}/{name}]({exp}/{name})"),
-                    size_text(bytes.len()),
-                    size_text(stored.len()),
-                ]);
-            } else {
-                write_atomic(&to.join(f), &bytes)?;
-            }
-        }
+        data.extend(copy_outputs(ctx, exp, dest)?);
     }
     let mut s = overview(ctx, experiments, |e| format!("{e}/report.md"))?;
     if !data.is_empty() {
@@ -324,14 +295,82 @@ Every CSV a summary names, one line per episode (or per training \
     }
     let others = other_published(dest, experiments)?;
     if !others.is_empty() {
-        s.push_str(
-            "## Also in this folder
-
-",
-        );
+        s.push_str(ALSO_HEADING);
         s.push_str(&others);
     }
     write_atomic(&dest.join("README.md"), s.as_bytes())
+}
+
+const ALSO_HEADING: &str = "## Also in this folder
+
+";
+
+/// Publishes one experiment that `reproduce` does not run (a study of its own) to
+/// `<dest>/<experiment>/`, as [`publish`] copies each of the paper's, and refreshes the
+/// list of what else `<dest>/README.md` holds; the overview's verdicts, which come from
+/// the paper's experiments, are left as they are. `paper` names those experiments: they
+/// are published together by `reproduce --publish`, whose overview they feed.
+pub fn publish_study(ctx: &Ctx, exp: &str, paper: &[&str], dest: &Path) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        !paper.contains(&exp),
+        "{exp} feeds the overview of the paper's claims: publish it with `cargo xtask reproduce --publish {}`",
+        dest.display()
+    );
+    copy_outputs(ctx, exp, dest)?;
+    let readme = dest.join("README.md");
+    let Ok(text) = std::fs::read_to_string(&readme) else {
+        // No overview yet: `reproduce --publish` writes it, listing this folder.
+        return Ok(());
+    };
+    let head = text.split(ALSO_HEADING).next().unwrap_or(&text);
+    let mut s = head.to_string();
+    let others = other_published(dest, paper)?;
+    if !others.is_empty() {
+        s.push_str(ALSO_HEADING);
+        s.push_str(&others);
+    }
+    write_atomic(&readme, s.as_bytes())
+}
+
+/// Copies the files experiment `exp`'s summary lists, and the summary, from its results
+/// folder to `<dest>/<exp>/` (emptied first), CSVs through [`publish_csv`]; returns a row
+/// (link, size, published size) per CSV.
+fn copy_outputs(ctx: &Ctx, exp: &str, dest: &Path) -> anyhow::Result<Vec<Vec<String>>> {
+    let src = ctx.out_dir(exp);
+    let to = dest.join(exp);
+    let summary: Value = serde_json::from_slice(
+        &std::fs::read(src.join("summary.json"))
+            .with_context(|| format!("reading {}", src.join("summary.json").display()))?,
+    )?;
+    if to.exists() {
+        std::fs::remove_dir_all(&to).with_context(|| format!("removing {}", to.display()))?;
+    }
+    std::fs::create_dir_all(&to)?;
+    let files = summary["files"].as_array().cloned().unwrap_or_default();
+    let published = files
+        .iter()
+        .filter_map(Value::as_str)
+        .chain(["summary.json"]);
+    let mut data = Vec::new();
+    for f in published {
+        if let Some(parent) = to.join(f).parent() {
+            std::fs::create_dir_all(parent)?;
+        }
+        let bytes = std::fs::read(src.join(f))
+            .with_context(|| format!("reading {}", src.join(f).display()))?;
+        if f.ends_with(".csv") {
+            let (name, stored) = publish_csv(f, &bytes)?;
+            write_atomic(&to.join(&name), &stored)?;
+            data.push(vec![
+                format!("[{exp}/{name}]({exp}/{name})"),
+                size_text(bytes.len()),
+                size_text(stored.len()),
+            ]);
+        } else {
+            write_atomic(&to.join(f), &bytes)?;
+        }
+    }
+    Ok(data)
 }
 
 fn size_text(bytes: usize) -> String {
