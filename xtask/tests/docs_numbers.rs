@@ -1,5 +1,5 @@
-//! The numbers docs/REPRODUCING.md and docs/AGENT.md quote from the published results are
-//! checked against the summaries they come from (`docs/results/<profile>/<experiment>/
+//! The numbers docs/REPRODUCING.md, docs/AGENT.md and the README quote from the published
+//! results are checked against the summaries they come from (`docs/results/<profile>/<experiment>/
 //! summary.json`): each check names a doc, the text as the doc prints it with `{}` where the
 //! number goes, the summary, a JSON pointer to the number, a scale (100 for a percentage) and
 //! the decimals the doc prints. Numbers copied by hand drifted from the data before; after a
@@ -46,6 +46,7 @@ const fn c(
 
 const R: &str = "docs/REPRODUCING.md";
 const A: &str = "docs/AGENT.md";
+const RM: &str = "README.md";
 const PA: &str = "docs/results/paper/ablation/summary.json";
 const QA: &str = "docs/results/quick/ablation/summary.json";
 const PC: &str = "docs/results/paper/compare-baselines/summary.json";
@@ -57,6 +58,7 @@ const QS: &str = "docs/results/quick/sweep-friction-inertia/summary.json";
 const PP: &str = "docs/results/paper/protocol-study/summary.json";
 const PR: &str = "docs/results/paper/regime-study/summary.json";
 const QM: &str = "docs/results/quick/memory-ablation/summary.json";
+const PG: &str = "docs/results/paper/generalise/summary.json";
 
 /// E2d's speeds are 0–4 m/s in steps of 0.25 (quick, `speeds/16` is 4 m/s) and of 0.1
 /// (paper, `speeds/40`); E4a's `success_rate` is `[μ index][τ index]`, μ 0.2–0.9, τ
@@ -284,6 +286,69 @@ const CHECKS: &[Check] = &[
     c(A, "(training rate 88–{}%, scored 86–100%)", PP, "/results/curves/3/training_success/5/values/1", 100.0, 0),
     c(A, "(training rate 88–98%, scored {}–100%)", PP, "/results/curves/1/mean_success/5/values/1", 100.0, 0),
     c(A, "(training rate 88–98%, scored 86–{}%)", PP, "/results/curves/3/mean_success/5/values/1", 100.0, 0),
+    // Issue 31's navigator: the paper profile's generalise (families: 0 E2a U-trap, 1–3
+    // U-traps far, mouth, inside, 4–5 corridors outside, inside, 6 Table 6, 7 doorways,
+    // 8 rooms, 9–15 held out; rows: 0 generalist, 1 PPO-GRU, 2 navigator, 3 PPO, 4 APF,
+    // 5 A*, 6 DWA, 7 MPPI, 8 ORCA; E2d rows: navigator, PPO-GRU, PPO, DWA, MPPI).
+    c(R, "evaluations {} s on the 2-core AMD EPYC, beside two builds", PG, "/evaluation_s", 1.0, 0),
+    c(R, "| Table 6 | {}% | 99.0% | 100.0% | 100.0% |", PG, "/results/families/6/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "| Table 6 | 91.0% | {}% | 100.0% | 100.0% |", PG, "/results/families/6/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| Table 6 | 91.0% | 99.0% | {}% | 100.0% |", PG, "/results/families/6/rows/8/success_rate/mean", 100.0, 1),
+    c(R, "| Table 6 | 91.0% | 99.0% | 100.0% | {}% |", PG, "/results/families/6/rows/6/success_rate/mean", 100.0, 1),
+    c(R, "| corridor inside | {}% | 99.0% | 100.0% | 89.0% |", PG, "/results/families/5/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "| corridor inside | 88.0% | {}% | 100.0% | 89.0% |", PG, "/results/families/5/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| corridor inside | 88.0% | 99.0% | {}% | 89.0% |", PG, "/results/families/5/rows/8/success_rate/mean", 100.0, 1),
+    c(R, "| corridor inside | 88.0% | 99.0% | 100.0% | {}% |", PG, "/results/families/5/rows/6/success_rate/mean", 100.0, 1),
+    c(R, "| doorways | {}% | 98.0% | 100.0% | 0.0% |", PG, "/results/families/7/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "| doorways | 0.0% | {}% | 100.0% | 0.0% |", PG, "/results/families/7/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| doorways | 0.0% | 98.0% | {}% | 0.0% |", PG, "/results/families/7/rows/8/success_rate/mean", 100.0, 1),
+    c(R, "| doorways | 0.0% | 98.0% | 100.0% | {}% |", PG, "/results/families/7/rows/6/success_rate/mean", 100.0, 1),
+    c(R, "| rooms | {}% | 66.0% | 89.0% | 0.0% |", PG, "/results/families/8/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "| rooms | 1.7% | {}% | 89.0% | 0.0% |", PG, "/results/families/8/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| rooms | 1.7% | 66.0% | {}% | 0.0% |", PG, "/results/families/8/rows/8/success_rate/mean", 100.0, 1),
+    c(R, "| rooms | 1.7% | 66.0% | 89.0% | {}% |", PG, "/results/families/8/rows/6/success_rate/mean", 100.0, 1),
+    c(R, "| held out, pooled (7 families) | {}% | 93.4% | 96.1% | 55.7% |", PG, "/results/navigator/pooled_held_out/2/success_rate/mean", 100.0, 1),
+    c(R, "| held out, pooled (7 families) | 54.1% | {}% | 96.1% | 55.7% |", PG, "/results/navigator/pooled_held_out/7/success_rate/mean", 100.0, 1),
+    c(R, "| held out, pooled (7 families) | 54.1% | 93.4% | {}% | 55.7% |", PG, "/results/navigator/pooled_held_out/8/success_rate/mean", 100.0, 1),
+    c(R, "| held out, pooled (7 families) | 54.1% | 93.4% | 96.1% | {}% |", PG, "/results/navigator/pooled_held_out/6/success_rate/mean", 100.0, 1),
+    c(R, "(at 4 m/s {}% against 91.0%)", PG, "/results/navigator/e2d/rows/0/rows/8/success_rate/mean", 100.0, 1),
+    c(R, "(at 4 m/s 60.3% against {}%)", PG, "/results/navigator/e2d/rows/4/rows/8/success_rate/mean", 100.0, 1),
+    c(R, "dead ends, pooled, {}% against the", PG, "/results/pooled/corridor/2/success_rate/mean", 100.0, 1),
+    c(R, "quick generalist's {}% and DWA's 88.5%", PG, "/results/pooled/corridor/0/success_rate/mean", 100.0, 1),
+    c(R, "and DWA's {}%; the held-out deep", PG, "/results/pooled/corridor/6/success_rate/mean", 100.0, 1),
+    c(R, "{}% against 73.0%; the held-out long", PG, "/results/families/10/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "94.0% against {}%; the held-out long", PG, "/results/families/10/rows/0/success_rate/mean", 100.0, 1),
+    c(R, "the held-out long corridors {}% against 1.7%", PG, "/results/families/11/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "long corridors 56.0% against {}%.", PG, "/results/families/11/rows/0/success_rate/mean", 100.0, 1),
+    c(R, "worst cell is {}% (μ 0.7, τ 0.45 s)", PG, "/results/e4a/2/worst/success_rate", 100.0, 1),
+    c(R, "mean {}%, against the generalist's", PG, "/results/e4a/2/mean", 100.0, 1),
+    c(R, "against the generalist's {}% and the open-map PPO-GRU's", PG, "/results/e4a/0/mean", 100.0, 1),
+    c(R, "the open-map PPO-GRU's {}%;", PG, "/results/e4a/1/mean", 100.0, 1),
+    c(R, "fast crowd too ({}% against", PG, "/results/families/14/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "against the generalist's {}%).", PG, "/results/families/14/rows/0/success_rate/mean", 100.0, 1),
+    c(R, "physics, where MPPI's {}% leads", PG, "/results/families/15/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "leads ORCA's {}%)", PG, "/results/families/15/rows/8/success_rate/mean", 100.0, 1),
+    c(R, "85.0% [76.7–90.7] | {}% (88.3%) |", PG, "/results/families/6/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "91.0% [83.8–95.2] | {}% (83.0%) |", PG, "/results/families/1/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "94.0% [87.5–97.2] | {}% (84.0%) |", PG, "/results/families/2/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "93.0% [86.3–96.6] | {}% (82.0%) |", PG, "/results/families/3/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "92.0% [85.0–95.9] | {}% (89.0%) |", PG, "/results/families/4/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "86.0% [77.9–91.5] | {}% (60.3%) |", PG, "/results/families/5/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "0.0% [0.0–3.7] | {}% (0.0%) |", PG, "/results/families/7/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "0.0% [0.0–3.7] | {}% (0.3%) |", PG, "/results/families/8/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "93.0% [86.3–96.6] | {}% (88.3%) |", PG, "/results/families/9/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "90.0% [82.6–94.5] | {}% (76.7%) |", PG, "/results/families/10/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "52.0% [42.3–61.5] | {}% (52.3%) |", PG, "/results/families/11/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "0.0% [0.0–3.7] | {}% (0.0%) |", PG, "/results/families/12/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "0.0% [0.0–3.7] | {}% (0.0%) |", PG, "/results/families/13/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "63.0% [53.2–71.8] | {}% (71.0%) |", PG, "/results/families/14/rows/2/success_rate/mean", 100.0, 1),
+    c(R, "78.0% [68.9–85.0] | {}% (83.3%) |", PG, "/results/families/15/rows/2/success_rate/mean", 100.0, 1),
+    c(RM, "({}% on the dead ends pooled, against", PG, "/results/pooled/corridor/2/success_rate/mean", 100.0, 1),
+    c(RM, "against\nDWA's {}%; 94.0% on held-out", PG, "/results/pooled/corridor/6/success_rate/mean", 100.0, 1),
+    c(RM, "DWA's 88.5%; {}% on held-out deeper U-traps", PG, "/results/families/10/rows/2/success_rate/mean", 100.0, 1),
+    c(RM, "above it nowhere: {}% on the held-out", PG, "/results/navigator/pooled_held_out/2/success_rate/mean", 100.0, 1),
+    c(RM, "MPPI's {}% and ORCA's 96.1%.", PG, "/results/navigator/pooled_held_out/7/success_rate/mean", 100.0, 1),
+    c(RM, "MPPI's 93.4% and ORCA's {}%.", PG, "/results/navigator/pooled_held_out/8/success_rate/mean", 100.0, 1),
 ];
 
 fn read(root: &Path, file: &str) -> String {
