@@ -1,11 +1,10 @@
 //! The numbers docs/REPRODUCING.md, docs/AGENT.md and the README quote from the published
-//! results are checked against the summaries they come from (`docs/results/<profile>/<experiment>/
-//! summary.json`): each check names a doc, the text as the doc prints it with `{}` where the
-//! number goes, the summary, a JSON pointer to the number, a scale (100 for a percentage) and
-//! the decimals the doc prints. Numbers copied by hand drifted from the data before; after a
-//! republish, the failing checks name what to update in the docs (or in this table, where a
-//! number's place in a summary moved).
-
+//! results are checked against the summaries they come from
+//! (`docs/results/<profile>/<experiment>/summary.json`): each check names a doc, the text as
+//! the doc prints it with `{}` where the number goes, the summary, a JSON pointer to the
+//! number, a scale (100 for a percentage) and the decimals the doc prints. Numbers copied by
+//! hand drifted from the data before; after a republish, the failing checks name what to
+//! update in the docs (or in this table, where a number's place in a summary moved).
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
