@@ -5,6 +5,7 @@
 //! number, a scale (100 for a percentage) and the decimals the doc prints. Numbers copied by
 //! hand drifted from the data before; after a republish, the failing checks name what to
 //! update in the docs (or in this table, where a number's place in a summary moved).
+
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
