@@ -293,17 +293,23 @@ Every CSV a summary names, one line per episode (or per training \
         );
         s.push_str(&md_table(&["file", "size", "published"], &data));
     }
-    let others = other_published(dest, experiments)?;
-    if !others.is_empty() {
-        s.push_str(ALSO_HEADING);
-        s.push_str(&others);
-    }
+    s.push_str(&also_section(dest, experiments)?);
     write_atomic(&dest.join("README.md"), s.as_bytes())
 }
 
 const ALSO_HEADING: &str = "## Also in this folder
 
 ";
+
+/// The overview's last section: what `dest` holds besides `experiments`, or nothing.
+fn also_section(dest: &Path, experiments: &[&str]) -> anyhow::Result<String> {
+    let others = other_published(dest, experiments)?;
+    Ok(if others.is_empty() {
+        String::new()
+    } else {
+        format!("{ALSO_HEADING}{others}")
+    })
+}
 
 /// Publishes one experiment that `reproduce` does not run (a study of its own) to
 /// `<dest>/<experiment>/`, as [`publish`] copies each of the paper's, and refreshes the
@@ -323,12 +329,7 @@ pub fn publish_study(ctx: &Ctx, exp: &str, paper: &[&str], dest: &Path) -> anyho
         return Ok(());
     };
     let head = text.split(ALSO_HEADING).next().unwrap_or(&text);
-    let mut s = head.to_string();
-    let others = other_published(dest, paper)?;
-    if !others.is_empty() {
-        s.push_str(ALSO_HEADING);
-        s.push_str(&others);
-    }
+    let s = format!("{head}{}", also_section(dest, paper)?);
     write_atomic(&readme, s.as_bytes())
 }
 
