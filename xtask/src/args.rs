@@ -56,6 +56,11 @@ pub struct ExperimentArgs {
     /// `<out>/<experiment>/<profile>-sampled/`; the policies are the same.
     #[arg(long, value_enum)]
     pub actions: Option<ActionsArg>,
+    /// Only assemble the outputs from trained policies and cached evaluations (those
+    /// `cargo xtask run-unit` made on a cluster); anything missing is an error, nothing
+    /// is trained or evaluated.
+    #[arg(long)]
+    pub assemble: bool,
 }
 
 impl ExperimentArgs {
@@ -70,6 +75,7 @@ impl ExperimentArgs {
             force: self.force,
             jobs: self.jobs,
             actions: self.actions.map(Into::into),
+            assemble: self.assemble,
         }
     }
 }

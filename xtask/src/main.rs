@@ -15,6 +15,7 @@ mod replay;
 mod rows;
 mod term;
 mod train;
+mod units;
 
 use args::ExperimentArgs;
 use clap::{Parser, Subcommand};
@@ -80,6 +81,13 @@ enum Command {
     /// seed-aware interval of the difference, the verdict): any published verdict,
     /// recomputed from the published files.
     CompareRows(rows::CompareRowsArgs),
+    /// The work units of an experiment command (each training run, each evaluation cell)
+    /// with content-addressed ids and dependencies, written under `<out>/units/` with a
+    /// Slurm submission script; `run-unit` runs one, the command with `--assemble` then
+    /// assembles the outputs (docs/SCALING.md).
+    Plan(units::PlanArgs),
+    /// Runs one work unit of `plan` into the results folder's policies or cache.
+    RunUnit(units::RunUnitArgs),
     /// Every experiment of the paper above (not the protocol study, the memory
     /// ablation or the generalisation study), in order, sharing the trained policies; writes an
     /// overview of which of the paper's claims hold.
@@ -131,6 +139,8 @@ fn main() -> anyhow::Result<()> {
         Command::Export(args) => export::run(&args),
         Command::Replay(args) => replay::run(&args),
         Command::CompareRows(args) => rows::run(&args),
+        Command::Plan(args) => units::plan(&args),
+        Command::RunUnit(args) => units::run_unit(&args),
         Command::Ablation(args) => experiment(&args, Experiment::Ablation),
         Command::CompareBaselines(args) => experiment(&args, Experiment::CompareBaselines),
         Command::DynamicTest(args) => experiment(&args, Experiment::DynamicTest),

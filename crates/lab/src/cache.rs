@@ -1,8 +1,12 @@
 //! Evaluations kept between runs: each output is stored under `<dir>/work/<key>.json`
 //! beside the inputs it was computed from and reused only for exactly those inputs; the
 //! cache also counts the seconds of evaluation behind an experiment's numbers.
+//!
+//! A missing output is computed under a claim on `<dir>/work/<key>.lock`, so that two
+//! processes given the same work (two workers of a cluster handed one unit, or a worker
+//! and a local run) compute it once: the second waits and then reads the first's output.
 
-use crate::files::write_atomic;
+use crate::files::{claim, write_atomic};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::{Value, json};
@@ -17,9 +21,19 @@ pub struct Cache {
     /// Seconds of evaluation behind the current experiment's numbers, cached or not, so
     /// that a report rebuilt from cached episodes still says what its numbers cost.
     work_s: Cell<f64>,
+    /// Assembling only (`--assemble`): a missing output is an error, not computed.
+    strict: bool,
 }
 
 impl Cache {
+    /// A cache that computes what it lacks, or, `strict`, refuses to.
+    pub fn new(strict: bool) -> Self {
+        Self {
+            strict,
+            ..Self::default()
+        }
+    }
+
     /// `f()`, or its stored output when `<dir>/work/<key>.json` was written for the
     /// same `inputs`. `--force` does not bypass this: the same inputs give the same
     /// records, so recomputing them would only cost time.
@@ -31,12 +45,18 @@ impl Cache {
         f: impl FnOnce() -> anyhow::Result<T>,
     ) -> anyhow::Result<T> {
         let path = dir.join("work").join(format!("{key}.json"));
-        if let Ok(bytes) = std::fs::read(&path)
-            && let Ok(stored) = serde_json::from_slice::<Value>(&bytes)
-            && stored["inputs"] == *inputs
-            && let Ok(out) = serde_json::from_value::<T>(stored["output"].clone())
-        {
-            self.add_work(stored["seconds"].as_f64().unwrap_or(0.0));
+        if let Some(out) = self.stored(&path, inputs) {
+            return Ok(out);
+        }
+        anyhow::ensure!(
+            !self.strict,
+            "evaluation {key} is not in {} (--assemble computes nothing: run its unit, \
+             `cargo xtask plan` lists them)",
+            path.display()
+        );
+        let _claim = claim(&path.with_extension("lock"), || {})?;
+        // Another process may have written it while this one waited for the claim.
+        if let Some(out) = self.stored(&path, inputs) {
             return Ok(out);
         }
         let start = Instant::now();
@@ -51,6 +71,18 @@ impl Cache {
             .as_bytes(),
         )?;
         Ok(out)
+    }
+
+    /// The output stored at `path` for exactly `inputs`, if there is one.
+    pub fn stored<T: DeserializeOwned>(&self, path: &Path, inputs: &Value) -> Option<T> {
+        let bytes = std::fs::read(path).ok()?;
+        let stored = serde_json::from_slice::<Value>(&bytes).ok()?;
+        if stored["inputs"] != *inputs {
+            return None;
+        }
+        let out = serde_json::from_value::<T>(stored["output"].clone()).ok()?;
+        self.add_work(stored["seconds"].as_f64().unwrap_or(0.0));
+        Some(out)
     }
 
     /// Seconds of evaluation behind the outputs returned since [`Cache::restart_count`].

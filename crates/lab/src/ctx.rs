@@ -22,6 +22,7 @@ use crate::planner::{self, Planner, Trained};
 use crate::progress::Progress;
 use crate::settings::Settings;
 use crate::stats::Row;
+use crate::units::{self, Planning, Work};
 use omninav_agent::ActionMode;
 use omninav_env::OmniWheelConfig;
 use omninav_env::config::load_ron;
@@ -50,6 +51,9 @@ pub struct Ctx {
     /// Evaluations kept under each experiment's `work/`.
     pub(crate) cache: Cache,
     pub progress: Arc<dyn Progress>,
+    /// Set while `cargo xtask plan` runs the command to list its units: nothing is
+    /// trained or evaluated, outputs go to a scratch folder (see [`crate::units`]).
+    pub planning: Option<Planning>,
 }
 
 impl Ctx {
@@ -71,8 +75,9 @@ impl Ctx {
             profile_config,
             jobs: options.jobs.unwrap_or_else(default_jobs).max(1),
             retrained: RefCell::new(HashSet::new()),
-            cache: Cache::default(),
+            cache: Cache::new(options.assemble),
             progress,
+            planning: None,
         }
     }
 
@@ -131,7 +136,11 @@ impl Ctx {
     }
 
     pub fn out_dir(&self, experiment: &str) -> PathBuf {
-        self.options.out.join(experiment).join(self.results_name())
+        let root = match &self.planning {
+            Some(p) => p.scratch(),
+            None => &self.options.out,
+        };
+        root.join(experiment).join(self.results_name())
     }
 
     /// The name of this run's result folders: the profile's, with `-sampled` when the
@@ -181,6 +190,9 @@ impl Ctx {
             "seeds": seeds,
             "scoring": omninav_env::harness::SCORING_VERSION,
         }));
+        if let Some(plan) = &self.planning {
+            return self.plan_cell(plan, dir, key, planner, env, seeds, &inputs);
+        }
         self.cache.get_or_run(dir, key, &inputs, || {
             let bar = self.progress.episodes(key, seeds.len() as u64);
             let r = planner::run_episodes(
@@ -218,13 +230,55 @@ impl Ctx {
     }
 
     /// One recorded episode: its record, its trajectory and the scenario it ran on.
+    /// While planning it is not run: the scenario with a placeholder record and no steps.
     pub fn trajectory(
         &self,
         planner: &Planner,
         env: &OmniWheelConfig,
         seed: u64,
     ) -> anyhow::Result<Episode> {
+        if self.planning.is_some() {
+            return Episode::placeholder(planner, env, seed);
+        }
         Episode::record(planner, env, seed, self.options.backend)
+    }
+
+    /// Planning: the cell's stored records if the cache holds them, placeholder ones
+    /// otherwise; either way the cell is listed (see [`crate::units`]).
+    #[allow(clippy::too_many_arguments)]
+    fn plan_cell(
+        &self,
+        plan: &Planning,
+        dir: &Path,
+        key: &str,
+        planner: &Planner,
+        env: &OmniWheelConfig,
+        seeds: &[u64],
+        inputs: &Value,
+    ) -> anyhow::Result<Vec<EpisodeRecord>> {
+        let real = plan.real(dir, &self.options.out);
+        let stored: Option<Vec<EpisodeRecord>> = self
+            .cache
+            .stored(&real.join("work").join(format!("{key}.json")), inputs);
+        let rel = real
+            .strip_prefix(&self.options.out)
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|_| real.clone());
+        let id = units::unit_id("cell", &json!({ "dir": rel, "key": key, "inputs": inputs }));
+        plan.add(
+            &id,
+            format!("{key} ({} episodes) in {}", seeds.len(), rel.display()),
+            units::needs(planner),
+            Work::Cell {
+                dir: rel,
+                key: key.to_string(),
+                planner: planner.clone(),
+                env: Box::new(env.clone()),
+                seeds: seeds.to_vec(),
+            },
+            stored.is_some(),
+        );
+        Ok(stored.unwrap_or_else(|| units::placeholder_records(seeds)))
     }
 
     fn collect_files(&self, v: &Value, out: &mut serde_json::Map<String, Value>) {

@@ -105,6 +105,20 @@ impl Episode {
         })
     }
 
+    /// What a planning run draws in place of a recorded episode (see [`crate::units`]):
+    /// the scenario of `seed`, a placeholder record, no steps.
+    pub fn placeholder(planner: &Planner, env: &OmniWheelConfig, seed: u64) -> anyhow::Result<Self> {
+        let env = &*planner.env_for(env);
+        let mut probe = OmniWheel::new(env.clone())?;
+        probe.reset(Some(seed))?;
+        Ok(Episode {
+            planner: planner.name(),
+            record: crate::units::placeholder_record(seed),
+            steps: vec![],
+            scenario: probe.scenario().clone(),
+        })
+    }
+
     pub fn path(&self) -> Vec<(f64, f64)> {
         std::iter::once(self.scenario.start.position())
             .chain(self.steps.iter().map(|s| s.pose.position()))

@@ -42,6 +42,7 @@ pub mod settings;
 pub mod stats;
 pub mod studies;
 pub mod train;
+pub mod units;
 
 pub use ctx::Ctx;
 pub use options::{

@@ -40,6 +40,9 @@ pub struct RunOptions {
     pub jobs: Option<usize>,
     /// How the learned policies are scored (overrides the profile's `policy_actions`).
     pub actions: Option<ActionMode>,
+    /// Assemble only: every policy and evaluation must exist already (trained and cached
+    /// by `cargo xtask run-unit`); anything missing is an error instead of being computed.
+    pub assemble: bool,
 }
 
 impl RunOptions {
@@ -55,6 +58,7 @@ impl RunOptions {
             force: false,
             jobs: None,
             actions: None,
+            assemble: false,
         }
     }
 }

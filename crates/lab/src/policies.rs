@@ -5,6 +5,8 @@ use crate::ctx::Ctx;
 use crate::options::shown;
 use crate::planner::{PolicyRef, Trained};
 use crate::settings::PolicyFiles;
+use crate::units::{self, Work};
+use crate::files::{Claim, claim};
 use anyhow::Context;
 use omninav_agent::TrainConfig;
 use omninav_agent::checkpoint;
@@ -161,6 +163,18 @@ impl Ctx {
             .join("policies")
             .join(&self.profile_name)
             .join(format!("{slug}-seed{}", config.seed));
+        // Held to the end: another process (a cluster worker handed the same unit, or a
+        // local run beside one) waits here rather than training into the same folder.
+        let _claim = match self.planning {
+            Some(_) => None,
+            None => Some(claim_folder(&dir, || {
+                self.note(&format!(
+                    "{label} seed {}: waiting for another process training {}",
+                    config.seed,
+                    dir.display()
+                ))
+            })?),
+        };
         if self.options.retrain && self.mark_retrained(&dir) && dir.exists() {
             std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
         }
@@ -196,6 +210,51 @@ impl Ctx {
                     .with_actions(self.settings.policy_actions),
             });
         }
+        let unit = || {
+            let rel = dir.strip_prefix(&self.options.out).unwrap_or(&dir);
+            units::unit_id(
+                "train",
+                &serde_json::json!({ "config": &config, "env": &env_config, "dir": rel }),
+            )
+        };
+        if let Some(plan) = &self.planning {
+            let id = unit();
+            plan.add(
+                &id,
+                format!("{label} ({} steps)", config.total_steps),
+                vec![],
+                Work::Train {
+                    label: name.to_string(),
+                    slug: slug.to_string(),
+                    config: config_rel.to_string(),
+                    k,
+                    steps: config.total_steps,
+                },
+                own_complete,
+            );
+            if !own_complete {
+                return Ok(Trained {
+                    train_seed: seed,
+                    dir: plan.run_folder(&id, config.total_steps)?,
+                    policy: units::placeholder_policy(
+                        &id,
+                        name,
+                        config.policy.kind,
+                        &checkpoint,
+                        config.total_steps,
+                        self.settings.policy_actions,
+                        env_config.observation.goal,
+                    ),
+                });
+            }
+        }
+        anyhow::ensure!(
+            own_complete || !self.options.assemble,
+            "{label} is not trained in {} (--assemble trains nothing: run its unit {}, \
+             `cargo xtask plan` lists them)",
+            dir.display(),
+            unit()
+        );
         if own_complete {
             self.note(&format!(
                 "{label}: reusing the complete policy in {}",
@@ -245,6 +304,12 @@ impl Ctx {
         (f.same_config && f.same_env && f.complete && dir.join(checkpoint::MODEL_FILE).exists())
             .then_some(dir)
     }
+}
+
+/// Claims the policy folder `dir` for this process (`.<name>.lock` beside it).
+pub(crate) fn claim_folder(dir: &Path, waiting: impl FnOnce()) -> anyhow::Result<Claim> {
+    let name = dir.file_name().unwrap_or_default().to_string_lossy();
+    claim(&dir.with_file_name(format!(".{name}.lock")), waiting)
 }
 
 #[cfg(test)]

@@ -11,7 +11,9 @@ use crate::options::{RunOptions, configs_dir, shown};
 use crate::progress::Progress;
 use crate::report::{publish, publish_study, write_overview};
 use crate::settings::{BaselineFiles, PolicyFiles, Settings};
+use crate::files::write_atomic;
 use crate::studies::{ablation, compare, dynamic, generalise, memory, protocol, regime, sweep};
+use crate::units::{Origin, Plan, Planning, UnitFile, Work, read_unit, resolve, units_dir};
 use anyhow::Context;
 use omninav_agent::ActionMode;
 use omninav_env::config::{ConfigError, load_ron};
@@ -308,6 +310,96 @@ impl Lab {
 
     /// Copies study `e`'s outputs (one `reproduce` does not run) to `<dest>/<study>/` and
     /// lists it in `<dest>/README.md` ([`crate::report::publish_study`]).
+    /// The work units of `experiments` (one command: `command`), found by running them in
+    /// planning mode (see [`crate::units`]); each pending unit's file is written to
+    /// `<out>/units/<id>.json` for `run-unit`, and the plan to
+    /// `<out>/units/plan-<command>-<profile>.json`.
+    pub fn plan(mut self, experiments: &[Experiment], command: &str) -> anyhow::Result<Plan> {
+        let o = &self.ctx.options;
+        anyhow::ensure!(
+            !o.retrain && !o.force && !o.assemble,
+            "plan lists the work a run would do: --retrain, --force and --assemble do not apply"
+        );
+        let origin = Origin {
+            profile: std::path::absolute(&self.ctx.profile_path)?,
+            seeds: o.seeds,
+            actions: o.actions,
+            backend: o.backend,
+        };
+        self.ctx.planning = Some(Planning::new(origin)?);
+        for &e in experiments {
+            self.run(e)?;
+        }
+        let planning = self.ctx.planning.take().expect("set above");
+        let out = std::path::absolute(&self.ctx.options.out)?;
+        let (plan, files) = planning.finish(command, &self.ctx.results_name(), &out);
+        let dir = units_dir(&out);
+        for f in &files {
+            write_atomic(
+                &dir.join(format!("{}.json", f.id)),
+                &serde_json::to_vec_pretty(f)?,
+            )?;
+        }
+        write_atomic(
+            &dir.join(format!("plan-{command}-{}.json", plan.profile)),
+            &serde_json::to_vec_pretty(&plan)?,
+        )?;
+        Ok(plan)
+    }
+
+    /// Runs the unit `id` that `plan` wrote under `out`: trains its policy or computes its
+    /// cell into the cache, where the command then finds it. A unit already done returns
+    /// at once; one that another process is running is waited for, not run twice.
+    pub fn run_unit(
+        out: &Path,
+        id: &str,
+        jobs: Option<usize>,
+        progress: Arc<dyn Progress>,
+    ) -> anyhow::Result<UnitFile> {
+        let unit = read_unit(out, id)?;
+        let o = &unit.origin;
+        let options = RunOptions {
+            config: Some(o.profile.clone()),
+            seeds: o.seeds,
+            out: out.to_path_buf(),
+            backend: o.backend,
+            jobs,
+            actions: o.actions,
+            ..RunOptions::new(crate::ProfileName::Smoke)
+        };
+        let lab = Lab::open(&options, progress)?;
+        let ctx = &lab.ctx;
+        match &unit.work {
+            Work::Train {
+                label,
+                slug,
+                config,
+                k,
+                ..
+            } => {
+                ctx.trained(label, slug, config, *k)?;
+            }
+            Work::Snapshots { arm, k, .. } => {
+                let sec = lab
+                    .profile
+                    .protocol_study
+                    .as_ref()
+                    .with_context(|| format!("{} has no protocol_study", o.profile.display()))?;
+                protocol::train_unit(ctx, sec, arm, *k)?;
+            }
+            Work::Cell {
+                dir,
+                key,
+                planner,
+                env,
+                seeds,
+            } => {
+                ctx.episodes(&out.join(dir), key, &resolve(planner)?, env, seeds)?;
+            }
+        }
+        Ok(unit)
+    }
+
     pub fn publish_study(&self, e: Experiment, dest: &Path) -> anyhow::Result<()> {
         let paper = Experiment::PAPER.map(Experiment::name);
         publish_study(&self.ctx, e.name(), &paper, dest)?;

@@ -138,6 +138,10 @@ impl Replays {
         env_file: &str,
         records: &[Vec<EpisodeRecord>],
     ) -> anyhow::Result<()> {
+        if ctx.planning.is_some() {
+            // Replays are recorded by the command that assembles the outputs.
+            return Ok(());
+        }
         let env_name = shown(&ctx.resolve(env_file));
         let mut written: Vec<(usize, usize, usize)> = Vec::new();
         for (k, i, shows) in picks(records) {
@@ -198,6 +202,9 @@ impl Replays {
         env_file: &str,
         episodes: &[Episode],
     ) -> anyhow::Result<()> {
+        if ctx.planning.is_some() {
+            return Ok(()); // see `row`
+        }
         let env_name = shown(&ctx.resolve(env_file));
         let Some(first) = episodes.first() else {
             return Ok(());

@@ -16,7 +16,9 @@ use crate::options::shown;
 use crate::planner::Trained;
 use crate::planner::{self, Planner, PolicyRef};
 use crate::report::Outputs;
+use crate::policies::claim_folder;
 use crate::stats::{Failures, Row, Spread};
+use crate::units::{self, Planning, Work};
 use anyhow::Context;
 use omninav_agent::checkpoint::{self, CheckpointState};
 use omninav_agent::{ActionMode, TrainConfig};
@@ -148,6 +150,17 @@ fn train_seed(ctx: &Ctx, sec: &ProtocolStudy, arm: &Arm, k: usize) -> anyhow::Re
         .join(&ctx.profile_name)
         .join(NAME)
         .join(format!("{}-seed{}", arm.slug, config.seed));
+    if let Some(plan) = &ctx.planning {
+        return plan_seed(ctx, plan, sec, arm, k, config, env_config, dir);
+    }
+    let _claim = claim_folder(&dir, || {
+        ctx.note(&format!(
+            "{} seed {}: waiting for another process training {}",
+            arm.name,
+            config.seed,
+            dir.display()
+        ))
+    })?;
     if ctx.options.retrain && ctx.mark_retrained(&dir) && dir.exists() {
         std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
     }
@@ -158,6 +171,14 @@ fn train_seed(ctx: &Ctx, sec: &ProtocolStudy, arm: &Arm, k: usize) -> anyhow::Re
         let mut chunk = config.clone();
         chunk.total_steps = target;
         if !snap.join(checkpoint::MODEL_FILE).exists() {
+            anyhow::ensure!(
+                !ctx.options.assemble,
+                "{} seed {} has no snapshot at {target} steps in {} (--assemble trains \
+                 nothing: run its unit, `cargo xtask plan` lists them)",
+                arm.name,
+                config.seed,
+                dir.display()
+            );
             ctx.note(&format!(
                 "{} seed {}: training {} to {target} steps",
                 arm.name,
@@ -201,6 +222,86 @@ fn train_seed(ctx: &Ctx, sec: &ProtocolStudy, arm: &Arm, k: usize) -> anyhow::Re
         dir,
         snapshots,
     })
+}
+
+/// Planning (see [`crate::units`]): seed `k` of `arm` as a training unit, its snapshots
+/// placeholders unless all of them exist.
+#[allow(clippy::too_many_arguments)]
+fn plan_seed(
+    ctx: &Ctx,
+    plan: &Planning,
+    sec: &ProtocolStudy,
+    arm: &Arm,
+    k: usize,
+    config: TrainConfig,
+    env_config: OmniWheelConfig,
+    dir: PathBuf,
+) -> anyhow::Result<SeedRun> {
+    let targets: Vec<u64> = (1..=sec.snapshots)
+        .map(|j| sec.snapshot_steps * j as u64)
+        .collect();
+    let done = targets
+        .iter()
+        .all(|t| dir.join(format!("snap-{t}")).join(checkpoint::MODEL_FILE).exists());
+    let rel = dir.strip_prefix(&ctx.options.out).unwrap_or(&dir);
+    let id = units::unit_id(
+        "train",
+        &json!({ "config": &config, "env": &env_config, "dir": rel, "snapshots": &targets }),
+    );
+    let last = targets.last().copied().unwrap_or(0);
+    plan.add(
+        &id,
+        format!("{} seed {} ({} snapshots to {last} steps)", arm.name, config.seed, targets.len()),
+        vec![],
+        Work::Snapshots {
+            arm: arm.slug.clone(),
+            k,
+            steps: last,
+        },
+        done,
+    );
+    let snapshots = targets
+        .iter()
+        .map(|&t| {
+            let snap = dir.join(format!("snap-{t}"));
+            Ok(Snapshot {
+                steps: t,
+                policy: if done {
+                    PolicyRef::open(&snap, Some(&arm.name))?
+                } else {
+                    units::placeholder_policy(
+                        &id,
+                        &arm.name,
+                        config.policy.kind,
+                        &snap,
+                        t,
+                        ActionMode::Mean,
+                        env_config.observation.goal,
+                    )
+                },
+                dir: snap,
+            })
+        })
+        .collect::<anyhow::Result<_>>()?;
+    Ok(SeedRun {
+        train_seed: config.seed,
+        dir: if done {
+            dir
+        } else {
+            plan.run_folder(&id, last)?
+        },
+        snapshots,
+    })
+}
+
+/// Runs the training unit of seed `k` of the arm `slug` (see [`crate::units`]).
+pub fn train_unit(ctx: &Ctx, sec: &ProtocolStudy, slug: &str, k: usize) -> anyhow::Result<()> {
+    let arm = sec
+        .arms
+        .iter()
+        .find(|a| a.slug == slug)
+        .with_context(|| format!("the protocol study has no arm `{slug}`"))?;
+    train_seed(ctx, sec, arm, k).map(|_| ())
 }
 
 /// The observation normaliser's running mean and std, summarised by observation group
@@ -605,6 +706,9 @@ fn normaliser_table(
             .into_iter()
             .flatten()
         {
+            if s.policy.model_hash.starts_with(units::PENDING) {
+                continue; // planning: not trained yet
+            }
             let state = checkpoint::read_state(&s.dir)?;
             let Some(g) = normaliser_groups(&state, sectors) else {
                 continue;
