@@ -73,28 +73,30 @@ pub struct RunUnitArgs {
 }
 
 /// The flags that name the same run as `args`, for the command that assembles it.
-fn same_run(args: &ExperimentArgs, out: &std::path::Path) -> String {
-    let mut s = match &args.config {
-        Some(c) => format!(
-            "--config {}",
-            std::path::absolute(c).unwrap_or(c.clone()).display()
-        ),
-        None => format!(
-            "--profile {}",
-            format!("{:?}", args.profile).to_lowercase()
-        ),
+fn same_run(args: &ExperimentArgs, out: &std::path::Path) -> Vec<String> {
+    let lower = |x: &dyn std::fmt::Debug| format!("{x:?}").to_lowercase();
+    let mut s: Vec<String> = match &args.config {
+        Some(c) => vec![
+            "--config".into(),
+            std::path::absolute(c)
+                .unwrap_or(c.clone())
+                .display()
+                .to_string(),
+        ],
+        None => vec!["--profile".into(), lower(&args.profile)],
     };
     if let Some(n) = args.seeds {
-        s.push_str(&format!(" --seeds {n}"));
+        s.extend(["--seeds".into(), n.to_string()]);
     }
     if let Some(a) = args.actions {
-        s.push_str(&format!(" --actions {}", format!("{a:?}").to_lowercase()));
+        s.extend(["--actions".into(), lower(&a)]);
     }
-    s.push_str(&format!(
-        " --backend {} --out {}",
-        format!("{:?}", args.backend).to_lowercase(),
-        out.display()
-    ));
+    s.extend([
+        "--backend".into(),
+        lower(&args.backend),
+        "--out".into(),
+        out.display().to_string(),
+    ]);
     s
 }
 
@@ -103,12 +105,15 @@ pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
     // The planning run's notes name its scratch folder, and would mix with the JSON.
     let lab = Lab::open(&args.common.options(), Arc::new(omninav_lab::Quiet))?;
     let plan: Plan = lab.plan(&args.command.experiments(), &command)?;
-    let assemble = format!("{command} {} --assemble", same_run(&args.common, &plan.out));
+    let mut assemble = vec![command.clone()];
+    assemble.extend(same_run(&args.common, &plan.out));
+    assemble.push("--assemble".into());
+    let assemble_line = assemble.join(" ");
     let script = units_dir(&plan.out).join(format!("slurm-{command}-{}.sh", plan.profile));
     let xtask = std::env::current_exe()?;
     omninav_lab::files::write_atomic(
         &script,
-        slurm_script(&plan, &xtask, &assemble, args.slurm_cap).as_bytes(),
+        slurm_script(&plan, &xtask, &assemble_line, args.slurm_cap).as_bytes(),
     )?;
     if args.json {
         let mut v = plan_json(&plan);
@@ -133,11 +138,11 @@ pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
         count("cell", true),
     );
     println!(
-        "unit files: {}\nrun one:    cargo xtask run-unit <id> --out {}\nSlurm:      bash {}\nRay:        python3 scripts/ray-units.py -- {command} {}\nthen:       cargo xtask {assemble}",
+        "unit files: {}\nrun one:    cargo xtask run-unit <id> --out {}\nSlurm:      bash {}\nRay:        python3 scripts/ray-units.py -- {command} {}\nthen:       cargo xtask {assemble_line}",
         units_dir(&plan.out).display(),
         plan.out.display(),
         script.display(),
-        same_run(&args.common, &plan.out),
+        same_run(&args.common, &plan.out).join(" "),
     );
     Ok(())
 }
