@@ -91,7 +91,7 @@ def main():
     for u in pending:
         cpus = args.train_cpus if u["kind"] == "train" else args.cell_cpus
         deps = [refs[n] for n in u["needs"] if n in refs]
-        refs[u["id"]] = task.options(num_cpus=cpus, max_retries=0).remote(
+        refs[u["id"]] = task.options(num_cpus=cpus, max_retries=2).remote(
             xtask, u["id"], out, str(logs / f"{u['id']}.log"), cpus, *deps
         )
     results, waiting, start = [], list(refs.values()), time.time()

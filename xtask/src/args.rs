@@ -61,6 +61,10 @@ pub struct ExperimentArgs {
     /// is trained or evaluated.
     #[arg(long)]
     pub assemble: bool,
+    /// Train every policy here instead of reusing the profile's shipped pretrained ones
+    /// (a complete policy in `<out>/policies/` is still reused).
+    #[arg(long)]
+    pub no_pretrained: bool,
 }
 
 impl ExperimentArgs {
@@ -76,6 +80,7 @@ impl ExperimentArgs {
             jobs: self.jobs,
             actions: self.actions.map(Into::into),
             assemble: self.assemble,
+            no_pretrained: self.no_pretrained,
         }
     }
 }

@@ -91,6 +91,9 @@ fn same_run(args: &ExperimentArgs, out: &std::path::Path) -> Vec<String> {
     if let Some(a) = args.actions {
         s.extend(["--actions".into(), lower(&a)]);
     }
+    if args.no_pretrained {
+        s.push("--no-pretrained".into());
+    }
     s.extend([
         "--backend".into(),
         lower(&args.backend),

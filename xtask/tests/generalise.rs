@@ -13,6 +13,7 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
     let out = tempfile::tempdir().unwrap();
     let args = ["generalise", "--profile", "smoke", "--jobs", "2"];
     xtask(&args, out.path());
+    common::plan_matches_the_run("generalise", out.path());
     let dir = out.path().join("generalise/smoke");
     let s: Value =
         serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();

@@ -12,6 +12,7 @@ fn smoke_memory_ablation_scores_every_policy_on_every_condition() {
     let out = tempfile::tempdir().unwrap();
     let args = ["memory-ablation", "--profile", "smoke", "--jobs", "2"];
     xtask(&args, out.path());
+    common::plan_matches_the_run("memory-ablation", out.path());
     let dir = out.path().join("memory-ablation/smoke");
     let s: Value =
         serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();

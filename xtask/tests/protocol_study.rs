@@ -27,6 +27,7 @@ fn smoke_protocol_study_scores_both_protocols_and_sampled_scores_reproduce() {
     let out = tempfile::tempdir().unwrap();
     let args = ["protocol-study", "--profile", "smoke", "--jobs", "2"];
     xtask(&args, out.path());
+    common::plan_matches_the_run("protocol-study", out.path());
     let dir = out.path().join("protocol-study/smoke");
     let s: Value =
         serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();

@@ -13,6 +13,7 @@ fn smoke_regime_study_ranks_every_reading_and_scores_the_predictions() {
     let out = tempfile::tempdir().unwrap();
     let args = ["regime-study", "--profile", "smoke", "--jobs", "2"];
     xtask(&args, out.path());
+    common::plan_matches_the_run("regime-study", out.path());
     let dir = out.path().join("regime-study/smoke");
     let s: Value =
         serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();

@@ -17,10 +17,7 @@ fn root() -> PathBuf {
 }
 
 fn plan(out: &Path) -> Value {
-    let o = xtask(
-        &["plan", "reproduce", "--profile", "smoke", "--json"],
-        out,
-    );
+    let o = xtask(&["plan", "reproduce", "--profile", "smoke", "--json"], out);
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
@@ -104,10 +101,7 @@ echo "$RANDOM$RANDOM"
 fn the_slurm_script_runs_every_unit_and_the_assembled_outputs_equal_a_local_run() {
     let tmp = tempfile::tempdir().unwrap();
     let (local, cluster) = (tmp.path().join("local"), tmp.path().join("cluster"));
-    xtask(
-        &["reproduce", "--profile", "smoke", "--jobs", "2"],
-        &local,
-    );
+    xtask(&["reproduce", "--profile", "smoke", "--jobs", "2"], &local);
 
     let p = plan(&cluster);
     let (train, cells) = (units(&p, "train"), units(&p, "cell"));
@@ -128,7 +122,11 @@ fn the_slurm_script_runs_every_unit_and_the_assembled_outputs_equal_a_local_run(
     all.sort();
     all.dedup();
     assert_eq!(all.len(), train.len() + cells.len(), "ids are unique");
-    assert!(cells.iter().any(|c| c["needs"].as_array().unwrap().is_empty()));
+    assert!(
+        cells
+            .iter()
+            .any(|c| c["needs"].as_array().unwrap().is_empty())
+    );
     for c in &cells {
         for n in c["needs"].as_array().unwrap() {
             assert!(train_ids.contains(&n.as_str().unwrap()), "{c}");
@@ -136,7 +134,12 @@ fn the_slurm_script_runs_every_unit_and_the_assembled_outputs_equal_a_local_run(
     }
     for u in p["units"].as_array().unwrap() {
         assert_eq!(u["done"], false);
-        assert!(cluster.join("units").join(format!("{}.json", id(u))).exists());
+        assert!(
+            cluster
+                .join("units")
+                .join(format!("{}.json", id(u)))
+                .exists()
+        );
     }
     // Content-addressed: planning again gives the same ids.
     assert_eq!(plan(&cluster)["units"], p["units"]);
@@ -144,7 +147,13 @@ fn the_slurm_script_runs_every_unit_and_the_assembled_outputs_equal_a_local_run(
     // Assembling before the units ran computes nothing: it fails, naming what is missing.
     let early = Command::new(env!("CARGO_BIN_EXE_xtask"))
         .current_dir(root())
-        .args(p["assemble"].as_array().unwrap().iter().map(|a| a.as_str().unwrap()))
+        .args(
+            p["assemble"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|a| a.as_str().unwrap()),
+        )
         .output()
         .unwrap();
     assert!(!early.status.success());
@@ -163,7 +172,11 @@ fn the_slurm_script_runs_every_unit_and_the_assembled_outputs_equal_a_local_run(
     std::fs::create_dir_all(&bin).unwrap();
     let sbatch = bin.join("sbatch");
     std::fs::write(&sbatch, FAKE_SBATCH).unwrap();
-    Command::new("chmod").arg("+x").arg(&sbatch).status().unwrap();
+    Command::new("chmod")
+        .arg("+x")
+        .arg(&sbatch)
+        .status()
+        .unwrap();
     let log = tmp.path().join("sbatch.log");
     let run = Command::new("bash")
         .arg(&script)
@@ -201,7 +214,11 @@ fn the_slurm_script_runs_every_unit_and_the_assembled_outputs_equal_a_local_run(
         .output()
         .unwrap();
     assert!(compare.status.success(), "{}", text(&compare));
-    assert!(text(&compare).contains(" 0 differences"), "{}", text(&compare));
+    assert!(
+        text(&compare).contains(" 0 differences"),
+        "{}",
+        text(&compare)
+    );
     assert_eq!(plan(&cluster)["pending"], 0, "every unit is done");
 }
 
@@ -228,42 +245,79 @@ fn two_workers_on_one_unit_compute_it_once_and_killed_or_failed_units_are_safe()
     assert!(!bogus.status.success());
     assert!(text(&bogus).contains("no unit"), "{}", text(&bogus));
 
-    // Killed half-way, a training unit leaves no claim behind: the next run finishes it.
-    let other = train.iter().map(|u| id(u)).find(|t| *t != need).unwrap();
-    let mut killed = spawn_unit(other, &out);
-    std::thread::sleep(Duration::from_millis(700));
-    killed.kill().unwrap();
-    killed.wait().unwrap();
-    let again = spawn_unit(other, &out).wait_with_output().unwrap();
-    assert!(again.status.success(), "{}", text(&again));
+    // A policy folder another process holds is waited for: the worker says so, trains
+    // nothing meanwhile, and trains once the claim is let go.
+    let folder = out.join("policies/smoke");
+    let unit_of = |id: &str| -> Value {
+        serde_json::from_str(
+            &std::fs::read_to_string(out.join("units").join(format!("{id}.json"))).unwrap(),
+        )
+        .unwrap()
+    };
+    let slug = unit_of(need)["work"]["slug"].as_str().unwrap().to_string();
+    std::fs::create_dir_all(&folder).unwrap();
+    let held = File::create(folder.join(format!(".{slug}-seed0.lock"))).unwrap();
+    held.lock().unwrap();
+    let mut waiting = spawn_unit(need, &out);
+    std::thread::sleep(Duration::from_millis(1500));
+    assert!(
+        waiting.try_wait().unwrap().is_none(),
+        "it waits for the claim"
+    );
+    assert!(!folder.join(format!("{slug}-seed0")).exists());
+    held.unlock().unwrap();
+    let first = waiting.wait_with_output().unwrap();
+    assert!(first.status.success(), "{}", text(&first));
+    assert!(
+        text(&first).contains("waiting for another process"),
+        "{}",
+        text(&first)
+    );
+    assert!(text(&first).contains(": training "), "{}", text(&first));
 
-    // Two workers handed the same training unit at once: one trains, the other waits
-    // for it and reuses the result.
-    let (a, b) = (spawn_unit(need, &out), spawn_unit(need, &out));
+    // Two workers handed the same training unit at once: neither trains it again.
+    let other = train.iter().map(|u| id(u)).find(|t| *t != need).unwrap();
+    let (a, b) = (spawn_unit(other, &out), spawn_unit(other, &out));
     let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
-    assert!(a.status.success() && b.status.success(), "{}{}", text(&a), text(&b));
+    assert!(
+        a.status.success() && b.status.success(),
+        "{}{}",
+        text(&a),
+        text(&b)
+    );
     let trained = [&a, &b]
         .iter()
         .filter(|o| text(o).contains(": training "))
         .count();
     assert_eq!(trained, 1, "{}\n---\n{}", text(&a), text(&b));
 
+    // Killed half-way through the slowest cell, a worker leaves no claim behind: the
+    // next one computes it (or finds it, if the kill came late).
+    let slow = units(&p, "cell")
+        .into_iter()
+        .filter(|c| c["label"].as_str().unwrap().contains("mppi"))
+        .max_by_key(|c| c["size"].as_u64().unwrap())
+        .unwrap();
+    let mut killed = spawn_unit(id(slow), &out);
+    std::thread::sleep(Duration::from_millis(400));
+    killed.kill().unwrap();
+    killed.wait().unwrap();
+    let again = spawn_unit(id(slow), &out).wait_with_output().unwrap();
+    assert!(again.status.success(), "{}", text(&again));
+
     // A cell another process holds is waited for, not computed beside it.
-    let unit: Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("units").join(format!("{}.json", id(scored))))
-            .unwrap(),
-    )
-    .unwrap();
-    let work = out
-        .join(unit["work"]["dir"].as_str().unwrap())
-        .join("work");
+    let unit = unit_of(id(scored));
+    let work = out.join(unit["work"]["dir"].as_str().unwrap()).join("work");
     let key = unit["work"]["key"].as_str().unwrap();
     std::fs::create_dir_all(&work).unwrap();
     let held = File::create(work.join(format!("{key}.lock"))).unwrap();
     held.lock().unwrap();
     let mut waiting = spawn_unit(id(scored), &out);
     std::thread::sleep(Duration::from_millis(1500));
-    assert!(waiting.try_wait().unwrap().is_none(), "it waits for the claim");
+    assert!(
+        waiting.try_wait().unwrap().is_none(),
+        "it waits for the claim"
+    );
     assert!(!work.join(format!("{key}.json")).exists());
     held.unlock().unwrap();
     let done = waiting.wait_with_output().unwrap();

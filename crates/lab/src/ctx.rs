@@ -269,13 +269,16 @@ impl Ctx {
             &id,
             format!("{key} ({} episodes) in {}", seeds.len(), rel.display()),
             units::needs(planner),
-            Work::Cell {
-                dir: rel,
-                key: key.to_string(),
-                planner: planner.clone(),
-                env: Box::new(env.clone()),
-                seeds: seeds.to_vec(),
-            },
+            (
+                Work::Cell {
+                    dir: rel.clone(),
+                    key: key.to_string(),
+                    planner: planner.clone(),
+                    env: Box::new(env.clone()),
+                    seeds: seeds.to_vec(),
+                },
+                &rel.join("work").join(format!("{key}.json")),
+            ),
             stored.is_some(),
         );
         Ok(stored.unwrap_or_else(|| units::placeholder_records(seeds)))

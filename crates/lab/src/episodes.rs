@@ -107,7 +107,11 @@ impl Episode {
 
     /// What a planning run draws in place of a recorded episode (see [`crate::units`]):
     /// the scenario of `seed`, a placeholder record, no steps.
-    pub fn placeholder(planner: &Planner, env: &OmniWheelConfig, seed: u64) -> anyhow::Result<Self> {
+    pub fn placeholder(
+        planner: &Planner,
+        env: &OmniWheelConfig,
+        seed: u64,
+    ) -> anyhow::Result<Self> {
         let env = &*planner.env_for(env);
         let mut probe = OmniWheel::new(env.clone())?;
         probe.reset(Some(seed))?;

@@ -43,6 +43,9 @@ pub struct RunOptions {
     /// Assemble only: every policy and evaluation must exist already (trained and cached
     /// by `cargo xtask run-unit`); anything missing is an error instead of being computed.
     pub assemble: bool,
+    /// Never reuse the profile's shipped pretrained policies: train each one here (a
+    /// complete one in `<out>/policies/` is still reused).
+    pub no_pretrained: bool,
 }
 
 impl RunOptions {
@@ -59,6 +62,7 @@ impl RunOptions {
             jobs: None,
             actions: None,
             assemble: false,
+            no_pretrained: false,
         }
     }
 }

@@ -2,11 +2,11 @@
 //! training, resuming or reusing (a shipped pretrained one included) what is missing.
 
 use crate::ctx::Ctx;
+use crate::files::{Claim, claim};
 use crate::options::shown;
 use crate::planner::{PolicyRef, Trained};
 use crate::settings::PolicyFiles;
 use crate::units::{self, Work};
-use crate::files::{Claim, claim};
 use anyhow::Context;
 use omninav_agent::TrainConfig;
 use omninav_agent::checkpoint;
@@ -223,13 +223,16 @@ impl Ctx {
                 &id,
                 format!("{label} ({} steps)", config.total_steps),
                 vec![],
-                Work::Train {
-                    label: name.to_string(),
-                    slug: slug.to_string(),
-                    config: config_rel.to_string(),
-                    k,
-                    steps: config.total_steps,
-                },
+                (
+                    Work::Train {
+                        label: name.to_string(),
+                        slug: slug.to_string(),
+                        config: config_rel.to_string(),
+                        k,
+                        steps: config.total_steps,
+                    },
+                    dir.strip_prefix(&self.options.out).unwrap_or(&dir),
+                ),
                 own_complete,
             );
             if !own_complete {

@@ -7,11 +7,11 @@
 //! runs an experiment, or all of the paper's in order ([`Lab::reproduce`]).
 
 use crate::ctx::Ctx;
+use crate::files::write_atomic;
 use crate::options::{RunOptions, configs_dir, shown};
 use crate::progress::Progress;
 use crate::report::{publish, publish_study, write_overview};
 use crate::settings::{BaselineFiles, PolicyFiles, Settings};
-use crate::files::write_atomic;
 use crate::studies::{ablation, compare, dynamic, generalise, memory, protocol, regime, sweep};
 use crate::units::{Origin, Plan, Planning, UnitFile, Work, read_unit, resolve, units_dir};
 use anyhow::Context;
@@ -256,6 +256,9 @@ impl Lab {
         if let Some(a) = options.actions {
             profile.policy_actions = a;
         }
+        if options.no_pretrained {
+            profile.pretrained = None;
+        }
         let ctx = Ctx::new(
             options,
             profile_path,
@@ -325,6 +328,7 @@ impl Lab {
             seeds: o.seeds,
             actions: o.actions,
             backend: o.backend,
+            no_pretrained: o.no_pretrained,
         };
         self.ctx.planning = Some(Planning::new(origin)?);
         for &e in experiments {
@@ -365,6 +369,7 @@ impl Lab {
             backend: o.backend,
             jobs,
             actions: o.actions,
+            no_pretrained: o.no_pretrained,
             ..RunOptions::new(crate::ProfileName::Smoke)
         };
         let lab = Lab::open(&options, progress)?;
@@ -380,11 +385,10 @@ impl Lab {
                 ctx.trained(label, slug, config, *k)?;
             }
             Work::Snapshots { arm, k, .. } => {
-                let sec = lab
-                    .profile
-                    .protocol_study
-                    .as_ref()
-                    .with_context(|| format!("{} has no protocol_study", o.profile.display()))?;
+                let sec =
+                    lab.profile.protocol_study.as_ref().with_context(|| {
+                        format!("{} has no protocol_study", o.profile.display())
+                    })?;
                 protocol::train_unit(ctx, sec, arm, *k)?;
             }
             Work::Cell {

@@ -128,6 +128,9 @@ pub fn command_line(ctx: &Ctx, experiment: &str) -> String {
     if let Some(a) = ctx.options.actions {
         s.push_str(&format!(" --actions {}", format!("{a:?}").to_lowercase()));
     }
+    if ctx.options.no_pretrained {
+        s.push_str(" --no-pretrained");
+    }
     if ctx.options.out != default_results() {
         s.push_str(&format!(" --out {}", shown(&ctx.options.out)));
     }

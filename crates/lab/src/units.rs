@@ -88,6 +88,9 @@ pub struct Origin {
     pub seeds: Option<usize>,
     pub actions: Option<ActionMode>,
     pub backend: Backend,
+    /// Shipped pretrained policies are not reused (`--no-pretrained`).
+    #[serde(default)]
+    pub no_pretrained: bool,
 }
 
 /// One unit as its file `<out>/units/<id>.json` holds it.
@@ -112,6 +115,9 @@ pub struct PlannedUnit {
     pub done: bool,
     /// Training steps, or episodes.
     pub size: u64,
+    /// What it writes, relative to the output folder: a policy folder, or a cell's
+    /// cached records.
+    pub output: PathBuf,
 }
 
 /// The units of one command, training first, in the order the command meets them.
@@ -249,7 +255,14 @@ impl Planning {
 
     /// Records a unit once (the same work met again is the same unit); `done` units are
     /// listed but get no file to run.
-    pub fn add(&self, id: &str, label: String, needs: Vec<String>, work: Work, done: bool) {
+    pub fn add(
+        &self,
+        id: &str,
+        label: String,
+        needs: Vec<String>,
+        (work, output): (Work, &Path),
+        done: bool,
+    ) {
         if self.at.borrow().contains_key(id) {
             return;
         }
@@ -260,6 +273,7 @@ impl Planning {
             needs: needs.clone(),
             done,
             size: work.size(),
+            output: output.to_path_buf(),
         };
         let file = (!done).then(|| UnitFile {
             id: id.to_string(),
@@ -321,8 +335,8 @@ pub fn read_unit(out: &Path, id: &str) -> anyhow::Result<UnitFile> {
             units_dir(out).display()
         )
     })?;
-    let unit: UnitFile = serde_json::from_str(&text)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let unit: UnitFile =
+        serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     anyhow::ensure!(unit.id == id, "{} holds unit {}", path.display(), unit.id);
     Ok(unit)
 }

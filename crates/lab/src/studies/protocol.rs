@@ -15,8 +15,8 @@ use crate::markdown::{md_figure, md_table};
 use crate::options::shown;
 use crate::planner::Trained;
 use crate::planner::{self, Planner, PolicyRef};
-use crate::report::Outputs;
 use crate::policies::claim_folder;
+use crate::report::Outputs;
 use crate::stats::{Failures, Row, Spread};
 use crate::units::{self, Planning, Work};
 use anyhow::Context;
@@ -240,9 +240,11 @@ fn plan_seed(
     let targets: Vec<u64> = (1..=sec.snapshots)
         .map(|j| sec.snapshot_steps * j as u64)
         .collect();
-    let done = targets
-        .iter()
-        .all(|t| dir.join(format!("snap-{t}")).join(checkpoint::MODEL_FILE).exists());
+    let done = targets.iter().all(|t| {
+        dir.join(format!("snap-{t}"))
+            .join(checkpoint::MODEL_FILE)
+            .exists()
+    });
     let rel = dir.strip_prefix(&ctx.options.out).unwrap_or(&dir);
     let id = units::unit_id(
         "train",
@@ -251,13 +253,21 @@ fn plan_seed(
     let last = targets.last().copied().unwrap_or(0);
     plan.add(
         &id,
-        format!("{} seed {} ({} snapshots to {last} steps)", arm.name, config.seed, targets.len()),
+        format!(
+            "{} seed {} ({} snapshots to {last} steps)",
+            arm.name,
+            config.seed,
+            targets.len()
+        ),
         vec![],
-        Work::Snapshots {
-            arm: arm.slug.clone(),
-            k,
-            steps: last,
-        },
+        (
+            Work::Snapshots {
+                arm: arm.slug.clone(),
+                k,
+                steps: last,
+            },
+            rel,
+        ),
         done,
     );
     let snapshots = targets
