@@ -72,7 +72,8 @@ fn files_under(dir: &Path, keep: &dyn Fn(&Path) -> bool) -> Vec<PathBuf> {
 
 /// A stand-in for Slurm's `sbatch`: logs its arguments and runs the job at once, each
 /// task of an `--array` in turn with its SLURM_ARRAY_TASK_ID, printing a job id as
-/// `--parsable` does. Running in submission order honours every dependency.
+/// `--parsable` does. Running in submission order honours every dependency. With
+/// SBATCH_DRY set it only logs.
 const FAKE_SBATCH: &str = r#"#!/usr/bin/env bash
 echo "$*" >> "$SBATCH_LOG"
 array=""; wrap=""; cpus=1; rest=()
@@ -86,7 +87,9 @@ while [ $# -gt 0 ]; do
     esac
     shift
 done
-if [ -n "$wrap" ]; then
+if [ -n "${SBATCH_DRY:-}" ]; then
+    :
+elif [ -n "$wrap" ]; then
     bash -c "$wrap" >> "$SBATCH_LOG.out" 2>&1 || exit 1
 else
     range="${array%%\%*}"
@@ -96,6 +99,77 @@ else
 fi
 echo "$RANDOM$RANDOM"
 "#;
+
+/// Runs the generated script `script` with the stand-in `sbatch` (logging to
+/// `<tmp>/sbatch.log`) and CAP=3.
+fn submit(script: &Path, tmp: &Path, dry: bool) -> Output {
+    let bin = tmp.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let sbatch = bin.join("sbatch");
+    std::fs::write(&sbatch, FAKE_SBATCH).unwrap();
+    Command::new("chmod")
+        .arg("+x")
+        .arg(&sbatch)
+        .status()
+        .unwrap();
+    let mut c = Command::new("bash");
+    c.arg(script)
+        .env(
+            "PATH",
+            format!("{}:{}", bin.display(), std::env::var("PATH").unwrap()),
+        )
+        .env("SBATCH_LOG", tmp.join("sbatch.log"))
+        .env("CAP", "3");
+    if dry {
+        c.env("SBATCH_DRY", "1");
+    }
+    c.output().unwrap()
+}
+
+#[test]
+fn the_paper_profiles_slurm_script_submits_arrays_slurm_accepts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = xtask(
+        &[
+            "plan",
+            "reproduce",
+            "--profile",
+            "paper",
+            "--no-pretrained",
+            "--json",
+        ],
+        &out,
+    );
+    let p: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let (train, cells) = (units(&p, "train"), units(&p, "cell"));
+    assert!(!train.is_empty() && cells.len() > 100, "{}", cells.len());
+    let run = submit(Path::new(p["slurm"].as_str().unwrap()), tmp.path(), true);
+    assert!(run.status.success(), "{}", text(&run));
+    let units_dir = out.join("units");
+    let lines = |name: &str| -> Vec<String> {
+        std::fs::read_to_string(units_dir.join(format!("slurm-{name}.txt")))
+            .unwrap()
+            .lines()
+            .map(str::to_string)
+            .collect()
+    };
+    let listed = |ls: &[String]| ls.iter().map(|l| l.split(' ').count()).sum::<usize>();
+    let (t, c, s) = (lines("train"), lines("cells"), lines("scored"));
+    assert_eq!(listed(&t), train.len());
+    assert_eq!(listed(&c) + listed(&s), cells.len());
+    // No array passes Slurm's default MaxArraySize (1,001).
+    for ls in [&t, &c, &s] {
+        assert!(!ls.is_empty() && ls.len() <= 1000, "{}", ls.len());
+    }
+    let submitted = std::fs::read_to_string(tmp.path().join("sbatch.log")).unwrap();
+    let lines: Vec<&str> = submitted.lines().collect();
+    assert_eq!(lines.len(), 4, "{submitted}");
+    assert!(lines[0].contains(&format!("--array=0-{}%3", t.len() - 1)));
+    assert!(lines[2].contains(&format!("--array=0-{}%3", s.len() - 1)));
+    assert!(lines[2].contains("--dependency=afterok:"));
+    assert!(lines[3].contains("--no-pretrained") && lines[3].contains("--assemble"));
+}
 
 #[test]
 fn the_slurm_script_runs_every_unit_and_the_assembled_outputs_equal_a_local_run() {
@@ -168,26 +242,8 @@ fn the_slurm_script_runs_every_unit_and_the_assembled_outputs_equal_a_local_run(
     let s = std::fs::read_to_string(&script).unwrap();
     assert!(s.contains("--dependency=\"afterok:$train\""), "{s}");
     assert!(s.contains("--array=\"0-$((n - 1))%$CAP\""), "{s}");
-    let bin = tmp.path().join("bin");
-    std::fs::create_dir_all(&bin).unwrap();
-    let sbatch = bin.join("sbatch");
-    std::fs::write(&sbatch, FAKE_SBATCH).unwrap();
-    Command::new("chmod")
-        .arg("+x")
-        .arg(&sbatch)
-        .status()
-        .unwrap();
     let log = tmp.path().join("sbatch.log");
-    let run = Command::new("bash")
-        .arg(&script)
-        .env(
-            "PATH",
-            format!("{}:{}", bin.display(), std::env::var("PATH").unwrap()),
-        )
-        .env("SBATCH_LOG", &log)
-        .env("CAP", "3")
-        .output()
-        .unwrap();
+    let run = submit(&script, tmp.path(), false);
     let submitted = std::fs::read_to_string(&log).unwrap_or_default();
     assert!(
         run.status.success(),

@@ -389,6 +389,7 @@ pub fn slurm_script(plan: &Plan, xtask: &Path, assemble: &str, cap: usize) -> St
          CELL_CPUS=\"${{CELL_CPUS:-2}}\"\n\
          TRAIN_TIME=\"${{TRAIN_TIME:-12:00:00}}\"\n\
          CELL_TIME=\"${{CELL_TIME:-2:00:00}}\"\n\
+         # Arrays expand as ${{a[@]+\"${{a[@]}}\"}}: empty ones are then safe under set -u in bash < 4.4.\n\
          read -r -a EXTRA <<< \"${{SBATCH_EXTRA:-}}\"\n\
          mkdir -p \"$UNITS/logs\"\n",
         cmd = plan.command,
@@ -430,7 +431,8 @@ pub fn slurm_script(plan: &Plan, xtask: &Path, assemble: &str, cap: usize) -> St
          \x20   if [ \"$n\" -eq 0 ]; then return 0; fi\n\
          \x20   sbatch --parsable --job-name=\"omninav-$name\" --array=\"0-$((n - 1))%$CAP\" \\\n\
          \x20       --cpus-per-task=\"$cpus\" --time=\"$time\" --export=ALL \\\n\
-         \x20       --output=\"$UNITS/logs/slurm-$name-%A_%a.out\" \"${{EXTRA[@]}}\" \"$@\" \"$worker\" \"$list\"\n\
+         \x20       --output=\"$UNITS/logs/slurm-$name-%A_%a.out\" ${{EXTRA[@]+\"${{EXTRA[@]}}\"}} \"$@\" \\\n\
+         \x20       \"$worker\" \"$list\" | cut -d';' -f1\n\
          }}\n",
         plan.out.display()
     ));
@@ -452,7 +454,7 @@ pub fn slurm_script(plan: &Plan, xtask: &Path, assemble: &str, cap: usize) -> St
          cells=$(submit cells \"$UNITS/slurm-cells.txt\" \"$CELL_CPUS\" \"$CELL_TIME\")\n\
          after=()\n\
          if [ -n \"$train\" ]; then after=(--dependency=\"afterok:$train\"); fi\n\
-         scored=$(submit scored \"$UNITS/slurm-scored.txt\" \"$CELL_CPUS\" \"$CELL_TIME\" \"${after[@]}\")\n\
+         scored=$(submit scored \"$UNITS/slurm-scored.txt\" \"$CELL_CPUS\" \"$CELL_TIME\" ${after[@]+\"${after[@]}\"})\n\
          deps=\"\"\n\
          for j in $train $cells $scored; do deps=\"$deps:$j\"; done\n\
          wait_all=()\n\
@@ -460,7 +462,8 @@ pub fn slurm_script(plan: &Plan, xtask: &Path, assemble: &str, cap: usize) -> St
     );
     s.push_str(&format!(
         "sbatch --parsable --job-name=omninav-assemble --cpus-per-task=\"$CELL_CPUS\" --time=\"$CELL_TIME\" \\\n\
-         \x20   --output=\"$UNITS/logs/slurm-assemble-%j.out\" \"${{EXTRA[@]}}\" \"${{wait_all[@]}}\" \\\n\
+         \x20   --output=\"$UNITS/logs/slurm-assemble-%j.out\" ${{EXTRA[@]+\"${{EXTRA[@]}}\"}} \\\n\
+         \x20   ${{wait_all[@]+\"${{wait_all[@]}}\"}} \\\n\
          \x20   --wrap \"cd {root} && $XTASK {assemble}\"\n\
          echo \"submitted: training $train, cells $cells, scored cells $scored; logs in $UNITS/logs\"\n",
         root = crate::options::repo_root().display(),
