@@ -9,39 +9,37 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-/// A command whose units `plan` lists: an experiment, or `reproduce`'s four.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum PlanCommand {
-    Ablation,
-    CompareBaselines,
-    DynamicTest,
-    SweepFrictionInertia,
-    ProtocolStudy,
-    MemoryAblation,
-    Generalise,
-    RegimeStudy,
-    Reproduce,
-}
+/// A command whose units `plan` lists: an experiment (`Some`), or `reproduce`'s four.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PlanCommand(Option<Experiment>);
 
 impl PlanCommand {
     fn experiments(self) -> Vec<Experiment> {
-        match self {
-            PlanCommand::Ablation => vec![Experiment::Ablation],
-            PlanCommand::CompareBaselines => vec![Experiment::CompareBaselines],
-            PlanCommand::DynamicTest => vec![Experiment::DynamicTest],
-            PlanCommand::SweepFrictionInertia => vec![Experiment::SweepFrictionInertia],
-            PlanCommand::ProtocolStudy => vec![Experiment::ProtocolStudy],
-            PlanCommand::MemoryAblation => vec![Experiment::MemoryAblation],
-            PlanCommand::Generalise => vec![Experiment::Generalise],
-            PlanCommand::RegimeStudy => vec![Experiment::RegimeStudy],
-            PlanCommand::Reproduce => Experiment::PAPER.to_vec(),
+        match self.0 {
+            Some(e) => vec![e],
+            None => Experiment::PAPER.to_vec(),
         }
     }
 
-    fn name(self) -> String {
-        clap::ValueEnum::to_possible_value(&self)
-            .map(|v| v.get_name().to_string())
-            .unwrap_or_default()
+    fn name(self) -> &'static str {
+        self.0.map_or("reproduce", Experiment::name)
+    }
+}
+
+impl clap::ValueEnum for PlanCommand {
+    fn value_variants<'a>() -> &'a [Self] {
+        static ALL: std::sync::LazyLock<Vec<PlanCommand>> = std::sync::LazyLock::new(|| {
+            Experiment::ALL
+                .into_iter()
+                .map(|e| PlanCommand(Some(e)))
+                .chain([PlanCommand(None)])
+                .collect()
+        });
+        &ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()))
     }
 }
 
@@ -107,8 +105,8 @@ pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
     let command = args.command.name();
     // The planning run's notes name its scratch folder, and would mix with the JSON.
     let lab = Lab::open(&args.common.options(), Arc::new(omninav_lab::Quiet))?;
-    let plan: Plan = lab.plan(&args.command.experiments(), &command)?;
-    let mut assemble = vec![command.clone()];
+    let plan: Plan = lab.plan(&args.command.experiments(), command)?;
+    let mut assemble = vec![command.to_string()];
     assemble.extend(same_run(&args.common, &plan.out));
     assemble.push("--assemble".into());
     let assemble_line = assemble.join(" ");

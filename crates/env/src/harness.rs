@@ -181,6 +181,32 @@ impl FailureKind {
 }
 
 impl EpisodeRecord {
+    /// The record of episode `seed` with `targets` targets before its first step: no
+    /// success, no contact, nothing measured yet.
+    pub fn unstarted(seed: u64, targets: usize) -> Self {
+        Self {
+            seed,
+            success: false,
+            collisions: 0,
+            targets_reached: 0,
+            targets,
+            steps: 0,
+            reward: 0.0,
+            terms: RewardTerms::default(),
+            path_length: 0.0,
+            timed_out: false,
+            contact_steps: 0,
+            mover_contact_steps: 0,
+            idle_steps: 0,
+            turning: 0.0,
+            mean_linear_speed: 0.0,
+            mean_heading_error: 0.0,
+            mean_plan_us: 0.0,
+            max_plan_us: 0.0,
+            error: None,
+        }
+    }
+
     /// The kinds of failure the episode shows, in [`FailureKind::ALL`]'s order; empty
     /// for a success.
     pub fn failure_kinds(&self) -> Vec<FailureKind> {
@@ -343,27 +369,7 @@ pub fn evaluate(
         let (mut obs, info) = env.reset(Some(seed))?;
         let scenario = env.scenario().clone();
         let brief = EpisodeBrief::new(&scenario, config, seed);
-        let mut record = EpisodeRecord {
-            seed,
-            success: false,
-            collisions: 0,
-            targets_reached: 0,
-            targets: scenario.targets.len(),
-            steps: 0,
-            reward: 0.0,
-            terms: RewardTerms::default(),
-            path_length: 0.0,
-            timed_out: false,
-            contact_steps: 0,
-            mover_contact_steps: 0,
-            idle_steps: 0,
-            turning: 0.0,
-            mean_linear_speed: 0.0,
-            mean_heading_error: 0.0,
-            mean_plan_us: 0.0,
-            max_plan_us: 0.0,
-            error: None,
-        };
+        let mut record = EpisodeRecord::unstarted(seed, scenario.targets.len());
         let mut traj = Vec::new();
         if let Err(e) = controller.reset(&brief) {
             record.error = Some(e);

@@ -206,6 +206,19 @@ impl Experiment {
     ];
 
     /// Its command's and its results folder's name.
+    /// Every experiment and study, each with its own command.
+    pub const ALL: [Experiment; 8] = [
+        Experiment::Ablation,
+        Experiment::CompareBaselines,
+        Experiment::DynamicTest,
+        Experiment::SweepFrictionInertia,
+        Experiment::ProtocolStudy,
+        Experiment::MemoryAblation,
+        Experiment::Generalise,
+        Experiment::RegimeStudy,
+    ];
+
+    /// Its name: its command's, and its results folder's.
     pub fn name(self) -> &'static str {
         match self {
             Experiment::Ablation => ablation::NAME,

@@ -25,7 +25,7 @@ use crate::planner::{Planner, PolicyRef};
 use omninav_agent::checkpoint::fnv1a;
 use omninav_agent::{ActionMode, Backend, PolicyKind};
 use omninav_env::harness::EpisodeRecord;
-use omninav_env::{GoalFeatures, OmniWheelConfig, RewardTerms};
+use omninav_env::{GoalFeatures, OmniWheelConfig};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use std::cell::RefCell;
@@ -200,25 +200,8 @@ pub fn placeholder_records(seeds: &[u64]) -> Vec<EpisodeRecord> {
 
 pub fn placeholder_record(seed: u64) -> EpisodeRecord {
     EpisodeRecord {
-        seed,
-        success: false,
-        collisions: 0,
-        targets_reached: 0,
-        targets: 1,
-        steps: 0,
-        reward: 0.0,
-        terms: RewardTerms::default(),
-        path_length: 0.0,
         timed_out: true,
-        contact_steps: 0,
-        mover_contact_steps: 0,
-        idle_steps: 0,
-        turning: 0.0,
-        mean_linear_speed: 0.0,
-        mean_heading_error: 0.0,
-        mean_plan_us: 0.0,
-        max_plan_us: 0.0,
-        error: None,
+        ..EpisodeRecord::unstarted(seed, 1)
     }
 }
 
