@@ -5,7 +5,8 @@ behaviour change: timings, the CPU name, output paths, cache keys and figure byt
     scripts/compare-results.py BEFORE AFTER [--profile P]
 
 Compares every summary.json (all values except timing keys), every CSV (all columns except
-timing ones) and every report.md (with timing phrases masked). Exits 1 on a difference."""
+timing ones) and every report.md (with timing phrases and training-time table columns
+masked). Exits 1 on a difference."""
 import csv, json, re, sys
 from pathlib import Path
 
@@ -23,6 +24,27 @@ def mask(text, a, b):
         text = text.replace(root, "<ROOT>")
     text = PATH_RE.sub("<PATH>", text)
     return TIME_RE.sub("<T>", text)
+
+
+# Report table columns that hold wall-clock time (their summary keys are in TIMING_KEYS);
+# a bare number there has no unit for TIME_RE to find. Simulated episode time
+# ("time (s)") is a result and is compared.
+TIMING_HEADERS = re.compile(r"training time")
+
+
+def mask_tables(lines):
+    """Each cell under a TIMING_HEADERS header, masked."""
+    out, masked = [], set()
+    for i, line in enumerate(lines):
+        if line.startswith("|") and i + 1 < len(lines) and lines[i + 1].startswith("|---"):
+            masked = {k for k, c in enumerate(line.split("|")) if TIMING_HEADERS.search(c)}
+        elif not line.startswith("|"):
+            masked = set()
+        elif masked and not line.startswith("|---"):
+            cells = line.split("|")
+            line = "|".join("<T>" if k in masked else c for k, c in enumerate(cells))
+        out.append(line)
+    return out
 
 
 def walk(v, path, out):
@@ -73,8 +95,8 @@ def main():
                     if x.get(k) != y.get(k):
                         diffs.append(f"{rel} row {i} {k}: {x.get(k)!r} != {y.get(k)!r}")
         else:
-            la = mask(fa.read_text(), a, b).splitlines()
-            lb = mask(fb.read_text(), a, b).splitlines()
+            la = mask_tables(mask(fa.read_text(), a, b).splitlines())
+            lb = mask_tables(mask(fb.read_text(), a, b).splitlines())
             for i, (x, y) in enumerate(zip(la, lb)):
                 if x != y:
                     diffs.append(f"{rel}:{i + 1}:\n  - {x[:300]}\n  + {y[:300]}")
