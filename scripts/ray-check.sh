@@ -18,3 +18,19 @@ work="$(mktemp -d)"
     { cat "$work/ray.log"; exit 1; }
 grep -E "^units:|^reproduce" "$work/ray.log"
 python3 scripts/compare-results.py "$work/local" "$work/ray"
+
+# A failed unit is reported with its id and log, the cells that need it are skipped, the
+# rest run, and nothing is assembled: a plain file where PPO's policy folder goes makes its
+# training fail.
+mkdir -p "$work/fail/policies/smoke"
+touch "$work/fail/policies/smoke/ppo-seed0"
+if "$venv/bin/python" scripts/ray-units.py --xtask "$xtask" --num-cpus 2 \
+    -- reproduce --profile smoke --out "$work/fail" >"$work/fail.log" 2>&1; then
+    echo "ray-units.py succeeded with a failing unit"; cat "$work/fail.log"; exit 1
+fi
+grep -q "^FAILED unit train-[0-9a-f]* (PPO seed 0" "$work/fail.log" &&
+    grep -q "^skipped unit cell-" "$work/fail.log" &&
+    grep -Eq "^units: [1-9][0-9]* done, 1 failed, [1-9][0-9]* skipped" "$work/fail.log" &&
+    ! grep -q "^assembling" "$work/fail.log" ||
+    { echo "the failed unit was not reported as it should be"; cat "$work/fail.log"; exit 1; }
+grep -E "^FAILED|^units:" "$work/fail.log"
