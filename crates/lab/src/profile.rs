@@ -205,7 +205,6 @@ impl Experiment {
         Experiment::SweepFrictionInertia,
     ];
 
-    /// Its command's and its results folder's name.
     /// Every experiment and study, each with its own command.
     pub const ALL: [Experiment; 8] = [
         Experiment::Ablation,
@@ -218,7 +217,7 @@ impl Experiment {
         Experiment::RegimeStudy,
     ];
 
-    /// Its name: its command's, and its results folder's.
+    /// Its command's and its results folder's name.
     pub fn name(self) -> &'static str {
         match self {
             Experiment::Ablation => ablation::NAME,
@@ -324,8 +323,6 @@ impl Lab {
         }
     }
 
-    /// Copies study `e`'s outputs (one `reproduce` does not run) to `<dest>/<study>/` and
-    /// lists it in `<dest>/README.md` ([`crate::report::publish_study`]).
     /// The work units of `experiments` (one command: `command`), found by running them in
     /// planning mode (see [`crate::units`]); each pending unit's file is written to
     /// `<out>/units/<id>.json` for `run-unit`, and the plan to
@@ -417,6 +414,8 @@ impl Lab {
         Ok(unit)
     }
 
+    /// Copies study `e`'s outputs (one `reproduce` does not run) to `<dest>/<study>/` and
+    /// lists it in `<dest>/README.md` ([`crate::report::publish_study`]).
     pub fn publish_study(&self, e: Experiment, dest: &Path) -> anyhow::Result<()> {
         let paper = Experiment::PAPER.map(Experiment::name);
         publish_study(&self.ctx, e.name(), &paper, dest)?;
