@@ -7,6 +7,7 @@
 //! and a local run) compute it once: the second waits and then reads the first's output.
 
 use crate::files::{claim, write_atomic};
+use crate::units::ASSEMBLE_HINT;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::{Value, json};
@@ -50,8 +51,7 @@ impl Cache {
         }
         anyhow::ensure!(
             !self.strict,
-            "evaluation {key} is not in {} (--assemble computes nothing: run its unit, \
-             `cargo xtask plan` lists them)",
+            "evaluation {key} is not in {} ({ASSEMBLE_HINT})",
             path.display()
         );
         let _claim = claim(&path.with_extension("lock"), || {})?;

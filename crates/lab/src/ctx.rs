@@ -153,6 +153,14 @@ impl Ctx {
         }
     }
 
+    /// `path` relative to the output folder, as units name their outputs (as it is when it
+    /// lies elsewhere).
+    pub fn out_relative(&self, path: &Path) -> PathBuf {
+        path.strip_prefix(&self.options.out)
+            .unwrap_or(path)
+            .to_path_buf()
+    }
+
     /// Whether every episode of `env` is the same episode whatever its seed: a fixed
     /// layout, driven by mean actions (the planners are deterministic), with none of
     /// what the episode seed draws: no slip noise, no randomised τ or μ, no sector
@@ -257,13 +265,9 @@ impl Ctx {
         inputs: &Value,
     ) -> anyhow::Result<Vec<EpisodeRecord>> {
         let real = plan.real(dir, &self.options.out);
-        let stored: Option<Vec<EpisodeRecord>> = self
-            .cache
-            .stored(&real.join("work").join(format!("{key}.json")), inputs);
-        let rel = real
-            .strip_prefix(&self.options.out)
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|_| real.clone());
+        let file = Path::new("work").join(format!("{key}.json"));
+        let stored: Option<Vec<EpisodeRecord>> = self.cache.stored(&real.join(&file), inputs);
+        let rel = self.out_relative(&real);
         let id = units::unit_id("cell", &json!({ "dir": rel, "key": key, "inputs": inputs }));
         plan.add(
             &id,
@@ -277,7 +281,7 @@ impl Ctx {
                     env: Box::new(env.clone()),
                     seeds: seeds.to_vec(),
                 },
-                &rel.join("work").join(format!("{key}.json")),
+                &rel.join(&file),
             ),
             stored.is_some(),
         );

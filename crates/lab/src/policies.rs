@@ -210,11 +210,11 @@ impl Ctx {
                     .with_actions(self.settings.policy_actions),
             });
         }
+        let rel = self.out_relative(&dir);
         let unit = || {
-            let rel = dir.strip_prefix(&self.options.out).unwrap_or(&dir);
             units::unit_id(
                 "train",
-                &serde_json::json!({ "config": &config, "env": &env_config, "dir": rel }),
+                &serde_json::json!({ "config": &config, "env": &env_config, "dir": &rel }),
             )
         };
         if let Some(plan) = &self.planning {
@@ -231,7 +231,7 @@ impl Ctx {
                         k,
                         steps: config.total_steps,
                     },
-                    dir.strip_prefix(&self.options.out).unwrap_or(&dir),
+                    &rel,
                 ),
                 own_complete,
             );
@@ -253,10 +253,10 @@ impl Ctx {
         }
         anyhow::ensure!(
             own_complete || !self.options.assemble,
-            "{label} is not trained in {} (--assemble trains nothing: run its unit {}, \
-             `cargo xtask plan` lists them)",
+            "{label} is not trained in {} (unit {}; {})",
             dir.display(),
-            unit()
+            unit(),
+            units::ASSEMBLE_HINT
         );
         if own_complete {
             self.note(&format!(

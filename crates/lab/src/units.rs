@@ -136,6 +136,15 @@ impl Plan {
     }
 }
 
+/// How a refusal of `--assemble` ends: what to do about the missing unit.
+pub const ASSEMBLE_HINT: &str =
+    "--assemble computes nothing: run its unit, `cargo xtask plan` lists them";
+
+/// The training unit a placeholder policy stands for; `None` for a trained policy.
+pub fn pending_unit(p: &PolicyRef) -> Option<&str> {
+    p.model_hash.strip_prefix(PENDING)
+}
+
 /// A unit id: its kind and the hash of what its output depends on.
 pub fn unit_id(kind: &str, content: &Value) -> String {
     let text = serde_json::to_string(&canonical(content)).unwrap_or_default();
@@ -145,9 +154,7 @@ pub fn unit_id(kind: &str, content: &Value) -> String {
 /// The training units a planner's placeholder policies are trained by.
 pub fn needs(planner: &Planner) -> Vec<String> {
     match planner {
-        Planner::Policy(p) => p
-            .model_hash
-            .strip_prefix(PENDING)
+        Planner::Policy(p) => pending_unit(p)
             .map(|id| vec![id.to_string()])
             .unwrap_or_default(),
         _ => vec![],
@@ -156,19 +163,18 @@ pub fn needs(planner: &Planner) -> Vec<String> {
 
 /// `planner` with a placeholder policy replaced by the trained one it stands for.
 pub fn resolve(planner: &Planner) -> anyhow::Result<Planner> {
-    Ok(match planner {
-        Planner::Policy(p) if p.model_hash.starts_with(PENDING) => {
-            let open = PolicyRef::open(&p.checkpoint, Some(&p.name)).map_err(|e| {
-                anyhow::anyhow!(
-                    "the policy in {} is not trained yet: its unit {} runs first ({e})",
-                    p.checkpoint.display(),
-                    &p.model_hash[PENDING.len()..]
-                )
-            })?;
-            Planner::Policy(open.with_actions(p.actions))
-        }
-        other => other.clone(),
-    })
+    if let Planner::Policy(p) = planner
+        && let Some(id) = pending_unit(p)
+    {
+        let open = PolicyRef::open(&p.checkpoint, Some(&p.name)).map_err(|e| {
+            anyhow::anyhow!(
+                "the policy in {} is not trained yet: its unit {id} runs first ({e})",
+                p.checkpoint.display()
+            )
+        })?;
+        return Ok(Planner::Policy(open.with_actions(p.actions)));
+    }
+    Ok(planner.clone())
 }
 
 /// A policy that a pending training unit will write to `checkpoint`.

@@ -165,19 +165,17 @@ fn train_seed(ctx: &Ctx, sec: &ProtocolStudy, arm: &Arm, k: usize) -> anyhow::Re
         std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
     }
     let mut snapshots = Vec::new();
-    for j in 1..=sec.snapshots {
-        let target = sec.snapshot_steps * j as u64;
-        let snap = dir.join(format!("snap-{target}"));
+    for (target, snap) in snapshot_folders(sec, &dir) {
         let mut chunk = config.clone();
         chunk.total_steps = target;
         if !snap.join(checkpoint::MODEL_FILE).exists() {
             anyhow::ensure!(
                 !ctx.options.assemble,
-                "{} seed {} has no snapshot at {target} steps in {} (--assemble trains \
-                 nothing: run its unit, `cargo xtask plan` lists them)",
+                "{} seed {} has no snapshot at {target} steps in {} ({})",
                 arm.name,
                 config.seed,
-                dir.display()
+                dir.display(),
+                units::ASSEMBLE_HINT
             );
             ctx.note(&format!(
                 "{} seed {}: training {} to {target} steps",
@@ -224,6 +222,16 @@ fn train_seed(ctx: &Ctx, sec: &ProtocolStudy, arm: &Arm, k: usize) -> anyhow::Re
     })
 }
 
+/// The arm's snapshots in `dir`, its run folder: the steps of each and its folder.
+fn snapshot_folders(sec: &ProtocolStudy, dir: &Path) -> Vec<(u64, PathBuf)> {
+    (1..=sec.snapshots)
+        .map(|j| {
+            let t = sec.snapshot_steps * j as u64;
+            (t, dir.join(format!("snap-{t}")))
+        })
+        .collect()
+}
+
 /// Planning (see [`crate::units`]): seed `k` of `arm` as a training unit, its snapshots
 /// placeholders unless all of them exist.
 #[allow(clippy::too_many_arguments)]
@@ -237,15 +245,12 @@ fn plan_seed(
     env_config: OmniWheelConfig,
     dir: PathBuf,
 ) -> anyhow::Result<SeedRun> {
-    let targets: Vec<u64> = (1..=sec.snapshots)
-        .map(|j| sec.snapshot_steps * j as u64)
-        .collect();
-    let done = targets.iter().all(|t| {
-        dir.join(format!("snap-{t}"))
-            .join(checkpoint::MODEL_FILE)
-            .exists()
-    });
-    let rel = dir.strip_prefix(&ctx.options.out).unwrap_or(&dir);
+    let folders = snapshot_folders(sec, &dir);
+    let targets: Vec<u64> = folders.iter().map(|(t, _)| *t).collect();
+    let done = folders
+        .iter()
+        .all(|(_, snap)| snap.join(checkpoint::MODEL_FILE).exists());
+    let rel = ctx.out_relative(&dir);
     let id = units::unit_id(
         "train",
         &json!({ "config": &config, "env": &env_config, "dir": rel, "snapshots": &targets }),
@@ -266,14 +271,13 @@ fn plan_seed(
                 k,
                 steps: last,
             },
-            rel,
+            &rel,
         ),
         done,
     );
-    let snapshots = targets
-        .iter()
-        .map(|&t| {
-            let snap = dir.join(format!("snap-{t}"));
+    let snapshots = folders
+        .into_iter()
+        .map(|(t, snap)| {
             Ok(Snapshot {
                 steps: t,
                 policy: if done {
@@ -716,7 +720,7 @@ fn normaliser_table(
             .into_iter()
             .flatten()
         {
-            if s.policy.model_hash.starts_with(units::PENDING) {
+            if units::pending_unit(&s.policy).is_some() {
                 continue; // planning: not trained yet
             }
             let state = checkpoint::read_state(&s.dir)?;
