@@ -46,6 +46,26 @@ fn spawn_unit(id: &str, out: &Path) -> Child {
         .unwrap()
 }
 
+/// Runs unit `id` while this process holds the claim `lock` (as another worker would):
+/// the worker must wait, with `output` not yet written, then succeed once the claim is let
+/// go. Returns its output.
+fn while_claimed(lock: &Path, id: &str, out: &Path, output: &Path) -> Output {
+    std::fs::create_dir_all(lock.parent().unwrap()).unwrap();
+    let held = File::create(lock).unwrap();
+    held.lock().unwrap();
+    let mut waiting = spawn_unit(id, out);
+    std::thread::sleep(Duration::from_millis(1500));
+    assert!(
+        waiting.try_wait().unwrap().is_none(),
+        "it waits for the claim"
+    );
+    assert!(!output.exists());
+    held.unlock().unwrap();
+    let done = waiting.wait_with_output().unwrap();
+    assert!(done.status.success(), "{}", text(&done));
+    done
+}
+
 fn text(o: &Output) -> String {
     format!(
         "{}{}",
@@ -311,19 +331,12 @@ fn two_workers_on_one_unit_compute_it_once_and_killed_or_failed_units_are_safe()
         .unwrap()
     };
     let slug = unit_of(need)["work"]["slug"].as_str().unwrap().to_string();
-    std::fs::create_dir_all(&folder).unwrap();
-    let held = File::create(folder.join(format!(".{slug}-seed0.lock"))).unwrap();
-    held.lock().unwrap();
-    let mut waiting = spawn_unit(need, &out);
-    std::thread::sleep(Duration::from_millis(1500));
-    assert!(
-        waiting.try_wait().unwrap().is_none(),
-        "it waits for the claim"
+    let first = while_claimed(
+        &folder.join(format!(".{slug}-seed0.lock")),
+        need,
+        &out,
+        &folder.join(format!("{slug}-seed0")),
     );
-    assert!(!folder.join(format!("{slug}-seed0")).exists());
-    held.unlock().unwrap();
-    let first = waiting.wait_with_output().unwrap();
-    assert!(first.status.success(), "{}", text(&first));
     assert!(
         text(&first).contains("waiting for another process"),
         "{}",
@@ -365,19 +378,12 @@ fn two_workers_on_one_unit_compute_it_once_and_killed_or_failed_units_are_safe()
     let unit = unit_of(id(scored));
     let work = out.join(unit["work"]["dir"].as_str().unwrap()).join("work");
     let key = unit["work"]["key"].as_str().unwrap();
-    std::fs::create_dir_all(&work).unwrap();
-    let held = File::create(work.join(format!("{key}.lock"))).unwrap();
-    held.lock().unwrap();
-    let mut waiting = spawn_unit(id(scored), &out);
-    std::thread::sleep(Duration::from_millis(1500));
-    assert!(
-        waiting.try_wait().unwrap().is_none(),
-        "it waits for the claim"
+    while_claimed(
+        &work.join(format!("{key}.lock")),
+        id(scored),
+        &out,
+        &work.join(format!("{key}.json")),
     );
-    assert!(!work.join(format!("{key}.json")).exists());
-    held.unlock().unwrap();
-    let done = waiting.wait_with_output().unwrap();
-    assert!(done.status.success(), "{}", text(&done));
     let stored: Value =
         serde_json::from_slice(&std::fs::read(work.join(format!("{key}.json"))).unwrap()).unwrap();
     assert!(stored["output"].as_array().is_some_and(|r| !r.is_empty()));
