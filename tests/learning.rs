@@ -1,8 +1,8 @@
 //! PPO actually improves a policy on OmniWheel: one target, no obstacles.
 
 use omninav::agent::{
-    ActionMode, Backend, MlpActorCritic, PolicyConfig, PolicyController, PolicyKind, TrainConfig,
-    Trainer,
+    ActionMode, ActionPrior, Backend, MlpActorCritic, PolicyConfig, PolicyController, PolicyKind,
+    TrainConfig, Trainer,
 };
 use omninav::env::harness::evaluate;
 use omninav::env::{OmniWheel, OmniWheelConfig};
@@ -69,4 +69,51 @@ fn ppo_learns_to_reach_a_target() {
         "the mean action ({after}) scores below the noisy policy (sampled {sampled}, training {})",
         m.success_rate
     );
+}
+
+/// Issue 31's residual policy: with a go-to-goal prior, an untrained network (head near
+/// zero, σ tiny) reaches the target on an open map, in training's own rollouts and
+/// through the controller the harness scores; the same network without the prior stands.
+#[test]
+fn an_action_prior_drives_the_rollouts_and_the_scored_controller() {
+    let run = |prior: ActionPrior| {
+        let mut cfg = TrainConfig {
+            policy: PolicyConfig {
+                kind: PolicyKind::Mlp,
+                mlp_hidden: vec![16],
+                policy_head_gain: 1e-4,
+                initial_log_std: -8.0,
+                prior,
+                ..Default::default()
+            },
+            seed: 5,
+            total_steps: 4 * 300,
+            ..Default::default()
+        };
+        let p = &mut cfg.ppo;
+        p.num_envs = 4;
+        p.steps_per_update = 4 * 300;
+        p.minibatch_size = 300;
+        p.epochs = 1;
+        let envs = (0..4)
+            .map(|_| OmniWheel::new(env_config()).unwrap())
+            .collect();
+        let mut t =
+            Trainer::<MlpActorCritic, OmniWheel>::new(cfg, envs, Backend::default().device())
+                .unwrap();
+        let scored = success_rate(&mut t.controller(), 10);
+        let m = t.train_update().unwrap();
+        (m.success_rate, m.episodes, scored)
+    };
+    let (trained, episodes, scored) = run(ActionPrior::GoalFollow {
+        speed: 0.6,
+        turn: 0.0,
+    });
+    assert!(
+        episodes >= 4 && trained >= 0.9,
+        "rollouts: {trained} of {episodes}"
+    );
+    assert!(scored >= 0.9, "scored: {scored}");
+    let (trained, _, scored) = run(ActionPrior::None);
+    assert!(trained == 0.0 && scored == 0.0, "{trained} {scored}");
 }

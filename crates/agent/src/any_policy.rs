@@ -8,6 +8,7 @@ use crate::checkpoint::{TrainError, read_state};
 use crate::config::{PolicyKind, TrainConfig};
 use crate::controller::{ActionMode, HostView, PolicyController};
 use crate::policy::{BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic};
+use crate::prior::ActionPrior;
 use crate::train::{EpisodeOutcome, Trainer, UpdateMetrics};
 use burn::tensor::Device;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
@@ -180,6 +181,11 @@ impl AnyController {
 
     pub fn with_actions(self, mode: ActionMode) -> Self {
         map_each!(self, c => c.with_actions(mode))
+    }
+
+    /// Adds `prior` to every action ([`PolicyController::with_prior`]).
+    pub fn with_prior(self, prior: ActionPrior) -> Self {
+        map_each!(self, c => c.with_prior(prior))
     }
 
     /// The action for one raw observation ([`PolicyController::act`]).

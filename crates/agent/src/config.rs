@@ -1,6 +1,7 @@
 //! Agent configuration: the policy architecture, PPO's hyper-parameters (Table 4 and
 //! SPEC §7), and the training run. All RON, all with the paper's defaults.
 
+use crate::prior::ActionPrior;
 use omninav_env::config::ConfigError;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -46,6 +47,11 @@ pub struct PolicyConfig {
     /// The policy sees its last `frame_stack` observations, oldest first (1: only the
     /// current one, as the paper's policies). With an MLP, issue 16's frame-stack baseline.
     pub frame_stack: usize,
+    /// A fixed controller the action is added to ([`ActionPrior`], issue 31); none by
+    /// default. Left out of the serialised form when none, so every existing config (and
+    /// the fingerprint of every shipped policy) reads and writes as before.
+    #[serde(skip_serializing_if = "ActionPrior::is_none")]
+    pub prior: ActionPrior,
 }
 
 impl Default for PolicyConfig {
@@ -61,19 +67,20 @@ impl Default for PolicyConfig {
             value_head_gain: 1.0,
             initial_log_std: 0.0,
             frame_stack: 1,
+            prior: ActionPrior::None,
         }
     }
 }
 
 impl PolicyConfig {
-    /// The policy's name in reports: `PPO`, `PPO-GRU` or `PPO-LSTM`, with `-stack<k>` for a
-    /// frame stack of `k > 1`.
     /// Whether the policy has no memory: an MLP that sees the current observation only
     /// (no recurrent state, no frame stack).
     pub fn is_memoryless(&self) -> bool {
         self.kind == PolicyKind::Mlp && self.frame_stack <= 1
     }
 
+    /// The policy's name in reports: `PPO`, `PPO-GRU` or `PPO-LSTM`, with `-stack<k>` for a
+    /// frame stack of `k > 1`.
     pub fn label(&self) -> String {
         let base = match self.kind {
             PolicyKind::Mlp => "PPO",
@@ -266,6 +273,9 @@ impl TrainConfig {
                 "must be at least 1",
             ));
         }
+        p.prior
+            .validate()
+            .map_err(|e| ConfigError::invalid(path, "policy.prior", e))?;
         Ok(cfg)
     }
 

@@ -11,6 +11,7 @@ use crate::config::PolicyConfig;
 use crate::host::HostNet;
 use crate::normalize::ObsNormalizer;
 use crate::policy::{ActorCritic, BuildPolicy};
+use crate::prior::ActionPrior;
 use burn::tensor::Device;
 use omninav_env::FrameHistory;
 use omninav_kinematics::SpeedLimits;
@@ -66,6 +67,8 @@ pub struct PolicyController<P: ActorCritic> {
     /// episode's first observation fills it.
     frames: Option<FrameHistory>,
     fresh: bool,
+    /// Added to the network's action, as in training.
+    prior: ActionPrior,
 }
 
 impl<P: ActorCritic> PolicyController<P> {
@@ -86,6 +89,7 @@ impl<P: ActorCritic> PolicyController<P> {
             rng: ChaCha8Rng::seed_from_u64(0),
             frames: None,
             fresh: true,
+            prior: ActionPrior::None,
         }
     }
 
@@ -94,6 +98,13 @@ impl<P: ActorCritic> PolicyController<P> {
     /// network's input). `k = 1` is the plain policy.
     pub fn with_frame_stack(mut self, k: usize) -> Self {
         self.frames = (k > 1).then(|| FrameHistory::new(k, self.net.obs_dim() / k));
+        self
+    }
+
+    /// Adds `prior` to every action, as a policy trained with `policy.prior` (the
+    /// checkpoint's config sets it when loaded).
+    pub fn with_prior(mut self, prior: ActionPrior) -> Self {
+        self.prior = prior;
         self
     }
 
@@ -135,7 +146,8 @@ impl<P: ActorCritic> PolicyController<P> {
     }
 
     /// The action for one observation (raw, as the environment gives it): the mean, or a
-    /// sample when scoring with [`ActionMode::Sampled`].
+    /// sample when scoring with [`ActionMode::Sampled`]; plus the prior's action when the
+    /// policy has one.
     pub fn act(&mut self, observation: &[f32]) -> Vec<f32> {
         let mut obs = match &mut self.frames {
             Some(h) => {
@@ -177,6 +189,8 @@ impl<P: ActorCritic> PolicyController<P> {
                 *m += s.exp() * z;
             }
         }
+        let frame = observation.len();
+        self.prior.add(observation, 1, frame, &mut mean);
         mean
     }
 
@@ -232,7 +246,9 @@ impl<P: BuildPolicy> PolicyController<P> {
                 path: model_path.clone(),
                 message: e.to_string(),
             })?;
-        Ok(Self::new(model, state.obs_norm, device).with_frame_stack(policy.frame_stack))
+        Ok(Self::new(model, state.obs_norm, device)
+            .with_frame_stack(policy.frame_stack)
+            .with_prior(policy.prior))
     }
 }
 

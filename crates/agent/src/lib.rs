@@ -15,10 +15,12 @@
 //! - the choice of actor-critic at run time, from a config or a checkpoint
 //!   ([`any_policy`]);
 //! - configuration with Table 4's defaults ([`config`]) and the backend choice
-//!   ([`backend`]); small diagnostic tasks ([`tasks`]).
+//!   ([`backend`]); small diagnostic tasks ([`tasks`]);
+//! - the fixed controller a residual policy's action is added to ([`prior`], issue 31).
 //!
 //! Architecture invariant: the agent sees the environment only through the `Env`
-//! trait; it knows nothing of geometry, LiDAR or rewards' terms. It never names a burn
+//! trait; it knows nothing of geometry, LiDAR or rewards' terms (the action prior reads
+//! the goal features' place in the observation, nothing more). It never names a burn
 //! backend outside [`backend`].
 
 pub mod any_policy;
@@ -31,6 +33,7 @@ pub mod host;
 pub mod normalize;
 pub mod policy;
 pub mod ppo;
+pub mod prior;
 pub mod reference;
 pub mod tasks;
 pub mod train;
@@ -41,4 +44,5 @@ pub use checkpoint::{CheckpointState, TrainError, read_state};
 pub use config::{Activation, PolicyConfig, PolicyKind, PpoConfig, TrainConfig};
 pub use controller::{ActionMode, HostView, PolicyController};
 pub use policy::{ActorCritic, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic};
+pub use prior::ActionPrior;
 pub use train::{EpisodeOutcome, Trainer, UpdateMetrics};

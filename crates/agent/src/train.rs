@@ -175,8 +175,17 @@ where
         let ls = self.net.log_std_range();
         let log_std: Vec<f32> = self.params[ls].to_vec();
         let std: Vec<f32> = log_std.iter().map(|s| s.exp()).collect();
+        let prior = self.config.policy.prior;
+        let frame = d / self.config.policy.frame_stack.max(1);
+        let mut commands = vec![0.0f32; n * a];
         for t in 0..steps {
             let mut obs = self.envs.observations().to_vec();
+            if !prior.is_none() {
+                // The environment gets the prior's action plus the sampled correction,
+                // from the raw observation the prior reads; the batch keeps the sample.
+                commands.fill(0.0);
+                prior.add(&obs, n, frame, &mut commands);
+            }
             self.obs_norm.update(&obs);
             self.obs_norm.normalize(&mut obs);
             let mut next_h = self.hidden.clone();
@@ -201,7 +210,14 @@ where
                 .extend(self.starts.iter().map(|s| if *s { 1.0 } else { 0.0 }));
             self.hidden = next_h;
 
-            self.envs.step(&actions)?;
+            if prior.is_none() {
+                self.envs.step(&actions)?;
+            } else {
+                for (c, x) in commands.iter_mut().zip(&actions) {
+                    *c += x;
+                }
+                self.envs.step(&commands)?;
+            }
             let raw = self.envs.rewards();
             let done: Vec<bool> = (0..n)
                 .map(|i| self.envs.terminated(i) || self.envs.truncated(i))
@@ -427,5 +443,6 @@ where
             self.device.clone(),
         )
         .with_frame_stack(self.config.policy.frame_stack)
+        .with_prior(self.config.policy.prior)
     }
 }

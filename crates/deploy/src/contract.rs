@@ -4,6 +4,7 @@
 //! (`metadata_props["omninav.contract"]`), so a runtime that knows nothing of omninav
 //! can drive the policy correctly from the file alone.
 
+use omninav_agent::ActionPrior;
 use omninav_env::{GoalFeatures, ObservationLayout, OmniWheelConfig};
 use serde::{Deserialize, Serialize};
 
@@ -56,8 +57,8 @@ pub struct Lidar {
 /// The action's meaning.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Action {
-    /// `actions`: the Gaussian's mean, in the environment's normalised units; the
-    /// environment clips each to [−1, 1].
+    /// `actions`: the Gaussian's mean (plus the [`Contract::prior`] when there is one), in
+    /// the environment's normalised units; the environment clips each to [−1, 1].
     pub names: Vec<String>,
     /// `twist = clip(actions, −1, 1) · [linear, linear, angular]`: m/s, m/s, rad/s in the
     /// body frame (x forward, y left, ω counter-clockwise).
@@ -93,6 +94,11 @@ pub struct Contract {
     /// before it existed, and from every policy whose goal is the target: read as the target.
     #[serde(default, skip_serializing_if = "GoalFeatures::is_target")]
     pub goal: GoalFeatures,
+    /// The fixed controller the graph adds to the network's mean in `actions` (issue 31;
+    /// `[speed·cos(π·b), speed·sin(π·b), turn·b]` for the goal bearing `b`). Absent when
+    /// the policy has none, as every policy before it: `actions` is then the network's own.
+    #[serde(default, skip_serializing_if = "ActionPrior::is_none")]
+    pub prior: ActionPrior,
     pub lidar: Lidar,
     /// The arena diagonal the goal distance is divided by (m), for the policy's own
     /// environment's first scenario; a generated arena of other bounds has its own.

@@ -22,7 +22,9 @@ use crate::contract::{Action, CONTRACT_KEY, Contract, IR_VERSION, Lidar, OPSET, 
 use omninav_agent::checkpoint::{self, fnv1a};
 use omninav_agent::host::layout::{Param, Part, Projection, Tower};
 use omninav_agent::host::{HostNet, Layout};
-use omninav_agent::{Activation, AnyController, Backend, HostView, PolicyConfig, PolicyKind};
+use omninav_agent::{
+    ActionPrior, Activation, AnyController, Backend, HostView, PolicyConfig, PolicyKind,
+};
 use omninav_env::{ACTION_DIM, ObservationLayout, OmniWheelConfig};
 use prost::Message;
 use std::f32::consts::PI;
@@ -160,6 +162,7 @@ pub fn export(src: &Source) -> Result<Exported, ExportError> {
         }
         HostNet::Recurrent(_) => recurrent(&mut g, lay, p, &x, src.policy.kind)?,
     };
+    let mean = with_prior(&mut g, src.policy.prior, &mean);
     g.node("Identity", &[&mean], &[names::ACTIONS], vec![]);
     let value_axes = g.init_i64("value_axes", &[1], &[1]);
     g.node("Squeeze", &[&value, &value_axes], &[names::VALUE], vec![]);
@@ -202,6 +205,7 @@ pub fn export(src: &Source) -> Result<Exported, ExportError> {
         obs_dim,
         observation: Contract::observation_fields(src.env),
         goal: src.env.observation.goal,
+        prior: src.policy.prior,
         lidar: Lidar {
             beams: lidar.beams,
             sectors: lidar.sectors,
@@ -258,6 +262,45 @@ pub fn export(src: &Source) -> Result<Exported, ExportError> {
         ..Default::default()
     };
     Ok(Exported { model, contract })
+}
+
+/// `mean` plus the policy's action prior ([`ActionPrior`]), which reads the raw
+/// observation's goal bearing `b`: `[speed·cos(πb), speed·sin(πb), turn·b]`.
+fn with_prior(g: &mut Graph, prior: ActionPrior, mean: &str) -> String {
+    let ActionPrior::GoalFollow { speed, turn } = prior else {
+        return mean.into();
+    };
+    let index = g.init_i64(
+        "prior_bearing_index",
+        &[1],
+        &[ObservationLayout::GOAL_BEARING as i64],
+    );
+    let bearing = g.fresh("prior_bearing");
+    g.node(
+        "Gather",
+        &[names::OBS, &index],
+        &[&bearing],
+        vec![attr_int("axis", 1)],
+    );
+    let pi = g.init_f32("prior_pi", &[], &[PI]);
+    let phi = g.fresh("prior_phi");
+    g.node("Mul", &[&bearing, &pi], &[&phi], vec![]);
+    let (cos, sin) = (g.fresh("prior_cos"), g.fresh("prior_sin"));
+    g.node("Cos", &[&phi], &[&cos], vec![]);
+    g.node("Sin", &[&phi], &[&sin], vec![]);
+    let parts = g.fresh("prior_parts");
+    g.node(
+        "Concat",
+        &[&cos, &sin, &bearing],
+        &[&parts],
+        vec![attr_int("axis", 1)],
+    );
+    let gains = g.init_f32("prior_gains", &[ACTION_DIM], &[speed, speed, turn]);
+    let action = g.fresh("prior_action");
+    g.node("Mul", &[&parts, &gains], &[&action], vec![]);
+    let sum = g.fresh("actions_with_prior");
+    g.node("Add", &[mean, &action], &[&sum], vec![]);
+    sum
 }
 
 fn producer() -> String {

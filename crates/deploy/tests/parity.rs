@@ -5,7 +5,7 @@
 
 use omninav_agent::normalize::ObsNormalizer;
 use omninav_agent::{
-    Activation, AnyController, Backend, BuildPolicy, GruActorCritic, LstmActorCritic,
+    ActionPrior, Activation, AnyController, Backend, BuildPolicy, GruActorCritic, LstmActorCritic,
     MlpActorCritic, PolicyConfig, PolicyController, PolicyKind,
 };
 use omninav_deploy::export::{Source, export, export_checkpoint};
@@ -79,21 +79,32 @@ fn normaliser(dim: usize) -> ObsNormalizer {
 fn every_kind_of_policy_exports_with_the_engines_actions() {
     let env = table6();
     let obs_dim = ObservationLayout::of(&env).dim();
+    // Issue 31's residual navigator: the graph adds the prior to the network's mean.
+    let prior = ActionPrior::GoalFollow {
+        speed: 0.4,
+        turn: 0.3,
+    };
+    let none = ActionPrior::None;
     let cases = [
-        (PolicyKind::Mlp, Activation::Tanh, false),
-        (PolicyKind::Mlp, Activation::Relu, true),
-        (PolicyKind::Gru, Activation::Tanh, false),
-        (PolicyKind::Gru, Activation::Tanh, true),
-        (PolicyKind::Lstm, Activation::Tanh, true),
+        (PolicyKind::Mlp, Activation::Tanh, false, none),
+        (PolicyKind::Mlp, Activation::Relu, true, none),
+        (PolicyKind::Mlp, Activation::Tanh, true, prior),
+        (PolicyKind::Gru, Activation::Tanh, false, none),
+        (PolicyKind::Gru, Activation::Tanh, true, none),
+        (PolicyKind::Gru, Activation::Tanh, false, prior),
+        (PolicyKind::Lstm, Activation::Tanh, true, none),
     ];
-    for (kind, activation, normalised) in cases {
-        let cfg = config(kind, activation);
+    for (kind, activation, normalised, prior) in cases {
+        let cfg = PolicyConfig {
+            prior,
+            ..config(kind, activation)
+        };
         let norm = if normalised {
             normaliser(obs_dim)
         } else {
             ObsNormalizer::new(obs_dim, 5.0, false)
         };
-        let ctl = controller(&cfg, obs_dim, norm);
+        let ctl = controller(&cfg, obs_dim, norm).with_prior(prior);
         let exported = export(&Source {
             policy: &cfg,
             host: ctl.host(),
@@ -109,7 +120,7 @@ fn every_kind_of_policy_exports_with_the_engines_actions() {
         let trace = Trace::record(ctl, &env, "table6", "test", 0, STEPS).unwrap();
         assert!(trace.steps() >= STEPS);
         let worst = trace.max_difference(&mut onnx);
-        let case = format!("{kind:?} {activation:?} normalised {normalised}");
+        let case = format!("{kind:?} {activation:?} normalised {normalised} prior {prior:?}");
         assert!(worst <= TOLERANCE, "{case}: actions differ by {worst}");
         // The actions move: a test of constant outputs would prove nothing.
         let first = &trace.episodes[0].actions;

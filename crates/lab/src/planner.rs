@@ -81,6 +81,14 @@ fn trained_goal(dir: &Path) -> anyhow::Result<GoalFeatures> {
         .map(|d| d.join("env.ron"))
         .find(|p| p.exists())
     else {
+        // Loud, because the fallback is silent otherwise: a `checkpoint/` copied out of its
+        // run folder loses the `env.ron` above it, and a navigator scored on the target's
+        // features drives into the first wall.
+        eprintln!(
+            "warning: no env.ron in {} or the folder above: scored with the goal features \
+             on the target (copy the run's env.ron beside a checkpoint trained on waypoints)",
+            dir.display()
+        );
         return Ok(GoalFeatures::Target);
     };
     let text = std::fs::read_to_string(&path)
