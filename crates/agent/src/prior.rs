@@ -25,6 +25,7 @@ use std::f32::consts::PI;
 
 /// The fixed part of a policy's action. `None` (the default and the paper's) adds nothing.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum ActionPrior {
     #[default]
     None,
@@ -131,6 +132,33 @@ mod tests {
         };
         let stacked = [obs(0.5), obs(0.0)].concat();
         assert_eq!(p.action(&stacked, 41), [1.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn a_training_config_reads_the_prior_and_names_a_bad_one() {
+        use crate::config::TrainConfig;
+        let dir = tempfile::tempdir().unwrap();
+        let load = |text: &str| {
+            let path = dir.path().join("train.ron");
+            std::fs::write(&path, text).unwrap();
+            TrainConfig::load(&path).map_err(|e| e.to_string())
+        };
+        let ok = load("(policy: (prior: GoalFollow(speed: 0.4, turn: 0.0)))").unwrap();
+        assert_eq!(
+            ok.policy.prior,
+            ActionPrior::GoalFollow {
+                speed: 0.4,
+                turn: 0.0
+            }
+        );
+        assert!(load("()").unwrap().policy.prior.is_none());
+        let misspelt = load("(policy: (prior: GoalFollow(speed: 0.4, trun: 0.0)))").unwrap_err();
+        assert!(misspelt.contains("trun"), "{misspelt}");
+        let fast = load("(policy: (prior: GoalFollow(speed: 1.5, turn: 0.0)))").unwrap_err();
+        assert!(
+            fast.contains("policy.prior") && fast.contains("speed"),
+            "{fast}"
+        );
     }
 
     #[test]
