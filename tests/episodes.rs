@@ -4,7 +4,9 @@ mod common;
 
 use common::*;
 use glam::Vec2;
-use omninav::env::{Env, EpisodeMode, FinalTarget, OmniWheel, OmniWheelConfig, ScenarioSource};
+use omninav::env::{
+    Env, EpisodeMode, FinalTarget, OmniWheel, OmniWheelConfig, ScenarioSource, TimeLimit,
+};
 use omninav::kinematics::Pose;
 use omninav::world::MoverSpec;
 
@@ -237,4 +239,77 @@ fn stepping_after_the_end_asks_for_reset() {
     }
     assert!(env.step(&[0.0, 0.0, 0.0]).is_err());
     assert!(env.reset(None).is_ok());
+}
+
+/// Stands still from the reset to the episode's end: (the last step's event term,
+/// terminated, truncated, steps).
+fn stand(cfg: OmniWheelConfig) -> (f32, bool, bool, usize) {
+    let mut env = OmniWheel::new(cfg).unwrap();
+    env.reset(Some(3)).unwrap();
+    let mut n = 0;
+    loop {
+        let s = env.step(&[0.0, 0.0, 0.0]).unwrap();
+        n += 1;
+        if s.terminated || s.truncated {
+            return (s.info.terms.event, s.terminated, s.truncated, n);
+        }
+    }
+}
+
+#[test]
+fn under_a_failing_time_limit_running_out_of_steps_is_a_training_failure() {
+    let limited = |mode, limit, hold| {
+        let s = scenario(Pose::new(0.0, 0.0, 0.0), &[(8.0, 0.0)]);
+        let mut cfg = OmniWheelConfig::with_scenario(ScenarioSource::Fixed(s));
+        cfg.episode.max_steps = 50;
+        cfg.episode.mode = mode;
+        cfg.episode.time_limit = limit;
+        if hold {
+            cfg.episode.final_target = FinalTarget::Hold;
+        }
+        cfg
+    };
+    let failure = -omninav::env::RewardConfig::default().failure;
+    // The default truncates: no penalty, the value is bootstrapped.
+    assert_eq!(
+        stand(limited(EpisodeMode::Training, TimeLimit::Truncate, false)),
+        (0.0, false, true, 50)
+    );
+    // Fail: the last step pays the failure penalty and terminates.
+    assert_eq!(
+        stand(limited(EpisodeMode::Training, TimeLimit::Fail, false)),
+        (failure, true, false, 50)
+    );
+    // Evaluation is unchanged: the harness counts a time-out.
+    assert_eq!(
+        stand(limited(EpisodeMode::Evaluation, TimeLimit::Fail, false)),
+        (0.0, false, true, 50)
+    );
+    // A robot that reached its last target and holds it has not run out of time.
+    let mut env = OmniWheel::new(limited(EpisodeMode::Training, TimeLimit::Fail, true)).unwrap();
+    let steps = drive_to_goal(&mut env, 1);
+    let (last, terminated, truncated) = steps.last().copied().unwrap();
+    assert!(!terminated && truncated && last.success(), "{last:?}");
+    assert_eq!(last.terms.event, 0.0);
+    // A target reached on the last step: an intermediate one still leaves the episode out of
+    // time, the last one ends it a success.
+    for (targets, event, success) in [
+        (vec![(1.0, 0.0), (20.0, 0.0)], 400.0 + failure, false),
+        (vec![(1.0, 0.0)], 1000.0, true),
+    ] {
+        let s = scenario(Pose::new(-1.5, 0.0, 0.0), &targets);
+        let mut cfg = OmniWheelConfig::with_scenario(ScenarioSource::Fixed(s));
+        cfg.episode.time_limit = TimeLimit::Fail;
+        let probe = drive_to_goal(&mut OmniWheel::new(cfg.clone()).unwrap(), 1);
+        let at = probe
+            .iter()
+            .position(|s| s.0.events.target_reached == Some(0))
+            .unwrap();
+        cfg.episode.max_steps = at as u32 + 1;
+        let steps = drive_to_goal(&mut OmniWheel::new(cfg).unwrap(), 1);
+        let (last, terminated, truncated) = steps.last().copied().unwrap();
+        assert_eq!(steps.len(), at + 1);
+        assert!(terminated && !truncated, "{last:?}");
+        assert_eq!((last.terms.event, last.success()), (event, success));
+    }
 }

@@ -219,6 +219,29 @@ impl FinalTarget {
     }
 }
 
+/// What the step limit does to a training episode that still has a target to reach.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TimeLimit {
+    /// The episode is truncated and PPO bootstraps the value of its last state (SPEC §4;
+    /// the project's default): running out of time costs only the steps spent.
+    #[default]
+    Truncate,
+    /// In training, the step that reaches the limit with a target left is a failure, as a
+    /// collision is: the failure penalty and termination, no bootstrap. Under `Truncate`
+    /// a policy that stands still until the limit pays its time costs and nothing more,
+    /// so where passing a mover risks the collision penalty, standing can be the better
+    /// return (issue 31's residual navigator learnt it in the doorways); under `Fail`
+    /// standing costs the time and the penalty, more than any collision. The evaluation
+    /// mode is unchanged: the harness counts a time-out.
+    Fail,
+}
+
+impl TimeLimit {
+    pub fn is_truncate(&self) -> bool {
+        *self == TimeLimit::Truncate
+    }
+}
+
 /// Episode settings. Defaults: dt 0.1 s (the paper's DWA step), 1500 steps, targets
 /// reached within 1.0 m (our decision), training mode, the episode ends at the last
 /// target.
@@ -233,6 +256,9 @@ pub struct EpisodeConfig {
     /// the fingerprint of every shipped policy's env.ron) reads and writes as before.
     #[serde(skip_serializing_if = "FinalTarget::is_end")]
     pub final_target: FinalTarget,
+    /// Left out of the serialised form when `Truncate`, for the same reason.
+    #[serde(skip_serializing_if = "TimeLimit::is_truncate")]
+    pub time_limit: TimeLimit,
 }
 
 impl Default for EpisodeConfig {
@@ -243,6 +269,7 @@ impl Default for EpisodeConfig {
             target_radius: 1.0,
             mode: EpisodeMode::Training,
             final_target: FinalTarget::End,
+            time_limit: TimeLimit::Truncate,
         }
     }
 }

@@ -37,7 +37,7 @@ mod vec_env;
 
 pub use config::{
     ConfigError, EpisodeConfig, EpisodeMode, FinalTarget, MixtureEntry, OmniWheelConfig,
-    ScenarioSource,
+    ScenarioSource, TimeLimit,
 };
 pub use frame_stack::{FrameHistory, FrameStack, FrameStackState};
 pub use guidance::{GoalFeatures, WaypointConfig};

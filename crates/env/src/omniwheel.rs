@@ -1,6 +1,6 @@
 //! `OmniWheel`, the paper's OmniWheel-v0 environment.
 
-use crate::config::{ConfigError, EpisodeMode, OmniWheelConfig};
+use crate::config::{ConfigError, EpisodeMode, OmniWheelConfig, TimeLimit};
 use crate::guidance::Guide;
 use crate::interface::{Env, EnvError, Snapshot, Step};
 use crate::realism::{RealismConfig, RealismStep};
@@ -620,6 +620,14 @@ impl Env for OmniWheel {
         };
         let reached = !finished && d_target <= cfg.episode.target_radius && !(failure && training);
         let last = self.target + 1 == self.scenario.targets.len();
+        // Out of steps with a target left, under `TimeLimit::Fail`: a training failure.
+        let out_of_time = training
+            && cfg.episode.time_limit == TimeLimit::Fail
+            && !failure
+            && !finished
+            && !(reached && last)
+            && self.step >= cfg.episode.max_steps;
+        let failure = failure || out_of_time;
         let mut terms = RewardTerms {
             attraction: reward::goal_attraction(rc, d_prev, d_now),
             repulsion: reward::obstacle_repulsion(rc, nearest.clearance),
