@@ -14,8 +14,8 @@
 # policy of one uninterrupted run. Finished policies are skipped: the script can be
 # stopped and started again.
 #
-# Usage: scripts/paper-train.sh [SLUG...]   (default: ppo-gru ppo; also ppo-gru-navigator
-# and ppo-gru-navigator-residual)
+# Usage: scripts/paper-train.sh [SLUG...]   (default: ppo-gru ppo; also ppo-gru-navigator,
+# ppo-gru-navigator-residual and ppo-gru-navigator-time-limit)
 # XTASK overrides the runner (default: cargo run --release -q -p xtask --), SEEDS the
 # seeds ("0 1 2 3 4"), ARM_PPO_GRU / ARM_PPO the study arm a run starts from.
 set -euo pipefail
@@ -35,7 +35,9 @@ for slug in $slugs; do
     ppo-gru-navigator) config=configs/train/ppo-gru-navigator.ron; arm=none ;;
     # Its residual variant (issue 31's pilots; SEEDS="0 1 2"), from scratch.
     ppo-gru-navigator-residual) config=configs/train/ppo-gru-navigator-residual.ron; arm=none ;;
-    *) echo "unknown policy $slug (ppo-gru, ppo, ppo-gru-navigator or ppo-gru-navigator-residual)"; exit 2 ;;
+    # The residual navigator with running out of time a training failure (SEEDS="0 1 2").
+    ppo-gru-navigator-time-limit) config=configs/train/ppo-gru-navigator-time-limit.ron; arm=none ;;
+    *) echo "unknown policy $slug (ppo-gru, ppo, ppo-gru-navigator, ppo-gru-navigator-residual or ppo-gru-navigator-time-limit)"; exit 2 ;;
   esac
   for seed in $seeds; do
     run="$runs/$slug-seed$seed"
