@@ -222,17 +222,18 @@ impl FinalTarget {
 /// What the step limit does to a training episode that still has a target to reach.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum TimeLimit {
-    /// The episode is truncated and PPO bootstraps the value of its last state (SPEC §4;
-    /// the project's default): running out of time costs only the steps spent.
+    /// The episode is truncated and PPO bootstraps the critic's value of its last state
+    /// (SPEC §4; the project's default): no penalty for running out of time.
     #[default]
     Truncate,
     /// In training, the step that reaches the limit with a target left is a failure, as a
     /// collision is: the failure penalty and termination, no bootstrap. Under `Truncate`
-    /// a policy that stands still until the limit pays its time costs and nothing more,
-    /// so where passing a mover risks the collision penalty, standing can be the better
-    /// return (issue 31's residual navigator learnt it in the doorways); under `Fail`
-    /// standing costs the time and the penalty, more than any collision. The evaluation
-    /// mode is unchanged: the harness counts a time-out.
+    /// a policy that stands still until the limit pays its time costs and is then credited
+    /// the critic's value, learnt where the policy went on to its targets; where passing a
+    /// mover risks the collision penalty, standing can be the better return (issue 31's
+    /// residual navigator learnt it in the doorways). Under `Fail` standing costs the time
+    /// and the penalty, more than any collision. The evaluation mode is unchanged: the
+    /// harness counts a time-out.
     Fail,
 }
 
