@@ -623,7 +623,6 @@ impl Env for OmniWheel {
         // Out of steps with a target left, under `TimeLimit::Fail`: a training failure.
         let out_of_time = training
             && cfg.episode.time_limit == TimeLimit::Fail
-            && !failure
             && !finished
             && !(reached && last)
             && self.step >= cfg.episode.max_steps;
