@@ -15,7 +15,7 @@
 # stopped and started again.
 #
 # Usage: scripts/paper-train.sh [SLUG...]   (default: ppo-gru ppo; also ppo-gru-navigator,
-# ppo-gru-navigator-residual and ppo-gru-navigator-time-limit)
+# ppo-gru-navigator-residual, ppo-gru-navigator-time-limit and ppo-gru-navigator-movers)
 # XTASK overrides the runner (default: cargo run --release -q -p xtask --), SEEDS the
 # seeds ("0 1 2 3 4"), ARM_PPO_GRU / ARM_PPO the study arm a run starts from.
 set -euo pipefail
@@ -37,7 +37,9 @@ for slug in $slugs; do
     ppo-gru-navigator-residual) config=configs/train/ppo-gru-navigator-residual.ron; arm=none ;;
     # The residual navigator with running out of time a training failure (SEEDS="0 1 2").
     ppo-gru-navigator-time-limit) config=configs/train/ppo-gru-navigator-time-limit.ron; arm=none ;;
-    *) echo "unknown policy $slug (ppo-gru, ppo, ppo-gru-navigator, ppo-gru-navigator-residual or ppo-gru-navigator-time-limit)"; exit 2 ;;
+    # The residual navigator that also sees the nearest scan-tracked movers (SEEDS="0 1 2").
+    ppo-gru-navigator-movers) config=configs/train/ppo-gru-navigator-movers.ron; arm=none ;;
+    *) echo "unknown policy $slug (ppo-gru, ppo, ppo-gru-navigator, ppo-gru-navigator-residual, ppo-gru-navigator-time-limit or ppo-gru-navigator-movers)"; exit 2 ;;
   esac
   for seed in $seeds; do
     run="$runs/$slug-seed$seed"

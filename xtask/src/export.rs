@@ -48,8 +48,9 @@ pub fn run(args: &ExportArgs) -> anyhow::Result<()> {
             .clone()
             .unwrap_or_else(|| omninav_lab::configs_dir().join("env/table6.ron"));
         let mut env = OmniWheelConfig::load(&env_path)?;
-        // The check's episodes are the policy's inputs: its goal features as trained.
+        // The check's episodes are the policy's inputs: its goal features and movers as trained.
         env.observation.goal = c.goal;
+        env.observation.movers = c.movers;
         let obs_dim = ObservationLayout::of(&env).dim();
         let engine = AnyController::load(
             &omninav_agent::checkpoint::checkpoint_to_read(&args.checkpoint),

@@ -10,9 +10,9 @@
 //! - [`Dwa`]: an omnidirectional dynamic window: 7 samples per axis of (v_x, v_y, v_ω)
 //!   within the acceleration limits, 2 s rollouts at 0.1 s scored on goal distance,
 //!   clearance to the current scan points and speed;
-//! - beyond the paper (issue 27): [`MoverTracker`],
-//!   the movers as the scan shows them, tracked at constant velocity; and [`Mppi`],
-//!   MPPI-Omni after Nav2's MPPI controller with a critic on the tracked movers;
+//! - beyond the paper (issue 27): [`Mppi`], MPPI-Omni after Nav2's MPPI controller with a
+//!   critic on the movers as the scan shows them ([`MoverTracker`], re-exported from
+//!   `omninav-env`, whose navigator observation reads the same tracker);
 //!   [`Orca`], ORCA (by `dodgy_2d`) against the tracked movers and the static parts,
 //!   along the same route ([`Route`]).
 //!
@@ -31,13 +31,12 @@ mod dwa;
 mod mppi;
 mod orca;
 mod route;
-mod tracker;
 
 pub use apf::{Apf, ApfConfig};
 pub use astar::{AStar, AStarConfig, Grid, plan};
 pub use dwa::{Dwa, DwaConfig};
 pub use mppi::{MoverModel, Mppi, MppiConfig};
+pub use omninav_env::tracker::{Detection, MoverTracker, Track, TrackerConfig};
 pub use omninav_plan::{DistanceMap, GlobalConfig, GlobalPlanner, PlanError};
 pub use orca::{Orca, OrcaConfig};
 pub use route::{Follower, ReplanConfig, Route};
-pub use tracker::{Detection, MoverTracker, Track, TrackerConfig};

@@ -10,9 +10,9 @@
 //! `gamma`). Sampling is seeded from the episode's seed, so records reproduce.
 
 use crate::route::{Follower, ReplanConfig};
-use crate::tracker::{MoverTracker, TrackerConfig};
 use glam::Vec2;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
+use omninav_env::tracker::{MoverTracker, TrackerConfig};
 use omninav_kinematics::{BodyTwist, MecanumGeometry, SpeedLimits};
 use omninav_plan::{GlobalConfig, GlobalPlanner};
 use rand::SeedableRng;

@@ -9,10 +9,10 @@
 
 use crate::command::omni_command;
 use crate::route::{Follower, ReplanConfig};
-use crate::tracker::{MoverTracker, TrackerConfig};
 use dodgy_2d::{Agent, AvoidanceOptions, Obstacle};
 use glam::Vec2;
 use omninav_env::harness::{Controller, EpisodeBrief, Percept};
+use omninav_env::tracker::{MoverTracker, TrackerConfig};
 use omninav_kinematics::{BodyTwist, SpeedLimits, body_to_world};
 use omninav_plan::{GlobalConfig, GlobalPlanner};
 use omninav_world::Part;

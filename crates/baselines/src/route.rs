@@ -3,9 +3,9 @@
 //! target, sampled densely, the robot's progress along it, the point some metres
 //! ahead, and the distance field to it.
 
-use crate::tracker::MoverTracker;
 use glam::Vec2;
 use omninav_env::harness::{EpisodeBrief, Percept};
+use omninav_env::tracker::MoverTracker;
 use omninav_plan::DistanceMap;
 use omninav_plan::GlobalPlanner;
 use serde::{Deserialize, Serialize};

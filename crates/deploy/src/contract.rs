@@ -5,7 +5,7 @@
 //! can drive the policy correctly from the file alone.
 
 use omninav_agent::ActionPrior;
-use omninav_env::{GoalFeatures, ObservationLayout, OmniWheelConfig};
+use omninav_env::{GoalFeatures, ObservationLayout, OmniWheelConfig, TrackedMovers};
 use serde::{Deserialize, Serialize};
 
 /// The metadata key holding the [`Contract`] as JSON.
@@ -94,6 +94,11 @@ pub struct Contract {
     /// before it existed, and from every policy whose goal is the target: read as the target.
     #[serde(default, skip_serializing_if = "GoalFeatures::is_target")]
     pub goal: GoalFeatures,
+    /// The scan-tracked movers the observation ends with (issue 31), which the caller
+    /// tracks from the scan (crates/env/src/tracker.rs gives the tracker). Absent when the
+    /// policy sees none, as every policy before it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub movers: Option<TrackedMovers>,
     /// The fixed controller the graph adds to the network's mean in `actions` (issue 31;
     /// `[speed·cos(π·b), speed·sin(π·b), turn·b]` for the goal bearing `b`). Absent when
     /// the policy has none, as every policy before it: `actions` is then the network's own.
@@ -175,6 +180,22 @@ impl Contract {
                 "zeros: the policy was trained without its velocity",
             ));
         }
+        if let Some(m) = env.observation.movers {
+            fields.push(field(
+                "movers",
+                layout.movers_start(),
+                m.count * TrackedMovers::SLOT,
+                &format!(
+                    "the {} nearest confirmed tracks of the scan-based mover tracker within {} m of their edge, nearest first, {} each: [present, x ÷ {}, y ÷ {}, v_x ÷ the linear limit, v_y ÷ the linear limit, edge distance ÷ {}] in the body frame (an empty slot: [0, 0, 0, 0, 0, 1])",
+                    m.count,
+                    m.reach,
+                    TrackedMovers::SLOT,
+                    m.reach,
+                    m.reach,
+                    m.reach
+                ),
+            ));
+        }
         fields
     }
 }
@@ -203,5 +224,26 @@ mod tests {
             f.iter().map(|x| (x.start, x.len)).collect::<Vec<_>>(),
             g.iter().map(|x| (x.start, x.len)).collect::<Vec<_>>()
         );
+    }
+
+    #[test]
+    fn tracked_movers_are_a_field_after_the_velocity_and_the_fields_tile_the_observation() {
+        let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/env");
+        let env = OmniWheelConfig::load(&configs.join("train-navigator-movers.ron")).unwrap();
+        let f = Contract::observation_fields(&env);
+        let m = f.last().unwrap();
+        assert_eq!(m.name, "movers");
+        assert_eq!((m.start, m.len), (2 + 36 + 3, 3 * TrackedMovers::SLOT));
+        assert!(
+            m.meaning.contains("3 nearest confirmed tracks"),
+            "{}",
+            m.meaning
+        );
+        let mut next = 0;
+        for x in &f {
+            assert_eq!(x.start, next, "{}", x.name);
+            next += x.len;
+        }
+        assert_eq!(next, ObservationLayout::of(&env).dim());
     }
 }

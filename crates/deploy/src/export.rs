@@ -205,6 +205,7 @@ pub fn export(src: &Source) -> Result<Exported, ExportError> {
         obs_dim,
         observation: Contract::observation_fields(src.env),
         goal: src.env.observation.goal,
+        movers: src.env.observation.movers,
         prior: src.policy.prior,
         lidar: Lidar {
             beams: lidar.beams,

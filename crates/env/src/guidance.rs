@@ -180,6 +180,11 @@ impl Guide {
         })
     }
 
+    /// The static map the paths are planned on.
+    pub(crate) fn map(&self) -> &omninav_plan::DistanceMap {
+        &self.planner.map
+    }
+
     fn plan(planner: &GlobalPlanner, from: Vec2, to: Vec2, reach: f32) -> Leg {
         Leg::new(
             &planner

@@ -16,6 +16,9 @@
 //!   `evaluate` over seeded episodes;
 //! - what the goal features point at ([`guidance`]): the target, or a look-ahead waypoint
 //!   of the global path to it, planned per episode on the static map by `omninav-plan`;
+//! - the movers as the scan shows them ([`tracker`]): clustered, fitted and tracked at
+//!   constant velocity, for the observation's mover features
+//!   ([`observation::TrackedMovers`]) and for the classical planners that predict movers;
 //! - the scripted go-to-goal reference ([`GoToGoal`]), a harness controller that also
 //!   acts from a bare observation.
 //!
@@ -32,6 +35,7 @@ mod omniwheel;
 pub mod realism;
 pub mod reward;
 mod scripted;
+pub mod tracker;
 mod validate;
 mod vec_env;
 
@@ -42,7 +46,7 @@ pub use config::{
 pub use frame_stack::{FrameHistory, FrameStack, FrameStackState};
 pub use guidance::{GoalFeatures, WaypointConfig};
 pub use interface::{Env, EnvError, Snapshot, Step};
-pub use observation::ObservationConfig;
+pub use observation::{ObservationConfig, TrackedMovers};
 pub use omniwheel::{
     ACTION_DIM, Events, ObservationLayout, OmniWheel, OmniWheelState, PHYSICS_STREAM, StepInfo,
 };

@@ -5,9 +5,16 @@
 //!
 //! Only the observation vector changes. The world, the contacts, the reward and what the
 //! harness gives classical planners (`Percept::scan`) stay the true ones.
+//!
+//! Beyond the paper's observation it can also show the nearest movers as the scan-based
+//! tracker sees them ([`TrackedMovers`], issue 31): what MPPI and ORCA plan against,
+//! given to a policy that otherwise sees a mover only as a sector's minimum.
 
 use crate::guidance::GoalFeatures;
+use crate::tracker::{Track, TrackerConfig};
 use crate::validate::{ConfigError, require_non_negative, require_positive};
+use glam::Vec2;
+use omninav_kinematics::{Pose, world_to_body};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -36,6 +43,71 @@ pub struct ObservationConfig {
     /// the fingerprint of every shipped policy's env.ron) reads and writes as before.
     #[serde(skip_serializing_if = "GoalFeatures::is_target")]
     pub goal: GoalFeatures,
+    /// The nearest scan-tracked movers, appended after the velocity terms (issue 31,
+    /// ours); none by default, and then left out of the serialised form, so every
+    /// existing environment and fingerprint reads and writes as before.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub movers: Option<TrackedMovers>,
+}
+
+/// The movers part of the observation: the `count` nearest confirmed tracks of the
+/// scan-based tracker ([`crate::tracker::MoverTracker`], the one MPPI and ORCA use), fed
+/// the full scan at every step, nearest edge first. Each slot is
+/// [`TrackedMovers::SLOT`] numbers, in the body frame:
+/// `[present, x ÷ reach, y ÷ reach, v_x ÷ v_lin, v_y ÷ v_lin, clearance ÷ reach]`, the
+/// centre relative to the robot, the mover's own velocity (not relative: the robot's is
+/// in the velocity terms) over the robot's linear limit, and the distance from the
+/// robot's centre to the mover's edge. An empty slot reads `[0, 0, 0, 0, 0, 1]`, as a
+/// free sector reads 1.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrackedMovers {
+    /// How many movers the observation shows (slots).
+    pub count: usize,
+    /// Tracks whose edge is farther than this are left out; also the positions' scale (m).
+    pub reach: f32,
+    pub tracker: TrackerConfig,
+}
+
+impl Default for TrackedMovers {
+    fn default() -> Self {
+        Self {
+            count: 3,
+            reach: 8.0,
+            tracker: TrackerConfig::default(),
+        }
+    }
+}
+
+impl TrackedMovers {
+    /// Numbers per mover slot.
+    pub const SLOT: usize = 6;
+
+    /// Appends the slots for a robot at `pose` seeing `tracks` to `out`.
+    pub fn write(&self, tracks: &[Track], pose: &Pose, linear_limit: f32, out: &mut Vec<f32>) {
+        let here = pose.position();
+        let mut near: Vec<(f32, u32, Vec2, Vec2)> = tracks
+            .iter()
+            .filter(|t| t.confirmed())
+            .map(|t| {
+                let clearance = ((t.position - here).length() - t.radius).max(0.0);
+                (clearance, t.id, t.position - here, t.velocity)
+            })
+            .filter(|(c, ..)| *c <= self.reach)
+            .collect();
+        // Ties by id, so that the order never depends on the tracks' storage order.
+        near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for k in 0..self.count {
+            match near.get(k) {
+                Some(&(clearance, _, offset, velocity)) => {
+                    let p = world_to_body(pose.theta, offset) / self.reach;
+                    let v = world_to_body(pose.theta, velocity) / linear_limit;
+                    out.extend([1.0, p.x, p.y, v.x, v.y, clearance / self.reach]);
+                }
+                None => out.extend([0.0, 0.0, 0.0, 0.0, 0.0, 1.0]),
+            }
+        }
+    }
 }
 
 impl Default for ObservationConfig {
@@ -46,6 +118,7 @@ impl Default for ObservationConfig {
             dropout: 0.0,
             velocity: true,
             goal: GoalFeatures::Target,
+            movers: None,
         }
     }
 }
@@ -83,6 +156,25 @@ impl ObservationConfig {
         if let Some(w) = self.goal.waypoint() {
             w.validate()
                 .map_err(|e| ConfigError::invalid(file, "observation.goal", e))?;
+        }
+        if let Some(m) = &self.movers {
+            if !(1..=16).contains(&m.count) {
+                return Err(ConfigError::invalid(
+                    file,
+                    "observation.movers.count",
+                    format!("must be 1 to 16, got {}", m.count),
+                ));
+            }
+            require_positive(file, "observation.movers.reach", m.reach)?;
+            // The tracker reads the true, full scan at every step: under a degraded LiDAR
+            // the movers part would see what the sectors do not.
+            if !self.is_full_lidar() {
+                return Err(ConfigError::invalid(
+                    file,
+                    "observation.movers",
+                    "needs the full LiDAR (lidar_every 1, fov_deg 360, dropout 0)",
+                ));
+            }
         }
         Ok(())
     }

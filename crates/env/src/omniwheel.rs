@@ -3,11 +3,14 @@
 use crate::config::{ConfigError, EpisodeMode, OmniWheelConfig, TimeLimit};
 use crate::guidance::Guide;
 use crate::interface::{Env, EnvError, Snapshot, Step};
+use crate::observation::TrackedMovers;
 use crate::realism::{RealismConfig, RealismStep};
 use crate::reward::{self, EventFlags, RewardTerms};
+use crate::tracker::MoverTracker;
 use crate::vec_env::derive_seed;
 use glam::Vec2;
 use omninav_kinematics::{BodyTwist, Pose, saturate, world_to_body};
+use omninav_plan::DistanceMap;
 use omninav_world::{
     Lidar, LidarScan, Nearest, ObstacleId, SWEEP_MARGIN, Scenario, World, disc_clearance,
 };
@@ -17,13 +20,16 @@ use serde::{Deserialize, Serialize};
 use std::f32::consts::PI;
 
 /// Where each feature sits in the observation vector (Eq. 3):
-/// `[d_goal, φ_goal, L_scan[0..S], v_x, v_y, v_ω]`.
+/// `[d_goal, φ_goal, L_scan[0..S], v_x, v_y, v_ω]`, then the tracked movers' slots when
+/// the observation shows them ([`TrackedMovers`]; none in the paper's).
 ///
 /// Normalisation (SPEC §3, our decision): distance by the map diagonal, bearing by π,
 /// sector ranges by the LiDAR range, velocities by their limits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ObservationLayout {
     pub sectors: usize,
+    /// Mover slots after the velocity terms.
+    pub movers: usize,
 }
 
 /// The action's length: `(v_x, v_y, v_ω)`, each normalised to `[−1, 1]`.
@@ -34,7 +40,13 @@ impl ObservationLayout {
     pub fn of(config: &OmniWheelConfig) -> Self {
         Self {
             sectors: config.lidar.sectors,
+            movers: config.observation.movers.map_or(0, |m| m.count),
         }
+    }
+
+    /// The paper's layout: `sectors` sectors, no mover slots.
+    pub fn paper(sectors: usize) -> Self {
+        Self { sectors, movers: 0 }
     }
 
     pub const GOAL_DISTANCE: usize = 0;
@@ -42,11 +54,15 @@ impl ObservationLayout {
     pub const SCAN_START: usize = 2;
 
     pub fn dim(&self) -> usize {
-        2 + self.sectors + 3
+        2 + self.sectors + 3 + self.movers * TrackedMovers::SLOT
     }
 
     pub fn velocity_start(&self) -> usize {
         2 + self.sectors
+    }
+
+    pub fn movers_start(&self) -> usize {
+        2 + self.sectors + 3
     }
 }
 
@@ -156,7 +172,16 @@ pub struct OmniWheel {
     /// Where the current target's path was last planned from, when the robot left the
     /// planned one and it was planned again (restore plans it again from there).
     leg_from: Option<Vec2>,
+    /// The scan-based mover tracker, when the observation shows tracked movers; fed the
+    /// scan after every reset and step.
+    tracker: Option<MoverTracker>,
+    /// The static map the tracker tells movers from walls by, when no guide plans on one
+    /// (a guided episode's tracker reads the guide's).
+    static_map: Option<DistanceMap>,
 }
+
+/// The distance map's cell when the tracker needs one of its own (m): the guide's default.
+const TRACKER_MAP_RESOLUTION: f32 = 0.2;
 
 /// The stream of `derive_seed(episode seed, ·)` that sector dropout draws from: apart from
 /// the environment's own stream, so a degraded observation never changes the scenario.
@@ -201,6 +226,11 @@ impl OmniWheel {
             guide: None,
             progress: 0,
             leg_from: None,
+            tracker: config
+                .observation
+                .movers
+                .map(|m| MoverTracker::new(m.tracker)),
+            static_map: None,
             config,
         })
     }
@@ -327,6 +357,45 @@ impl OmniWheel {
         Ok(())
     }
 
+    /// Builds the tracker's own static map when it needs one and no guide has one.
+    fn plan_tracker_map(&mut self) -> Result<(), EnvError> {
+        self.static_map = match (&self.tracker, &self.guide) {
+            (Some(_), None) => Some(
+                DistanceMap::new(
+                    &self.scenario.bounds,
+                    &self.scenario.static_obstacles,
+                    TRACKER_MAP_RESOLUTION,
+                )
+                .map_err(|e| {
+                    ConfigError::invalid(std::path::Path::new("<config>"), "observation.movers", e)
+                })?,
+            ),
+            _ => None,
+        };
+        Ok(())
+    }
+
+    /// Feeds the latest scan to the tracker (one control period on).
+    fn track_movers(&mut self) {
+        let Some(tracker) = &mut self.tracker else {
+            return;
+        };
+        let map = match (&self.guide, &self.static_map) {
+            (Some(g), _) => g.map(),
+            (None, Some(m)) => m,
+            (None, None) => unreachable!("plan_tracker_map gives a tracker without a guide a map"),
+        };
+        let points = self
+            .scan
+            .hit_points(&self.lidar, self.pose.position(), self.pose.theta);
+        tracker.update(&points, self.pose.position(), map, self.config.episode.dt);
+    }
+
+    /// The movers the tracker follows now (empty when the observation shows none).
+    pub fn tracks(&self) -> &[crate::tracker::Track] {
+        self.tracker.as_ref().map_or(&[], |t| t.tracks())
+    }
+
     /// The distance the attraction term is paid on for a robot at `p` pursuing target
     /// `leg`, with progress `k` on its path: the straight line to the target, or the path
     /// length still to go when the episode is guided.
@@ -362,6 +431,9 @@ impl OmniWheel {
             obs.push(self.velocity.omega / limits.angular);
         } else {
             obs.extend([0.0; 3]);
+        }
+        if let (Some(m), Some(t)) = (&oc.movers, &self.tracker) {
+            m.write(t.tracks(), &self.pose, limits.linear, &mut obs);
         }
         obs
     }
@@ -458,6 +530,10 @@ impl Env for OmniWheel {
         self.progress = 0;
         self.leg_from = None;
         self.plan_guide()?;
+        self.plan_tracker_map()?;
+        if let Some(t) = &mut self.tracker {
+            t.reset();
+        }
         let fp = self.config.robot.footprint;
         self.in_contact = self.world.collides(&fp, &self.pose);
         if self.in_contact && self.config.episode.mode == EpisodeMode::Evaluation {
@@ -467,6 +543,7 @@ impl Env for OmniWheel {
             self.contact_steps = 1;
         }
         self.world.scan(&self.lidar, &self.pose, &mut self.scan);
+        self.track_movers();
         let nearest = self.world.nearest(&fp, &self.pose);
         let info = self.info(
             RewardTerms::default(),
@@ -666,6 +743,7 @@ impl Env for OmniWheel {
         self.episode_return += reward;
 
         self.world.scan(&self.lidar, &self.pose, &mut self.scan);
+        self.track_movers();
         let info = self.info(
             terms,
             events,
@@ -717,6 +795,9 @@ pub struct OmniWheelState {
     progress: usize,
     #[serde(default)]
     leg_from: Option<Vec2>,
+    /// The mover tracker's state, when the observation shows tracked movers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    tracker: Option<MoverTracker>,
 }
 
 fn unseeded() -> ChaCha8Rng {
@@ -745,6 +826,7 @@ impl Snapshot for OmniWheel {
             sensor_rng: self.sensor_rng.clone(),
             progress: self.progress,
             leg_from: self.leg_from,
+            tracker: self.tracker.clone(),
         }
     }
 
@@ -774,6 +856,11 @@ impl Snapshot for OmniWheel {
         self.plan_guide()?;
         if let (Some(g), Some(from)) = (&mut self.guide, self.leg_from) {
             g.replan(self.target, from);
+        }
+        self.plan_tracker_map()?;
+        if let Some(t) = &mut self.tracker {
+            // A state saved without one (before trackers existed) starts it afresh.
+            *t = s.tracker.unwrap_or_else(|| MoverTracker::new(t.config));
         }
         self.world.scan(&self.lidar, &self.pose, &mut self.scan);
         Ok(())

@@ -10,7 +10,8 @@ use omninav_baselines::{
 };
 use omninav_env::harness::{Controller, EpisodeRecord, evaluate};
 use omninav_env::{
-    ACTION_DIM, GoToGoal, GoalFeatures, ObservationLayout, OmniWheelConfig, RewardTerms,
+    ACTION_DIM, GoToGoal, GoalFeatures, ObservationConfig, ObservationLayout, OmniWheelConfig,
+    RewardTerms, TrackedMovers,
 };
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
@@ -38,6 +39,10 @@ pub struct PolicyRef {
     /// serialised form when it is the target, so cached results keep their keys.
     #[serde(default, skip_serializing_if = "GoalFeatures::is_target")]
     pub goal: GoalFeatures,
+    /// The tracked movers its observation showed in training, if any (issue 31); left out
+    /// of the serialised form when none, for the same reason.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub movers: Option<TrackedMovers>,
 }
 
 fn is_mean(a: &ActionMode) -> bool {
@@ -51,7 +56,7 @@ impl PolicyRef {
         let state = checkpoint::read_state(&dir)?;
         let policy = &state.config.policy;
         let model_hash = checkpoint::model_hash(&dir)?;
-        let goal = trained_goal(&dir)?;
+        let trained = trained_observation(&dir)?;
         Ok(Self {
             name: name.map(str::to_string).unwrap_or_else(|| policy.label()),
             kind: policy.kind,
@@ -59,7 +64,8 @@ impl PolicyRef {
             steps: state.steps,
             model_hash,
             actions: ActionMode::Mean,
-            goal,
+            goal: trained.goal,
+            movers: trained.movers,
         })
     }
 
@@ -70,11 +76,11 @@ impl PolicyRef {
     }
 }
 
-/// The goal features of the environment a checkpoint was trained in: from the `env.ron`
-/// beside it (a shipped policy) or in the run folder above it (a training run's
-/// `checkpoint/`). A checkpoint without one was trained before goal features could be
-/// anything but the target.
-fn trained_goal(dir: &Path) -> anyhow::Result<GoalFeatures> {
+/// The observation of the environment a checkpoint was trained in (its goal features and
+/// mover slots are what a family's environment takes from it): from the `env.ron` beside
+/// it (a shipped policy) or in the run folder above it (a training run's `checkpoint/`).
+/// A checkpoint without one was trained before either could be anything but the paper's.
+fn trained_observation(dir: &Path) -> anyhow::Result<ObservationConfig> {
     let Some(path) = [Some(dir), dir.parent()]
         .into_iter()
         .flatten()
@@ -89,13 +95,13 @@ fn trained_goal(dir: &Path) -> anyhow::Result<GoalFeatures> {
              on the target (copy the run's env.ron beside a checkpoint trained on waypoints)",
             dir.display()
         );
-        return Ok(GoalFeatures::Target);
+        return Ok(ObservationConfig::default());
     };
     let text = std::fs::read_to_string(&path)
         .map_err(|e| anyhow::anyhow!("reading {}: {e}", path.display()))?;
     let env: OmniWheelConfig =
         ron::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    Ok(env.observation.goal)
+    Ok(env.observation)
 }
 
 /// An exported policy (`cargo xtask export`), run by tract; named by the hash of its
@@ -108,6 +114,9 @@ pub struct OnnxRef {
     /// Its contract's goal features (see [`PolicyRef::goal`]).
     #[serde(default, skip_serializing_if = "GoalFeatures::is_target")]
     pub goal: GoalFeatures,
+    /// Its contract's mover slots (see [`PolicyRef::movers`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub movers: Option<TrackedMovers>,
 }
 
 impl OnnxRef {
@@ -121,6 +130,7 @@ impl OnnxRef {
             model: model.to_path_buf(),
             hash: format!("{:016x}", checkpoint::fnv1a(&bytes)),
             goal: policy.contract().goal,
+            movers: policy.contract().movers,
         })
     }
 }
@@ -156,20 +166,21 @@ pub enum Planner {
 }
 
 impl Planner {
-    /// `env` as this planner must be scored on it: a policy's goal features as in its
-    /// training (the target's, or the navigator's waypoint). Everything else, the
-    /// episodes included, is `env`'s, so every planner still drives the same episodes.
+    /// `env` as this planner must be scored on it: a policy's goal features (the target's,
+    /// or the navigator's waypoint) and mover slots as in its training. Everything else,
+    /// the episodes included, is `env`'s, so every planner still drives the same episodes.
     pub fn env_for<'a>(&self, env: &'a OmniWheelConfig) -> Cow<'a, OmniWheelConfig> {
-        let goal = match self {
-            Planner::Policy(p) => p.goal,
-            Planner::Onnx(o) => o.goal,
+        let (goal, movers) = match self {
+            Planner::Policy(p) => (p.goal, p.movers),
+            Planner::Onnx(o) => (o.goal, o.movers),
             _ => return Cow::Borrowed(env),
         };
-        if goal == env.observation.goal {
+        if goal == env.observation.goal && movers == env.observation.movers {
             return Cow::Borrowed(env);
         }
         let mut e = env.clone();
         e.observation.goal = goal;
+        e.observation.movers = movers;
         Cow::Owned(e)
     }
 
@@ -373,11 +384,14 @@ mod tests {
         let run = dir.path().join("run");
         std::fs::create_dir_all(run.join("checkpoint")).unwrap();
         std::fs::write(run.join("env.ron"), ron::to_string(&nav).unwrap()).unwrap();
-        let goal = trained_goal(&run.join("checkpoint")).unwrap();
+        let goal = trained_observation(&run.join("checkpoint")).unwrap().goal;
         assert_eq!(goal, nav.observation.goal);
         assert!(goal.waypoint().is_some());
         // No env.ron at all: the target, as every policy before issue 31.
-        assert_eq!(trained_goal(dir.path()).unwrap(), GoalFeatures::Target);
+        assert_eq!(
+            trained_observation(dir.path()).unwrap(),
+            ObservationConfig::default()
+        );
 
         let table6 = OmniWheelConfig::load(&configs.join("table6.ron")).unwrap();
         let policy = |goal| {
@@ -389,6 +403,7 @@ mod tests {
                 model_hash: String::new(),
                 actions: ActionMode::Mean,
                 goal,
+                movers: None,
             })
         };
         let scored = policy(goal).env_for(&table6).into_owned();
@@ -404,7 +419,42 @@ mod tests {
         assert!(matches!(Planner::GoToGoal.env_for(&nav), Cow::Borrowed(_)));
         // The cache key of a target policy is as before issue 31.
         let key = serde_json::to_string(&policy(GoalFeatures::Target)).unwrap();
-        assert!(!key.contains("goal"), "{key}");
+        assert!(!key.contains("goal") && !key.contains("movers"), "{key}");
+    }
+
+    #[test]
+    fn a_policy_trained_on_tracked_movers_is_scored_with_them() {
+        let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/env");
+        let trained = OmniWheelConfig::load(&configs.join("train-navigator-movers.ron")).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("env.ron"),
+            ron::to_string(&trained).unwrap(),
+        )
+        .unwrap();
+        let seen = trained_observation(dir.path()).unwrap();
+        assert!(seen.movers.is_some());
+        let policy = Planner::Policy(PolicyRef {
+            name: "p".into(),
+            kind: PolicyKind::Gru,
+            checkpoint: dir.path().to_path_buf(),
+            steps: 0,
+            model_hash: String::new(),
+            actions: ActionMode::Mean,
+            goal: seen.goal,
+            movers: seen.movers,
+        });
+        let doorways = OmniWheelConfig::load(&configs.join("doorways.ron")).unwrap();
+        let scored = policy.env_for(&doorways).into_owned();
+        assert_eq!(scored.observation.movers, trained.observation.movers);
+        assert_eq!(
+            ObservationLayout::of(&scored).dim(),
+            ObservationLayout::of(&trained).dim()
+        );
+        let mut back = scored;
+        back.observation.goal = doorways.observation.goal;
+        back.observation.movers = None;
+        assert_eq!(back, doorways);
     }
 
     #[test]

@@ -246,7 +246,7 @@ impl Ctx {
                         &checkpoint,
                         config.total_steps,
                         self.settings.policy_actions,
-                        env_config.observation.goal,
+                        &env_config.observation,
                     ),
                 });
             }

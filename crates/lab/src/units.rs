@@ -25,7 +25,7 @@ use crate::planner::{Planner, PolicyRef};
 use omninav_agent::checkpoint::fnv1a;
 use omninav_agent::{ActionMode, Backend, PolicyKind};
 use omninav_env::harness::EpisodeRecord;
-use omninav_env::{GoalFeatures, OmniWheelConfig};
+use omninav_env::{ObservationConfig, OmniWheelConfig};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use std::cell::RefCell;
@@ -185,7 +185,7 @@ pub fn placeholder_policy(
     checkpoint: &Path,
     steps: u64,
     actions: ActionMode,
-    goal: GoalFeatures,
+    observation: &ObservationConfig,
 ) -> PolicyRef {
     PolicyRef {
         name: name.to_string(),
@@ -194,7 +194,8 @@ pub fn placeholder_policy(
         steps,
         model_hash: format!("{PENDING}{id}"),
         actions,
-        goal,
+        goal: observation.goal,
+        movers: observation.movers,
     }
 }
 

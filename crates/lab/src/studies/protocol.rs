@@ -290,7 +290,7 @@ fn plan_seed(
                         &snap,
                         t,
                         ActionMode::Mean,
-                        env_config.observation.goal,
+                        &env_config.observation,
                     )
                 },
                 dir: snap,
@@ -323,7 +323,7 @@ pub fn train_unit(ctx: &Ctx, sec: &ProtocolStudy, slug: &str, k: usize) -> anyho
 fn normaliser_groups(state: &CheckpointState, sectors: usize) -> Option<Value> {
     let stats = &state.obs_norm.stats;
     let (mean, var) = (&stats.mean, &stats.var);
-    let layout = ObservationLayout { sectors };
+    let layout = ObservationLayout::paper(sectors);
     if mean.len() != layout.dim() {
         return None;
     }

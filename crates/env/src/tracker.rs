@@ -1,8 +1,12 @@
 //! Moving obstacles as the scan shows them: scan points that the static map does not
 //! explain are clustered, each cluster fitted with a circle, associated with the tracks
-//! of earlier steps and filtered with a constant-velocity Kalman filter. A planner that
-//! predicts movers reads them from here, never from the environment's true mover states
-//! (the crate's invariant).
+//! of earlier steps and filtered with a constant-velocity Kalman filter.
+//!
+//! The classical planners that predict movers (MPPI, ORCA in `omninav-baselines`) and the
+//! navigator's mover features ([`crate::observation::TrackedMovers`]) read the movers from
+//! here, never from the environment's true mover states: a learned policy and a planner
+//! see the same movers, with the same misses and errors. It lives in the environment
+//! crate, below both, for that reason.
 
 use glam::Vec2;
 use omninav_plan::DistanceMap;
@@ -47,7 +51,7 @@ impl Default for TrackerConfig {
 
 /// One tracked mover: a disc with a velocity. Both axes share one covariance, since
 /// the model and the measurement treat them alike.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Track {
     pub id: u32,
     pub position: Vec2,
@@ -61,7 +65,7 @@ pub struct Track {
 }
 
 impl Track {
-    /// Seen at least twice, so its velocity comes from motion, not from the prior.
+    /// Seen three times at least, so its velocity comes from motion, not from the prior.
     pub fn confirmed(&self) -> bool {
         self.hits >= 3
     }
@@ -108,8 +112,9 @@ fn fit_circle(pts: &[Vec2]) -> Option<(Vec2, f32)> {
     Some(((mean + glam::DVec2::new(uc, vc)).as_vec2(), r as f32))
 }
 
-/// Moving obstacles tracked from the scan.
-#[derive(Clone, Debug, Default)]
+/// Moving obstacles tracked from the scan. Serialisable whole, so that an environment's
+/// snapshot carries its tracker.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MoverTracker {
     pub config: TrackerConfig,
     tracks: Vec<Track>,
