@@ -225,3 +225,30 @@ fn tracked_movers_need_the_full_lidar_and_a_sane_count() {
     let plain = serde_json::to_string(&ObservationConfig::default()).unwrap();
     assert!(!plain.contains("movers"), "{plain}");
 }
+
+#[test]
+fn a_second_episode_on_the_same_map_sees_what_a_fresh_environment_sees() {
+    // The tracker is reset and its static map kept between episodes of one scene: nothing
+    // of the first episode may leak into the second.
+    let run = |e: &mut OmniWheel, seed: u64| {
+        let mut obs = vec![e.reset(Some(seed)).unwrap().0];
+        for t in 0..30 {
+            let s = e.step(&[0.7, ((t as f32) * 0.3).cos(), 0.2]).unwrap();
+            obs.push(s.observation);
+            if s.terminated || s.truncated {
+                break;
+            }
+        }
+        obs
+    };
+    let mut used = with_movers(crossing(), Some(TrackedMovers::default()));
+    run(&mut used, 1);
+    let second = run(&mut used, 2);
+    let fresh = run(
+        &mut with_movers(crossing(), Some(TrackedMovers::default())),
+        2,
+    );
+    assert_eq!(second, fresh);
+    let m0 = used.layout().movers_start();
+    assert_eq!(second.last().unwrap()[m0], 1.0, "no mover was tracked");
+}

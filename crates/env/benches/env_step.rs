@@ -1,9 +1,12 @@
 //! One OmniWheel step on the default evaluation scene (50 × 50 m walls, 4 movers at
-//! 1.4 m/s, 360 beams), with and without the realism filters, and one step of 20
-//! vectorised copies, serial and parallel.
+//! 1.4 m/s, 360 beams), with and without the realism filters, with the tracked movers in
+//! the observation (the tracker fed every scan), and one step of 20 vectorised copies,
+//! serial and parallel.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use omninav_env::{Env, GoToGoal, OmniWheel, OmniWheelConfig, ScenarioSource, VecEnv};
+use omninav_env::{
+    Env, GoToGoal, OmniWheel, OmniWheelConfig, ScenarioSource, TrackedMovers, VecEnv,
+};
 use omninav_world::{MoverGen, ScenarioGenerator, Span};
 use std::hint::black_box;
 
@@ -36,12 +39,14 @@ fn step_loop(env: &mut OmniWheel, obs: &mut Vec<f32>, ctl: &GoToGoal) {
 }
 
 fn bench(c: &mut Criterion) {
-    for (name, realism) in [
-        ("env_step_default_scene", false),
-        ("env_step_default_scene_realism", true),
+    for (name, realism, movers) in [
+        ("env_step_default_scene", false, false),
+        ("env_step_default_scene_realism", true, false),
+        ("env_step_default_scene_tracked_movers", false, true),
     ] {
         let mut cfg = config();
         cfg.realism.enabled = realism;
+        cfg.observation.movers = movers.then(TrackedMovers::default);
         let mut env = OmniWheel::new(cfg).unwrap();
         let ctl = GoToGoal::new(env.config().robot.limits);
         let mut obs = env.reset(Some(1)).unwrap().0;

@@ -12,7 +12,8 @@ use glam::Vec2;
 use omninav_kinematics::{BodyTwist, Pose, saturate, world_to_body};
 use omninav_plan::DistanceMap;
 use omninav_world::{
-    Lidar, LidarScan, Nearest, ObstacleId, SWEEP_MARGIN, Scenario, World, disc_clearance,
+    Bounds, Lidar, LidarScan, Nearest, ObstacleId, SWEEP_MARGIN, Scenario, ShapeSpec, World,
+    disc_clearance,
 };
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -176,8 +177,9 @@ pub struct OmniWheel {
     /// scan after every reset and step.
     tracker: Option<MoverTracker>,
     /// The static map the tracker tells movers from walls by, when no guide plans on one
-    /// (a guided episode's tracker reads the guide's).
-    static_map: Option<DistanceMap>,
+    /// (a guided episode's tracker reads the guide's), with the map and obstacles it was
+    /// built from: an episode on the same static map keeps it.
+    static_map: Option<(Bounds, Vec<ShapeSpec>, DistanceMap)>,
 }
 
 /// The distance map's cell when the tracker needs one of its own (m): the guide's default.
@@ -357,21 +359,25 @@ impl OmniWheel {
         Ok(())
     }
 
-    /// Builds the tracker's own static map when it needs one and no guide has one.
+    /// Builds the tracker's own static map when it needs one and no guide has one. The
+    /// distance transform costs about a millisecond on a 50 × 50 m map, which an episode of
+    /// a fixed scene or an open generated one would otherwise pay at every reset.
     fn plan_tracker_map(&mut self) -> Result<(), EnvError> {
-        self.static_map = match (&self.tracker, &self.guide) {
-            (Some(_), None) => Some(
-                DistanceMap::new(
-                    &self.scenario.bounds,
-                    &self.scenario.static_obstacles,
-                    TRACKER_MAP_RESOLUTION,
-                )
-                .map_err(|e| {
-                    ConfigError::invalid(std::path::Path::new("<config>"), "observation.movers", e)
-                })?,
-            ),
-            _ => None,
-        };
+        if self.tracker.is_none() || self.guide.is_some() {
+            self.static_map = None;
+            return Ok(());
+        }
+        let (bounds, shapes) = (&self.scenario.bounds, &self.scenario.static_obstacles);
+        if let Some((b, s, _)) = &self.static_map
+            && b == bounds
+            && s == shapes
+        {
+            return Ok(());
+        }
+        let map = DistanceMap::new(bounds, shapes, TRACKER_MAP_RESOLUTION).map_err(|e| {
+            ConfigError::invalid(std::path::Path::new("<config>"), "observation.movers", e)
+        })?;
+        self.static_map = Some((*bounds, shapes.clone(), map));
         Ok(())
     }
 
@@ -382,7 +388,7 @@ impl OmniWheel {
         };
         let map = match (&self.guide, &self.static_map) {
             (Some(g), _) => g.map(),
-            (None, Some(m)) => m,
+            (None, Some((_, _, m))) => m,
             (None, None) => unreachable!("plan_tracker_map gives a tracker without a guide a map"),
         };
         let points = self
