@@ -3,6 +3,8 @@
 //! away from the target), the scenario and the motion are those of the unguided
 //! environment, and a guided episode resumes exactly from a snapshot.
 
+mod common;
+
 use glam::Vec2;
 use omninav::env::{
     Env, EpisodeMode, GoalFeatures, OmniWheel, OmniWheelConfig, ScenarioSource, Snapshot,
@@ -95,14 +97,7 @@ fn a_guided_episode_resumes_exactly_from_a_snapshot() {
     let snap = a.snapshot();
     let mut b = OmniWheel::new(config).unwrap();
     b.restore(snap).unwrap();
-    for t in 40..120 {
-        let (sa, sb) = (a.step(&act(t)).unwrap(), b.step(&act(t)).unwrap());
-        assert_eq!(sa.observation, sb.observation, "step {t}");
-        assert_eq!(sa.reward, sb.reward, "step {t}");
-        if sa.terminated || sa.truncated {
-            break;
-        }
-    }
+    common::assert_same_future(&mut a, &mut b, act, 40..120);
 }
 
 #[test]

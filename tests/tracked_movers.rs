@@ -3,6 +3,8 @@
 //! else of the episode changes; they are empty where the scan shows no mover; an episode
 //! with them resumes exactly from a snapshot; and a degraded LiDAR is refused.
 
+mod common;
+
 use glam::Vec2;
 use omninav::env::{
     Env, EpisodeMode, ObservationConfig, ObservationLayout, OmniWheel, OmniWheelConfig,
@@ -166,14 +168,7 @@ fn an_episode_with_tracked_movers_resumes_exactly_from_a_snapshot() {
     let mut b = OmniWheel::new(config).unwrap();
     b.restore(snap).unwrap();
     assert_eq!(a.tracks(), b.tracks());
-    for t in 60..160 {
-        let (sa, sb) = (a.step(&act(t)).unwrap(), b.step(&act(t)).unwrap());
-        assert_eq!(sa.observation, sb.observation, "step {t}");
-        assert_eq!(sa.reward, sb.reward, "step {t}");
-        if sa.terminated || sa.truncated {
-            break;
-        }
-    }
+    common::assert_same_future(&mut a, &mut b, act, 60..160);
 }
 
 #[test]

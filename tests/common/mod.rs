@@ -49,3 +49,21 @@ pub fn drive_to_goal(env: &mut OmniWheel, seed: u64) -> Vec<(StepInfo, bool, boo
         obs = s.observation;
     }
 }
+
+/// Steps `a` and `b` (one restored from the other's snapshot) with `act(t)` for `steps`,
+/// `t` from `from`, until an episode ends; their observations and rewards must be equal.
+pub fn assert_same_future(
+    a: &mut OmniWheel,
+    b: &mut OmniWheel,
+    act: impl Fn(usize) -> [f32; 3],
+    steps: std::ops::Range<usize>,
+) {
+    for t in steps {
+        let (sa, sb) = (a.step(&act(t)).unwrap(), b.step(&act(t)).unwrap());
+        assert_eq!(sa.observation, sb.observation, "step {t}");
+        assert_eq!(sa.reward, sb.reward, "step {t}");
+        if sa.terminated || sa.truncated {
+            break;
+        }
+    }
+}
