@@ -360,8 +360,9 @@ impl OmniWheel {
     }
 
     /// Builds the tracker's own static map when it needs one and no guide has one. The
-    /// distance transform costs about a millisecond on a 50 × 50 m map, which an episode of
-    /// a fixed scene or an open generated one would otherwise pay at every reset.
+    /// distance transform of a 50 × 50 m map at 0.2 m is a quarter of the 10 ms that
+    /// docs/PERFORMANCE.md gives at 0.1 m, which an episode of a fixed scene or an open
+    /// generated one would otherwise pay at every reset.
     fn plan_tracker_map(&mut self) -> Result<(), EnvError> {
         if self.tracker.is_none() || self.guide.is_some() {
             self.static_map = None;
