@@ -91,7 +91,7 @@ impl TrackedMovers {
             .filter(|t| t.confirmed())
             .map(|t| {
                 let clearance = ((t.position - here).length() - t.radius).max(0.0);
-                (clearance, t.id, t.position - here, t.velocity)
+                (clearance, t.id, t.position, t.velocity)
             })
             .filter(|(c, ..)| *c <= self.reach)
             .collect();
@@ -99,8 +99,8 @@ impl TrackedMovers {
         near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         for k in 0..self.count {
             match near.get(k) {
-                Some(&(clearance, _, offset, velocity)) => {
-                    let p = world_to_body(pose.theta, offset) / self.reach;
+                Some(&(clearance, _, centre, velocity)) => {
+                    let p = pose.to_body(centre) / self.reach;
                     let v = world_to_body(pose.theta, velocity) / linear_limit;
                     out.extend([1.0, p.x, p.y, v.x, v.y, clearance / self.reach]);
                 }

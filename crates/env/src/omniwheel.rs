@@ -63,7 +63,7 @@ impl ObservationLayout {
     }
 
     pub fn movers_start(&self) -> usize {
-        2 + self.sectors + 3
+        self.velocity_start() + 3
     }
 }
 
