@@ -129,6 +129,7 @@ fn load_kind(kind: &str, path: &Path) -> Result<(), ConfigError> {
         }
         "scenario" => load_scenario(path).map(drop),
         "env" => OmniWheelConfig::load(path).map(drop),
+        "train" => omninav::agent::TrainConfig::load(path).map(drop),
         other => panic!("unknown kind {other}"),
     }
 }

@@ -3,9 +3,9 @@
 
 use crate::args::ActionsArg;
 use anyhow::Context;
+use clap::ValueEnum;
 use omninav_agent::Backend;
 use omninav_env::OmniWheelConfig;
-use omninav_env::config::load_ron;
 use omninav_env::harness::{EpisodeRecord, Summary};
 use omninav_lab::Progress;
 use omninav_lab::planner::{self, OnnxRef, Planner, PolicyRef};
@@ -78,12 +78,19 @@ pub fn planner_of(
         params.map_or_else(|| omninav_lab::repo_root().join(default), Path::to_path_buf)
     };
     Ok(match kind {
-        PlannerArg::GoToGoal => Planner::GoToGoal,
-        PlannerArg::Apf => Planner::Apf(load_ron(&params("configs/baselines/apf.ron"))?),
-        PlannerArg::Astar => Planner::AStar(load_ron(&params("configs/baselines/astar.ron"))?),
-        PlannerArg::Dwa => Planner::Dwa(load_ron(&params("configs/baselines/dwa.ron"))?),
-        PlannerArg::Mppi => Planner::Mppi(load_ron(&params("configs/baselines/mppi.ron"))?),
-        PlannerArg::Orca => Planner::Orca(load_ron(&params("configs/baselines/orca.ron"))?),
+        PlannerArg::GoToGoal
+        | PlannerArg::Apf
+        | PlannerArg::Astar
+        | PlannerArg::Dwa
+        | PlannerArg::Mppi
+        | PlannerArg::Orca => {
+            let name = kind
+                .to_possible_value()
+                .expect("every planner has a name")
+                .get_name()
+                .to_string();
+            Planner::classical(&name, &params(&format!("configs/baselines/{name}.ron")))?
+        }
         PlannerArg::Policy => {
             let dir = source.context("--planner policy needs --checkpoint DIR")?;
             Planner::Policy(PolicyRef::open(dir, None)?.with_actions(actions.into()))

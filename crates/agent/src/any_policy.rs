@@ -143,6 +143,15 @@ where
         each!(self, t => t.save(dir))
     }
 
+    /// Clones `demos` before the first update ([`Trainer::imitate`]).
+    pub fn imitate(
+        &mut self,
+        demos: &crate::imitation::Demonstrations,
+        on_epoch: impl FnMut(&crate::imitation::CloneEpoch),
+    ) -> Result<Vec<crate::imitation::CloneEpoch>, TrainError> {
+        each!(self, t => t.imitate(demos, on_epoch))
+    }
+
     /// The current policy as a controller ([`Trainer::controller`]).
     pub fn controller(&self) -> AnyController {
         map_each!(self, t => t.controller())

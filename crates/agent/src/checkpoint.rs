@@ -30,6 +30,9 @@ pub enum TrainError {
     Checkpoint { path: PathBuf, message: String },
     #[error("{0}")]
     Io(#[from] std::io::Error),
+    /// Demonstrations that do not fit the run, or cloning asked of a run without it.
+    #[error("imitation: {0}")]
+    Imitation(String),
     /// The update was abandoned; the trainer kept its parameters and optimiser state
     /// from before it (and the last checkpoint is untouched).
     #[error(

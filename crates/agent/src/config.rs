@@ -1,6 +1,7 @@
 //! Agent configuration: the policy architecture, PPO's hyper-parameters (Table 4 and
 //! SPEC §7), and the training run. All RON, all with the paper's defaults.
 
+use crate::imitation::ImitationConfig;
 use crate::prior::ActionPrior;
 use omninav_env::config::ConfigError;
 use serde::{Deserialize, Serialize};
@@ -238,6 +239,11 @@ pub struct TrainConfig {
     pub checkpoint_every: usize,
     /// Episodes averaged in the logged mean reward and success rate.
     pub stats_window: usize,
+    /// Clone a teacher's commands before PPO ([`ImitationConfig`], issue 31); none by
+    /// default, and left out of the serialised form when none, so every existing config
+    /// and shipped fingerprint reads and writes as before.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub imitation: Option<ImitationConfig>,
 }
 
 impl Default for TrainConfig {
@@ -250,6 +256,7 @@ impl Default for TrainConfig {
             seed: 0,
             checkpoint_every: 10,
             stats_window: 50,
+            imitation: None,
         }
     }
 }
@@ -276,6 +283,17 @@ impl TrainConfig {
         p.prior
             .validate()
             .map_err(|e| ConfigError::invalid(path, "policy.prior", e))?;
+        if let Some(im) = &cfg.imitation {
+            im.validate(path)?;
+            if p.frame_stack > 1 {
+                // Demonstrations hold the environment's observations, one frame each.
+                return Err(ConfigError::invalid(
+                    path,
+                    "imitation",
+                    "needs policy.frame_stack 1",
+                ));
+            }
+        }
         Ok(cfg)
     }
 

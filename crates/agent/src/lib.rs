@@ -16,7 +16,9 @@
 //!   ([`any_policy`]);
 //! - configuration with Table 4's defaults ([`config`]) and the backend choice
 //!   ([`backend`]); small diagnostic tasks ([`tasks`]);
-//! - the fixed controller a residual policy's action is added to ([`prior`], issue 31).
+//! - the fixed controller a residual policy's action is added to ([`prior`], issue 31);
+//! - behaviour cloning of a teacher's demonstrations before PPO ([`imitation`], issue
+//!   31): the format, the loss and its loop; never the teacher, which the runner drives.
 //!
 //! Architecture invariant: the agent sees the environment only through the `Env`
 //! trait; it knows nothing of geometry, LiDAR or rewards' terms (the action prior reads
@@ -30,6 +32,7 @@ pub mod config;
 pub mod controller;
 pub mod gae;
 pub mod host;
+pub mod imitation;
 pub mod normalize;
 pub mod policy;
 pub mod ppo;
@@ -43,6 +46,7 @@ pub use backend::Backend;
 pub use checkpoint::{CheckpointState, TrainError, read_state};
 pub use config::{Activation, PolicyConfig, PolicyKind, PpoConfig, TrainConfig};
 pub use controller::{ActionMode, HostView, PolicyController};
+pub use imitation::{CloneEpoch, Demonstrations, ImitationConfig};
 pub use policy::{ActorCritic, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic};
 pub use prior::ActionPrior;
 pub use train::{EpisodeOutcome, Trainer, UpdateMetrics};

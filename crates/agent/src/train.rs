@@ -8,6 +8,7 @@ use crate::checkpoint::{
 use crate::config::TrainConfig;
 use crate::gae::{self, GaeInput};
 use crate::host::{Adam, HostNet};
+use crate::imitation::{CloneEpoch, Demonstrations};
 use crate::normalize::{ObsNormalizer, RewardScaler};
 use crate::policy::BuildPolicy;
 use crate::ppo::{self, Batch, UpdateStats};
@@ -19,6 +20,10 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::Path;
+
+/// The stream of `derive_seed(config seed, ·)` that shuffles the cloning's windows, apart
+/// from PPO's (`1 << 32`).
+const IMITATION_STREAM: u64 = 2 << 32;
 
 /// Whether a finished episode counts as a success, read from its last step's info.
 pub trait EpisodeOutcome {
@@ -306,10 +311,91 @@ where
         }
     }
 
+    /// Fits the actor to `demos` ([`crate::imitation`]): the observation normaliser
+    /// first takes the demonstrations' statistics (when it normalises), then the mean is
+    /// fitted to the teacher's commands less the action prior. Run once, before the first
+    /// update; PPO's own optimiser and generator are left as a fresh run has them.
+    pub fn imitate(
+        &mut self,
+        demos: &Demonstrations,
+        on_epoch: impl FnMut(&CloneEpoch),
+    ) -> Result<Vec<CloneEpoch>, TrainError> {
+        let cfg =
+            self.config.imitation.clone().ok_or_else(|| {
+                TrainError::Imitation("the config has no imitation section".into())
+            })?;
+        let (d, a) = (self.envs.observation_dim(), self.envs.action_dim());
+        if demos.obs_dim != d || demos.act_dim != a {
+            return Err(TrainError::Imitation(format!(
+                "demonstrations of {}-value observations and {}-value actions, but the \
+                 environment has {d} and {a}",
+                demos.obs_dim, demos.act_dim
+            )));
+        }
+        if self.updates > 0 {
+            return Err(TrainError::Imitation(
+                "cloning runs before the first PPO update".into(),
+            ));
+        }
+        for e in &demos.episodes {
+            self.obs_norm.update(&e.observations);
+        }
+        let prior = self.config.policy.prior;
+        let (observations, targets): (Vec<Vec<f32>>, Vec<Vec<f32>>) = demos
+            .episodes
+            .iter()
+            .map(|e| {
+                let n = e.actions.len() / a;
+                let mut target: Vec<f32> = e.actions.iter().map(|x| x.clamp(-1.0, 1.0)).collect();
+                let mut prior_action = vec![0.0f32; n * a];
+                prior.add(&e.observations, n, d, &mut prior_action);
+                for (t, p) in target.iter_mut().zip(&prior_action) {
+                    *t -= p;
+                }
+                let mut obs = e.observations.clone();
+                self.obs_norm.normalize(&mut obs);
+                (obs, target)
+            })
+            .unzip();
+        let mut rng =
+            ChaCha8Rng::seed_from_u64(omninav_env::derive_seed(self.config.seed, IMITATION_STREAM));
+        let mut params = self.params.clone();
+        let history = crate::imitation::clone_behaviour(
+            &self.net,
+            &mut params,
+            &crate::imitation::CloneData {
+                observations: &observations,
+                targets: &targets,
+            },
+            &cfg,
+            &self.config.ppo,
+            &mut rng,
+            on_epoch,
+        )
+        .map_err(|f| TrainError::Numerical {
+            update: 0,
+            quantity: f.quantity,
+            value: f.value,
+            minibatch: f.minibatch,
+        })?;
+        self.params = params;
+        self.model = self.model.clone().with_host_params(&self.params);
+        Ok(history)
+    }
+
     /// One PPO update (all epochs) on a collected batch. On a numerical fault the
     /// model and optimiser are left as they were before the update.
     pub fn update_with(&mut self, batch: &Batch) -> Result<UpdateStats, TrainError> {
-        let cfg = self.config.ppo.clone();
+        let mut cfg = self.config.ppo.clone();
+        let warmup = self
+            .config
+            .imitation
+            .as_ref()
+            .map_or(0, |i| i.critic_warmup);
+        if self.updates < warmup {
+            // After cloning the critic knows nothing: hold the cloned actor until it does.
+            cfg.actor_lr = 0.0;
+        }
         let lr_scale = self.lr_scale(self.updates);
         let mut params = self.params.clone();
         let mut adam = self.adam.clone();

@@ -21,7 +21,7 @@
 //!
 //! Layout: the shared machinery is one concern to a module ([`ctx`], [`settings`],
 //! [`policies`], [`planner`], [`episodes`], [`stats`], [`report`], [`replays`],
-//! [`train`]); each
+//! [`train`], and [`imitation`]: a teacher's demonstrations for cloning); each
 //! study lives in `studies/` with its profile section beside it, and imports only the
 //! shared modules, never another study; [`profile`] alone knows every study.
 
@@ -30,6 +30,7 @@ pub mod ctx;
 pub mod curves;
 pub mod episodes;
 pub mod files;
+pub mod imitation;
 pub mod markdown;
 pub mod options;
 pub mod planner;

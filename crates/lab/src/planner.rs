@@ -166,6 +166,36 @@ pub enum Planner {
 }
 
 impl Planner {
+    /// The classical planners by the names `cargo xtask evaluate --planner` takes.
+    pub const CLASSICAL: [&str; 6] = ["go-to-goal", "apf", "astar", "dwa", "mppi", "orca"];
+
+    /// The classical planner `name` ([`Planner::CLASSICAL`]) with the parameters in
+    /// the RON file `params` (none for go-to-goal).
+    pub fn classical(name: &str, params: &Path) -> anyhow::Result<Planner> {
+        use omninav_env::config::load_ron;
+        Ok(match name {
+            "go-to-goal" => Planner::GoToGoal,
+            "apf" => Planner::Apf(load_ron(params)?),
+            "astar" => Planner::AStar(load_ron(params)?),
+            "dwa" => Planner::Dwa(load_ron(params)?),
+            "mppi" => Planner::Mppi(load_ron(params)?),
+            "orca" => Planner::Orca(load_ron(params)?),
+            other => anyhow::bail!(
+                "no planner named {other:?}: expected one of {}",
+                Planner::CLASSICAL.join(", ")
+            ),
+        })
+    }
+
+    /// The classical planner `name` with its shipped parameters,
+    /// `configs/baselines/<name>.ron`.
+    pub fn shipped(name: &str) -> anyhow::Result<Planner> {
+        Planner::classical(
+            name,
+            &crate::configs_dir().join(format!("baselines/{name}.ron")),
+        )
+    }
+
     /// `env` as this planner must be scored on it: a policy's goal features (the target's,
     /// or the navigator's waypoint) and mover slots as in its training. Everything else,
     /// the episodes included, is `env`'s, so every planner still drives the same episodes.

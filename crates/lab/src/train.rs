@@ -6,7 +6,7 @@
 use crate::progress::Progress;
 use anyhow::Context;
 use omninav_agent::checkpoint;
-use omninav_agent::{AnyTrainer, Backend, TrainConfig, UpdateMetrics};
+use omninav_agent::{AnyTrainer, Backend, ImitationConfig, TrainConfig, UpdateMetrics};
 use omninav_env::{Env, EnvError, FrameStack, OmniWheel, OmniWheelConfig, Snapshot, StepInfo};
 use std::io::Write;
 use std::path::Path;
@@ -34,6 +34,47 @@ fn csv_row(m: &UpdateMetrics) -> String {
         p.explained_variance,
         p.epochs_run
     )
+}
+
+/// Clones the teacher `im` names into a fresh trainer: its demonstrations recorded (or
+/// reused from `out`), the cloning's epochs in `out/imitation.csv`.
+fn clone_teacher<E>(
+    trainer: &mut AnyTrainer<E>,
+    im: &ImitationConfig,
+    env_config: &OmniWheelConfig,
+    out: &Path,
+    backend: Backend,
+    progress: &dyn Progress,
+) -> anyhow::Result<()>
+where
+    E: Env<Info = StepInfo> + Snapshot + Send,
+{
+    let demos = crate::imitation::demonstrations_for(im, env_config, out, backend, progress)?;
+    anyhow::ensure!(
+        !demos.episodes.is_empty(),
+        "the teacher {:?} left no demonstrations to clone",
+        im.teacher
+    );
+    let bar = progress.updates(im.epochs as u64);
+    progress.note(&format!(
+        "cloning {} for {} epochs on {} steps",
+        im.teacher,
+        im.epochs,
+        demos.steps()
+    ));
+    let path = out.join("imitation.csv");
+    let mut csv = std::fs::File::create(&path)?;
+    writeln!(csv, "epoch,mse,grad_norm")?;
+    let history = trainer.imitate(&demos, |e| {
+        bar.set_message(format!("mse {:.4}", e.mse));
+        bar.inc(1);
+    })?;
+    for e in &history {
+        writeln!(csv, "{},{:.6},{:.4}", e.epoch, e.mse, e.grad_norm)?;
+    }
+    bar.finish();
+    progress.note(&format!("cloning:    {}", path.display()));
+    Ok(())
 }
 
 /// Trains `config` on `env_config` into `out` (metrics.csv, config.ron, env.ron,
@@ -87,7 +128,12 @@ where
         t.config_mut().total_steps = config.total_steps;
         t
     } else {
-        AnyTrainer::<E>::new(config.clone(), envs()?, device)?
+        let mut t = AnyTrainer::<E>::new(config.clone(), envs()?, device)?;
+        if let Some(im) = &config.imitation {
+            clone_teacher(&mut t, im, &env_config, out, backend, progress)?;
+            t.save(&checkpoint)?;
+        }
+        t
     };
     let pretty = ron::ser::PrettyConfig::default();
     std::fs::write(

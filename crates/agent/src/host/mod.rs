@@ -56,7 +56,7 @@ pub struct ShardData {
 }
 
 impl ShardData {
-    fn rows(&self) -> usize {
+    pub fn rows(&self) -> usize {
         self.steps * self.batch
     }
 }
@@ -169,6 +169,42 @@ impl HostNet {
         (mean, value)
     }
 
+    /// Forward, `loss` and backward of one shard: `loss` gets the shard's means and
+    /// values and writes the loss's gradients w.r.t. them; what it returns comes back
+    /// beside the parameters' gradient (log σ's left at zero: it is not a function of the
+    /// rows, so its gradient is the caller's).
+    pub fn backprop<R>(
+        &self,
+        p: &[f32],
+        s: &ShardData,
+        loss: impl FnOnce(&[f32], &[f32], &mut [f32], &mut [f32]) -> R,
+    ) -> (Vec<f32>, R) {
+        let a = self.act_dim();
+        let rows = s.rows();
+        let mut mean = vec![0.0f32; rows * a];
+        let mut value = vec![0.0f32; rows];
+        let mut grad = vec![0.0f32; p.len()];
+        let mut d_mean = vec![0.0f32; rows * a];
+        let mut d_value = vec![0.0f32; rows];
+        let out = match self {
+            HostNet::Mlp(n) => {
+                let cache = n.forward(p, &s.obs, rows, &mut mean, &mut value);
+                let out = loss(&mean, &value, &mut d_mean, &mut d_value);
+                n.backward(p, &s.obs, &cache, &d_mean, &d_value, &mut grad);
+                out
+            }
+            HostNet::Recurrent(n) => {
+                let cache = n.forward(
+                    p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
+                );
+                let out = loss(&mean, &value, &mut d_mean, &mut d_value);
+                n.backward(p, &s.obs, &s.starts, &cache, &d_mean, &d_value, &mut grad);
+                out
+            }
+        };
+        (grad, out)
+    }
+
     /// Forward, loss and backward of one shard: its gradient (log σ's entropy term
     /// excluded) and loss sums.
     fn shard_gradient(
@@ -180,19 +216,8 @@ impl HostNet {
         cfg: &PpoConfig,
     ) -> (Vec<f32>, LossSums) {
         let ls = self.log_std_range();
-        let a = ls.len();
-        let rows = s.rows();
-        let mut mean = vec![0.0f32; rows * a];
-        let mut value = vec![0.0f32; rows];
-        let mut grad = vec![0.0f32; p.len()];
-        let mut d_mean = vec![0.0f32; rows * a];
-        let mut d_value = vec![0.0f32; rows];
-        let mut d_log_std = vec![0.0f64; a];
-        let loss_of = |mean: &[f32],
-                       value: &[f32],
-                       d_mean: &mut [f32],
-                       d_value: &mut [f32],
-                       d_log_std: &mut [f64]| {
+        let mut d_log_std = vec![0.0f64; ls.len()];
+        let (mut grad, sums) = self.backprop(p, s, |mean, value, d_mean, d_value| {
             loss::shard_loss(
                 &LossInput {
                     mean,
@@ -208,25 +233,9 @@ impl HostNet {
                 cfg,
                 d_mean,
                 d_value,
-                d_log_std,
+                &mut d_log_std,
             )
-        };
-        let sums = match self {
-            HostNet::Mlp(n) => {
-                let cache = n.forward(p, &s.obs, rows, &mut mean, &mut value);
-                let sums = loss_of(&mean, &value, &mut d_mean, &mut d_value, &mut d_log_std);
-                n.backward(p, &s.obs, &cache, &d_mean, &d_value, &mut grad);
-                sums
-            }
-            HostNet::Recurrent(n) => {
-                let cache = n.forward(
-                    p, &s.obs, &s.starts, &s.h0, s.steps, s.batch, &mut mean, &mut value,
-                );
-                let sums = loss_of(&mean, &value, &mut d_mean, &mut d_value, &mut d_log_std);
-                n.backward(p, &s.obs, &s.starts, &cache, &d_mean, &d_value, &mut grad);
-                sums
-            }
-        };
+        });
         for (g, d) in grad[ls].iter_mut().zip(&d_log_std) {
             *g = *d as f32;
         }

@@ -1,0 +1,461 @@
+//! Behaviour cloning before PPO (issue 31): a policy's actor fitted to a teacher's
+//! commands on the teacher's own episodes, then handed to PPO as its starting point.
+//!
+//! Why: PPO from scratch, or from the go-to-waypoint prior, does not learn to give way
+//! to movers in doorways within 2–3M steps, while MPPI with predicted movers drives the
+//! same episodes at 93–99%. Cloning the planner first (Ross et al. 2011; the start of
+//! Rajeswaran et al. 2018's DAPG) puts PPO's exploration where the planner drives.
+//!
+//! This crate owns the demonstrations' format ([`Demonstrations`]), the cloning loss
+//! and its minibatch loop ([`clone_behaviour`]), and the config ([`ImitationConfig`]).
+//! It does not own the teacher: which planner demonstrates, and driving it through the
+//! harness to record its episodes, is the runner's (`omninav-lab`), which knows the
+//! planners; the agent only reads `teacher` as a name.
+//!
+//! The loss is the mean squared error between the Gaussian's mean and the teacher's
+//! command (normalised, clipped to the action box, less the action prior where the
+//! policy has one): the maximum-likelihood fit of the mean under a fixed σ. log σ and
+//! the critic are left as initialised; `critic_warmup` PPO updates then train the critic
+//! with the actor held, so the first policy-gradient steps do not act on an untrained
+//! value function.
+//!
+//! A recurrent policy is fitted on windows of `sequence_len` steps, each replayed from a
+//! zeroed state `burn_in` steps earlier with those steps outside the loss (Kapturowski
+//! et al. 2019's burn-in), so windows need no stored hidden state and stay independent.
+
+use crate::config::PpoConfig;
+use crate::host::{self, Adam, HostNet, ShardData};
+use crate::ppo::NumericalFault;
+use omninav_env::config::ConfigError;
+use rand::Rng;
+use rand::seq::SliceRandom;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Cloning a teacher before PPO. Not in the paper; off unless a config names it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImitationConfig {
+    /// The teacher, by the name `cargo xtask evaluate --planner` takes (`mppi`, `dwa`, …),
+    /// driven with its shipped parameters (`configs/baselines/<name>.ron`).
+    pub teacher: String,
+    /// Demonstration episodes, seeds `seed..seed + episodes` of the training environment.
+    pub episodes: usize,
+    pub seed: u64,
+    /// Keep only the teacher's successful episodes.
+    pub successes_only: bool,
+    /// Passes over the demonstrations.
+    pub epochs: usize,
+    /// Steps per window in the loss, and the steps replayed before each (recurrent only).
+    pub sequence_len: usize,
+    pub burn_in: usize,
+    /// Windows per minibatch.
+    pub minibatch_sequences: usize,
+    /// Adam's learning rate for the cloning (every parameter).
+    pub lr: f64,
+    /// PPO updates after the cloning in which the actor (the shared recurrent layer,
+    /// actor head and log σ) is held and only the critic learns.
+    pub critic_warmup: usize,
+}
+
+impl Default for ImitationConfig {
+    fn default() -> Self {
+        Self {
+            teacher: "mppi".into(),
+            episodes: 400,
+            seed: 1 << 20,
+            successes_only: true,
+            epochs: 20,
+            sequence_len: 64,
+            burn_in: 32,
+            minibatch_sequences: 32,
+            lr: 3e-4,
+            critic_warmup: 10,
+        }
+    }
+}
+
+impl ImitationConfig {
+    pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        let field = |f: &str| format!("imitation.{f}");
+        if self.teacher.trim().is_empty() {
+            return Err(ConfigError::invalid(
+                file,
+                field("teacher"),
+                "names no planner",
+            ));
+        }
+        for (name, v) in [
+            ("episodes", self.episodes),
+            ("sequence_len", self.sequence_len),
+            ("minibatch_sequences", self.minibatch_sequences),
+        ] {
+            if v == 0 {
+                return Err(ConfigError::invalid(
+                    file,
+                    field(name),
+                    "must be at least 1",
+                ));
+            }
+        }
+        if !(self.lr.is_finite() && self.lr > 0.0) {
+            return Err(ConfigError::invalid(
+                file,
+                field("lr"),
+                format!("must be positive and finite, got {}", self.lr),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One demonstrated episode: the observation the policy would have seen at each step
+/// and the teacher's command there (normalised by the speed limits, as an action).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Demonstration {
+    pub seed: u64,
+    pub success: bool,
+    pub observations: Vec<f32>,
+    pub actions: Vec<f32>,
+}
+
+/// A teacher's episodes, with the recipe that made them (the runner's words, compared
+/// as text so a changed teacher, environment or seed range is never mistaken for this).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Demonstrations {
+    pub recipe: String,
+    pub obs_dim: usize,
+    pub act_dim: usize,
+    pub episodes: Vec<Demonstration>,
+}
+
+impl Demonstrations {
+    pub fn steps(&self) -> usize {
+        self.episodes
+            .iter()
+            .map(|e| e.actions.len() / self.act_dim.max(1))
+            .sum()
+    }
+
+    const MAGIC: &'static [u8; 8] = b"OMNDEMO1";
+
+    /// Writes them exactly (raw little-endian `f32`), a few MB for a few hundred episodes.
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        let mut out = Vec::with_capacity(64 + 4 * self.steps() * (self.obs_dim + self.act_dim));
+        out.extend_from_slice(Self::MAGIC);
+        let u64s = |out: &mut Vec<u8>, v: u64| out.extend_from_slice(&v.to_le_bytes());
+        u64s(&mut out, self.recipe.len() as u64);
+        out.extend_from_slice(self.recipe.as_bytes());
+        u64s(&mut out, self.obs_dim as u64);
+        u64s(&mut out, self.act_dim as u64);
+        u64s(&mut out, self.episodes.len() as u64);
+        for e in &self.episodes {
+            u64s(&mut out, e.seed);
+            u64s(&mut out, e.success as u64);
+            u64s(&mut out, (e.actions.len() / self.act_dim.max(1)) as u64);
+            for x in e.observations.iter().chain(&e.actions) {
+                out.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        std::fs::write(path, out)
+    }
+
+    /// Reads a file written by [`Demonstrations::save`]; a truncated or foreign one is an
+    /// error.
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let bad = |what: &str| format!("{}: not omninav demonstrations: {what}", path.display());
+        if bytes.len() < 16 || &bytes[..8] != Self::MAGIC {
+            return Err(bad("wrong header"));
+        }
+        let mut r = Reader {
+            bytes: &bytes,
+            at: 8,
+        };
+        let truncated = || bad("truncated");
+        let recipe_len = r.u64().ok_or_else(truncated)? as usize;
+        let recipe = String::from_utf8(r.take(recipe_len).ok_or_else(truncated)?.to_vec())
+            .map_err(|_| bad("recipe is not UTF-8"))?;
+        let mut dims = [0usize; 3];
+        for x in &mut dims {
+            *x = r.u64().ok_or_else(truncated)? as usize;
+        }
+        let [obs_dim, act_dim, n] = dims;
+        let mut episodes = Vec::with_capacity(n.min(1 << 16));
+        for _ in 0..n {
+            let seed = r.u64().ok_or_else(truncated)?;
+            let success = r.u64().ok_or_else(truncated)? != 0;
+            let steps = r.u64().ok_or_else(truncated)? as usize;
+            let observations = r.f32s(steps * obs_dim).ok_or_else(truncated)?;
+            let actions = r.f32s(steps * act_dim).ok_or_else(truncated)?;
+            episodes.push(Demonstration {
+                seed,
+                success,
+                observations,
+                actions,
+            });
+        }
+        if r.at != bytes.len() {
+            return Err(bad("trailing bytes"));
+        }
+        Ok(Self {
+            recipe,
+            obs_dim,
+            act_dim,
+            episodes,
+        })
+    }
+}
+
+/// A cursor over a file's bytes.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
+        let s = self.bytes.get(self.at..self.at.checked_add(n)?)?;
+        self.at += n;
+        Some(s)
+    }
+
+    fn u64(&mut self) -> Option<u64> {
+        Some(u64::from_le_bytes(self.take(8)?.try_into().ok()?))
+    }
+
+    fn f32s(&mut self, n: usize) -> Option<Vec<f32>> {
+        let b = self.take(n.checked_mul(4)?)?;
+        Some(
+            b.chunks_exact(4)
+                .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
+                .collect(),
+        )
+    }
+}
+
+/// One pass over the demonstrations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CloneEpoch {
+    pub epoch: usize,
+    /// Mean squared error per action dimension over the epoch's windows (before each
+    /// minibatch's step).
+    pub mse: f32,
+    pub grad_norm: f32,
+}
+
+/// The cloning data: per episode the network's inputs (normalised observations) and
+/// targets (the outputs it must give: the teacher's action less any prior), row-major.
+pub struct CloneData<'a> {
+    pub observations: &'a [Vec<f32>],
+    pub targets: &'a [Vec<f32>],
+}
+
+/// One window: episode, first step in the loss, first step replayed.
+#[derive(Clone, Copy, Debug)]
+struct Window {
+    episode: usize,
+    start: usize,
+    from: usize,
+}
+
+/// Fits the actor's mean to `data.targets` by minibatch Adam on the training engine:
+/// `cfg.epochs` passes, windows shuffled by `rng`, each minibatch cut into `ppo.shards`
+/// pieces summed in order (so the result does not depend on the thread count). The
+/// gradient is clipped to `ppo.max_grad_norm`; Adam takes PPO's ε. On a fault the caller must discard `params`.
+pub fn clone_behaviour(
+    net: &HostNet,
+    params: &mut [f32],
+    data: &CloneData,
+    cfg: &ImitationConfig,
+    ppo: &PpoConfig,
+    rng: &mut impl Rng,
+    mut on_epoch: impl FnMut(&CloneEpoch),
+) -> Result<Vec<CloneEpoch>, NumericalFault> {
+    let (d, a) = (net.obs_dim(), net.act_dim());
+    let recurrent = net.hidden() > 0;
+    let burn = if recurrent { cfg.burn_in } else { 0 };
+    let len = if recurrent { cfg.sequence_len } else { 1 };
+    let mut windows = Vec::new();
+    for (e, t) in data.targets.iter().enumerate() {
+        let steps = t.len() / a;
+        for start in (0..steps).step_by(len) {
+            windows.push(Window {
+                episode: e,
+                start,
+                from: start.saturating_sub(burn),
+            });
+        }
+    }
+    let rows = if recurrent { len + burn } else { 1 };
+    let per_minibatch = if recurrent {
+        cfg.minibatch_sequences
+    } else {
+        cfg.minibatch_sequences * cfg.sequence_len
+    };
+    let mut adam = Adam::new(params.len(), ppo.adam_epsilon);
+    let critic_start = net.layout().critic_start;
+    let mut history = Vec::with_capacity(cfg.epochs);
+    let mut step = 0usize;
+    for epoch in 0..cfg.epochs {
+        windows.shuffle(rng);
+        let (mut sq, mut weight, mut norms, mut minibatches) = (0.0f64, 0.0f64, 0.0f64, 0usize);
+        for mb in windows.chunks(per_minibatch) {
+            let per = mb.len().div_ceil(ppo.shards.max(1)).max(1);
+            let pieces: Vec<(ShardData, Vec<f32>, Vec<f32>)> = mb
+                .chunks(per)
+                .map(|ws| gather(data, ws, rows, len, d, a, net.hidden()))
+                .collect();
+            let total: f64 = pieces
+                .iter()
+                .map(|p| p.2.iter().map(|w| *w as f64).sum::<f64>())
+                .sum();
+            if total == 0.0 {
+                continue;
+            }
+            let inv = (1.0 / total) as f32;
+            let parts: Vec<(Vec<f32>, f64)> = pieces
+                .par_iter()
+                .map(|(s, target, w)| {
+                    net.backprop(params, s, |mean, _value, d_mean, _d_value| {
+                        let mut sum = 0.0f64;
+                        for (r, &wr) in w.iter().enumerate() {
+                            for i in r * a..(r + 1) * a {
+                                let err = mean[i] - target[i];
+                                sum += (wr * err * err) as f64;
+                                d_mean[i] = 2.0 * wr * err * inv;
+                            }
+                        }
+                        sum
+                    })
+                })
+                .collect();
+            let mut parts = parts.into_iter();
+            let (mut grad, mut s) = parts.next().expect("a non-empty minibatch");
+            for (g, x) in parts {
+                for (a, b) in grad.iter_mut().zip(&g) {
+                    *a += b;
+                }
+                s += x;
+            }
+            step += 1;
+            if !s.is_finite() {
+                return Err(NumericalFault {
+                    quantity: "loss",
+                    value: s as f32,
+                    minibatch: step,
+                });
+            }
+            let norm = host::clip_global_norm(&mut grad, ppo.max_grad_norm);
+            if !norm.is_finite() {
+                return Err(NumericalFault {
+                    quantity: "gradient norm",
+                    value: norm,
+                    minibatch: step,
+                });
+            }
+            let lr = cfg.lr as f32;
+            adam.step(params, &grad, critic_start, lr, lr);
+            sq += s;
+            weight += total;
+            norms += norm as f64;
+            minibatches += 1;
+        }
+        let e = CloneEpoch {
+            epoch,
+            mse: (sq / weight.max(1.0) / a as f64) as f32,
+            grad_norm: (norms / minibatches.max(1) as f64) as f32,
+        };
+        on_epoch(&e);
+        history.push(e);
+    }
+    Ok(history)
+}
+
+/// The windows' rows time-major, each window replayed from `from` and in the loss from
+/// `start` for `len` steps (`row = t·batch + b`), their targets, and their weights
+/// (1 inside the loss; 0 in the burn-in and in the padding past an episode's end).
+fn gather(
+    data: &CloneData,
+    ws: &[Window],
+    rows: usize,
+    len: usize,
+    d: usize,
+    a: usize,
+    hidden: usize,
+) -> (ShardData, Vec<f32>, Vec<f32>) {
+    let b = ws.len();
+    let mut s = ShardData {
+        steps: rows,
+        batch: b,
+        obs: vec![0.0; rows * b * d],
+        starts: vec![1.0; rows * b],
+        h0: vec![0.0; b * hidden],
+        ..Default::default()
+    };
+    let mut target = vec![0.0f32; rows * b * a];
+    let mut weight = vec![0.0f32; rows * b];
+    for (j, w) in ws.iter().enumerate() {
+        let (obs, tgt) = (&data.observations[w.episode], &data.targets[w.episode]);
+        let steps = tgt.len() / a;
+        for t in 0..rows {
+            let k = w.from + t;
+            if k >= steps || k >= w.start + len {
+                break;
+            }
+            let r = t * b + j;
+            s.obs[r * d..(r + 1) * d].copy_from_slice(&obs[k * d..(k + 1) * d]);
+            s.starts[r] = if t == 0 { 1.0 } else { 0.0 };
+            target[r * a..(r + 1) * a].copy_from_slice(&tgt[k * a..(k + 1) * a]);
+            weight[r] = if k >= w.start { 1.0 } else { 0.0 };
+        }
+    }
+    (s, target, weight)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn demos() -> Demonstrations {
+        Demonstrations {
+            recipe: "teacher: test".into(),
+            obs_dim: 2,
+            act_dim: 3,
+            episodes: vec![
+                Demonstration {
+                    seed: 7,
+                    success: true,
+                    observations: vec![0.5, -1.0, 2.0, 3.0],
+                    actions: vec![0.1, 0.2, 0.3, -0.1, -0.2, -0.3],
+                },
+                Demonstration {
+                    seed: 9,
+                    success: false,
+                    observations: vec![],
+                    actions: vec![],
+                },
+            ],
+        }
+    }
+
+    #[test]
+    fn demonstrations_round_trip_and_refuse_a_cut_file() {
+        let dir = std::env::temp_dir().join(format!("omninav-demos-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("d.bin");
+        let d = demos();
+        d.save(&path).unwrap();
+        assert_eq!(Demonstrations::load(&path).unwrap(), d);
+        assert_eq!(d.steps(), 2);
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 3]).unwrap();
+        assert!(
+            Demonstrations::load(&path)
+                .unwrap_err()
+                .contains("truncated")
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -1,0 +1,185 @@
+//! A teacher's demonstrations for behaviour cloning (issue 31): the planner a training
+//! config names in `imitation.teacher`, driven through the one harness on seeded
+//! episodes of the training environment, with the observation the policy would have seen
+//! and the teacher's command recorded at every step.
+//!
+//! The teacher drives the episodes exactly as `evaluate` scores it (the same harness,
+//! the same seeds give the same records), so its demonstrations' success rate is its
+//! score on them. What the agent does with them is [`omninav_agent::imitation`]'s.
+
+use crate::planner::{Planner, records_csv};
+use crate::progress::Progress;
+use omninav_agent::Backend;
+use omninav_agent::imitation::{Demonstration, Demonstrations, ImitationConfig};
+use omninav_env::harness::{Controller, EpisodeBrief, EpisodeRecord, Percept, evaluate};
+use omninav_env::{ACTION_DIM, ObservationLayout, OmniWheelConfig};
+use omninav_kinematics::{BodyTwist, SpeedLimits};
+use std::path::Path;
+use std::sync::Mutex;
+
+/// A controller that drives as `inner` does and keeps what it saw and commanded.
+struct Recorder {
+    inner: Box<dyn Controller>,
+    limits: SpeedLimits,
+    episode: Demonstration,
+}
+
+impl Controller for Recorder {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+
+    fn reset(&mut self, brief: &EpisodeBrief) -> Result<(), String> {
+        self.episode = Demonstration {
+            seed: brief.seed,
+            ..Default::default()
+        };
+        self.inner.reset(brief)
+    }
+
+    fn act(&mut self, percept: &Percept) -> BodyTwist {
+        let cmd = self.inner.act(percept);
+        self.episode
+            .observations
+            .extend_from_slice(percept.observation);
+        // As the harness turns it into the environment's action, clipped to the box the
+        // policy's actions are scored in.
+        let l = self.limits;
+        self.episode.actions.extend(
+            [cmd.vx / l.linear, cmd.vy / l.linear, cmd.omega / l.angular].map(|a| {
+                if a.is_finite() {
+                    a.clamp(-1.0, 1.0)
+                } else {
+                    0.0
+                }
+            }),
+        );
+        cmd
+    }
+}
+
+/// What decides a set of demonstrations, as the text their file carries: a file made
+/// another way is never reused for this.
+pub fn recipe(teacher: &Planner, cfg: &ImitationConfig, env: &OmniWheelConfig) -> String {
+    serde_json::json!({
+        "teacher": teacher,
+        "episodes": cfg.episodes,
+        "seed": cfg.seed,
+        "successes_only": cfg.successes_only,
+        "env": env,
+        "scoring_version": omninav_env::harness::SCORING_VERSION,
+    })
+    .to_string()
+}
+
+/// The teacher's demonstrations on `cfg.episodes` seeded episodes of `env`, over `jobs`
+/// threads, with every episode's record (kept or not). Episodes are independent, so
+/// neither depends on `jobs`.
+pub fn demonstrate(
+    cfg: &ImitationConfig,
+    env: &OmniWheelConfig,
+    backend: Backend,
+    jobs: usize,
+    progress: &dyn Progress,
+) -> anyhow::Result<(Demonstrations, Vec<EpisodeRecord>)> {
+    let teacher = Planner::shipped(&cfg.teacher)?;
+    let seeds: Vec<u64> = (0..cfg.episodes as u64).map(|k| cfg.seed + k).collect();
+    let bar = progress.episodes(
+        &format!("{} demonstrating", teacher.name()),
+        seeds.len() as u64,
+    );
+    let jobs = jobs.clamp(1, seeds.len().max(1));
+    let wins = Mutex::new((0usize, 0usize));
+    type Done = (usize, EpisodeRecord, Demonstration);
+    let results: Vec<anyhow::Result<Vec<Done>>> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..jobs)
+            .map(|w| {
+                let (wins, bar, seeds, teacher) = (&wins, &bar, &seeds, &teacher);
+                s.spawn(move || -> anyhow::Result<Vec<Done>> {
+                    let mut rec = Recorder {
+                        inner: teacher.build(backend, env)?,
+                        limits: env.robot.limits,
+                        episode: Demonstration::default(),
+                    };
+                    let mut out = Vec::new();
+                    for (i, &seed) in seeds.iter().enumerate().skip(w).step_by(jobs) {
+                        let e = evaluate(&mut rec, env, &[seed], false)?;
+                        let r = e.records.into_iter().next().expect("one seed, one record");
+                        let mut demo = std::mem::take(&mut rec.episode);
+                        demo.success = r.success;
+                        let mut k = wins.lock().unwrap();
+                        k.0 += r.success as usize;
+                        k.1 += 1;
+                        bar.set_message(format!("success {:.1}%", 100.0 * k.0 as f64 / k.1 as f64));
+                        bar.inc(1);
+                        out.push((i, r, demo));
+                    }
+                    Ok(out)
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|h| h.join().expect("demonstration worker panicked"))
+            .collect()
+    });
+    bar.finish();
+    let mut done: Vec<Done> = Vec::with_capacity(seeds.len());
+    for r in results {
+        done.extend(r?);
+    }
+    done.sort_by_key(|d| d.0);
+    let records = done.iter().map(|d| d.1.clone()).collect();
+    let episodes = done
+        .into_iter()
+        .map(|d| d.2)
+        .filter(|d| d.success || !cfg.successes_only)
+        .collect();
+    Ok((
+        Demonstrations {
+            recipe: recipe(&teacher, cfg, env),
+            obs_dim: ObservationLayout::of(env).dim(),
+            act_dim: ACTION_DIM,
+            episodes,
+        },
+        records,
+    ))
+}
+
+/// The demonstrations for a run writing into `out`: `out/demonstrations.bin` when it
+/// holds this recipe's, else recorded afresh (and written there with the teacher's
+/// records, `demonstrations.csv`).
+pub fn demonstrations_for(
+    cfg: &ImitationConfig,
+    env: &OmniWheelConfig,
+    out: &Path,
+    backend: Backend,
+    progress: &dyn Progress,
+) -> anyhow::Result<Demonstrations> {
+    let path = out.join("demonstrations.bin");
+    let want = recipe(&Planner::shipped(&cfg.teacher)?, cfg, env);
+    if let Ok(d) = Demonstrations::load(&path)
+        && d.recipe == want
+    {
+        progress.note(&format!(
+            "reusing {} demonstrations ({} steps) in {}",
+            d.episodes.len(),
+            d.steps(),
+            path.display()
+        ));
+        return Ok(d);
+    }
+    let (demos, records) = demonstrate(cfg, env, backend, crate::default_jobs(), progress)?;
+    std::fs::write(out.join("demonstrations.csv"), records_csv(&records, &[]))?;
+    demos.save(&path)?;
+    let wins = records.iter().filter(|r| r.success).count();
+    progress.note(&format!(
+        "{}: {wins} of {} episodes succeeded; kept {} ({} steps) in {}",
+        cfg.teacher,
+        records.len(),
+        demos.episodes.len(),
+        demos.steps(),
+        path.display()
+    ));
+    Ok(demos)
+}

@@ -1,0 +1,130 @@
+//! Behaviour cloning (issue 31): a teacher's demonstrations are what it saw and did in
+//! the harness's episodes, and a policy fitted to them drives as the teacher does.
+
+use omninav_agent::imitation::ImitationConfig;
+use omninav_agent::{
+    Backend, GruActorCritic, PolicyConfig, PolicyController, PolicyKind, TrainConfig, Trainer,
+};
+use omninav_env::harness::evaluate;
+use omninav_env::{Env, OmniWheel, OmniWheelConfig};
+use omninav_lab::Quiet;
+use omninav_lab::imitation::demonstrate;
+
+fn env_config() -> OmniWheelConfig {
+    let mut cfg = OmniWheelConfig::load(&omninav_lab::configs_dir().join("env/easy.ron")).unwrap();
+    cfg.episode.max_steps = 300;
+    cfg
+}
+
+fn imitation(episodes: usize) -> ImitationConfig {
+    ImitationConfig {
+        teacher: "go-to-goal".into(),
+        episodes,
+        seed: 70_000,
+        epochs: 40,
+        sequence_len: 16,
+        burn_in: 8,
+        minibatch_sequences: 16,
+        lr: 3e-3,
+        ..Default::default()
+    }
+}
+
+fn trainer(im: ImitationConfig) -> Trainer<GruActorCritic, OmniWheel> {
+    let mut cfg = TrainConfig {
+        policy: PolicyConfig {
+            kind: PolicyKind::Gru,
+            gru_hidden: 32,
+            initial_log_std: -1.6,
+            ..Default::default()
+        },
+        seed: 5,
+        imitation: Some(im),
+        ..Default::default()
+    };
+    cfg.ppo.num_envs = 2;
+    cfg.ppo.normalize_observations = true;
+    let envs = (0..2)
+        .map(|_| OmniWheel::new(env_config()).unwrap())
+        .collect();
+    Trainer::new(cfg, envs, Backend::default().device()).unwrap()
+}
+
+fn success(ctl: &mut PolicyController<GruActorCritic>) -> f64 {
+    let seeds: Vec<u64> = (0..20).map(|k| 90_000 + k).collect();
+    evaluate(ctl, &env_config(), &seeds, false)
+        .unwrap()
+        .summary
+        .success_rate
+        .mean
+}
+
+#[test]
+fn demonstrations_hold_the_observations_and_commands_of_the_teachers_episodes() {
+    let im = imitation(4);
+    let env = env_config();
+    let (demos, records) = demonstrate(&im, &env, Backend::default(), 2, &Quiet).unwrap();
+    let (one, _) = demonstrate(&im, &env, Backend::default(), 1, &Quiet).unwrap();
+    assert_eq!(demos, one, "demonstrations depend on the number of workers");
+    assert_eq!(records.len(), 4);
+    let mut e = OmniWheel::new(env.clone()).unwrap();
+    for (d, r) in demos.episodes.iter().zip(&records) {
+        assert_eq!(d.seed, r.seed);
+        assert!(d.success && r.success, "go-to-goal finishes the open map");
+        assert_eq!(d.actions.len(), 3 * r.steps as usize);
+        assert_eq!(d.observations.len(), demos.obs_dim * r.steps as usize);
+        // Replaying the recorded commands gives the recorded observations.
+        let (obs, _) = e.reset(Some(d.seed)).unwrap();
+        assert_eq!(&d.observations[..demos.obs_dim], &obs[..]);
+        for t in 0..r.steps as usize - 1 {
+            let s = e.step(&d.actions[3 * t..3 * t + 3]).unwrap();
+            let next = &d.observations[(t + 1) * demos.obs_dim..(t + 2) * demos.obs_dim];
+            assert_eq!(&s.observation[..], next, "step {t} of seed {}", d.seed);
+        }
+        // Go-to-goal drives at full speed: its commands fill the action box's edge.
+        let first = &d.actions[..3];
+        assert!((first[0].hypot(first[1]) - 1.0).abs() < 1e-3, "{first:?}");
+    }
+}
+
+#[test]
+fn a_cloned_policy_drives_as_its_teacher_and_an_untrained_one_does_not() {
+    let im = imitation(24);
+    let (demos, records) = demonstrate(&im, &env_config(), Backend::default(), 2, &Quiet).unwrap();
+    assert!(records.iter().all(|r| r.success));
+    let mut t = trainer(im.clone());
+    let before = success(&mut t.controller());
+    let history = t.imitate(&demos, |_| {}).unwrap();
+    let after = success(&mut t.controller());
+    let (first, last) = (history[0].mse, history.last().unwrap().mse);
+    eprintln!("success {before:.2} -> {after:.2}; mse {first:.4} -> {last:.4}");
+    assert_eq!(history.len(), im.epochs);
+    assert!(last < 0.25 * first, "mse {first} -> {last}");
+    assert!(
+        before <= 0.2,
+        "the untrained policy already drives: {before}"
+    );
+    assert!(
+        after >= 0.9,
+        "the clone finishes {after} of the teacher's 1.0"
+    );
+
+    // The same run again gives the same network, bit for bit.
+    let mut again = trainer(im);
+    again.imitate(&demos, |_| {}).unwrap();
+    let p = |t: &Trainer<GruActorCritic, OmniWheel>| {
+        use omninav_agent::ActorCritic;
+        t.model().host_params()
+    };
+    assert_eq!(p(&t), p(&again));
+}
+
+#[test]
+fn demonstrations_of_another_environment_are_refused() {
+    let mut env = env_config();
+    env.lidar.sectors = 12;
+    let im = imitation(1);
+    let (demos, _) = demonstrate(&im, &env, Backend::default(), 1, &Quiet).unwrap();
+    let err = trainer(im).imitate(&demos, |_| {}).unwrap_err().to_string();
+    assert!(err.contains("observations"), "{err}");
+}
