@@ -147,9 +147,10 @@ where
     pub fn imitate(
         &mut self,
         demos: &crate::imitation::Demonstrations,
+        epochs: usize,
         on_epoch: impl FnMut(&crate::imitation::CloneEpoch),
     ) -> Result<Vec<crate::imitation::CloneEpoch>, TrainError> {
-        each!(self, t => t.imitate(demos, on_epoch))
+        each!(self, t => t.imitate(demos, epochs, on_epoch))
     }
 
     /// The current policy as a controller ([`Trainer::controller`]).

@@ -54,6 +54,13 @@ pub struct ImitationConfig {
     pub minibatch_sequences: usize,
     /// Adam's learning rate for the cloning (every parameter).
     pub lr: f64,
+    /// DAgger rounds after the first cloning (Ross et al. 2011): the clone drives
+    /// `dagger_episodes` new episodes (seeds after the demonstrations'), the teacher labels
+    /// every step it sees, and the clone is fitted again for `dagger_epochs` on everything
+    /// gathered so far. 0 (the default): plain behaviour cloning.
+    pub dagger_rounds: usize,
+    pub dagger_episodes: usize,
+    pub dagger_epochs: usize,
     /// PPO updates after the cloning in which the actor (the shared recurrent layer,
     /// actor head and log σ) is held and only the critic learns.
     pub critic_warmup: usize,
@@ -71,12 +78,22 @@ impl Default for ImitationConfig {
             burn_in: 32,
             minibatch_sequences: 32,
             lr: 3e-4,
+            dagger_rounds: 0,
+            dagger_episodes: 200,
+            dagger_epochs: 10,
             critic_warmup: 10,
         }
     }
 }
 
 impl ImitationConfig {
+    /// The seeds of DAgger round `round` (from 0), after the demonstrations' and the
+    /// earlier rounds'.
+    pub fn dagger_seeds(&self, round: usize) -> std::ops::Range<u64> {
+        let first = self.seed + (self.episodes + round * self.dagger_episodes) as u64;
+        first..first + self.dagger_episodes as u64
+    }
+
     pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         let field = |f: &str| format!("imitation.{f}");
         if self.teacher.trim().is_empty() {
@@ -90,6 +107,7 @@ impl ImitationConfig {
             ("episodes", self.episodes),
             ("sequence_len", self.sequence_len),
             ("minibatch_sequences", self.minibatch_sequences),
+            ("dagger_episodes", self.dagger_episodes),
         ] {
             if v == 0 {
                 return Err(ConfigError::invalid(

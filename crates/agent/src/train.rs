@@ -75,6 +75,10 @@ pub struct Trainer<P: BuildPolicy, E: Env + Snapshot + Send> {
     updates: usize,
     episodes: u64,
     device: Device,
+    /// The demonstrations' episodes (by seed) the normaliser has seen, and the cloning
+    /// passes run: both only before the first update, never saved.
+    imitated: std::collections::BTreeSet<u64>,
+    imitations: usize,
 }
 
 impl<P, E> Trainer<P, E>
@@ -113,6 +117,8 @@ where
             envs,
             device,
             config,
+            imitated: Default::default(),
+            imitations: 0,
         })
     }
 
@@ -311,19 +317,22 @@ where
         }
     }
 
-    /// Fits the actor to `demos` ([`crate::imitation`]): the observation normaliser
-    /// first takes the demonstrations' statistics (when it normalises), then the mean is
-    /// fitted to the teacher's commands less the action prior. Run once, before the first
-    /// update; PPO's own optimiser and generator are left as a fresh run has them.
+    /// Fits the actor to `demos` for `epochs` passes ([`crate::imitation`]): the
+    /// observation normaliser first takes the statistics of the episodes it has not seen
+    /// yet (when it normalises), then the mean is fitted to the teacher's commands less the
+    /// action prior. Runs before the first update, once per DAgger round; PPO's own
+    /// optimiser and generator are left as a fresh run has them.
     pub fn imitate(
         &mut self,
         demos: &Demonstrations,
+        epochs: usize,
         on_epoch: impl FnMut(&CloneEpoch),
     ) -> Result<Vec<CloneEpoch>, TrainError> {
-        let cfg =
+        let mut cfg =
             self.config.imitation.clone().ok_or_else(|| {
                 TrainError::Imitation("the config has no imitation section".into())
             })?;
+        cfg.epochs = epochs;
         let (d, a) = (self.envs.observation_dim(), self.envs.action_dim());
         if demos.obs_dim != d || demos.act_dim != a {
             return Err(TrainError::Imitation(format!(
@@ -338,7 +347,9 @@ where
             ));
         }
         for e in &demos.episodes {
-            self.obs_norm.update(&e.observations);
+            if self.imitated.insert(e.seed) {
+                self.obs_norm.update(&e.observations);
+            }
         }
         let prior = self.config.policy.prior;
         let (observations, targets): (Vec<Vec<f32>>, Vec<Vec<f32>>) = demos
@@ -357,8 +368,12 @@ where
                 (obs, target)
             })
             .unzip();
-        let mut rng =
-            ChaCha8Rng::seed_from_u64(omninav_env::derive_seed(self.config.seed, IMITATION_STREAM));
+        // A stream per call, so each DAgger round shuffles afresh.
+        let mut rng = ChaCha8Rng::seed_from_u64(omninav_env::derive_seed(
+            self.config.seed,
+            IMITATION_STREAM + self.imitations as u64,
+        ));
+        self.imitations += 1;
         let mut params = self.params.clone();
         let history = crate::imitation::clone_behaviour(
             &self.net,

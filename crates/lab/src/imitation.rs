@@ -17,16 +17,18 @@ use omninav_kinematics::{BodyTwist, SpeedLimits};
 use std::path::Path;
 use std::sync::Mutex;
 
-/// A controller that drives as `inner` does and keeps what it saw and commanded.
+/// A controller that drives as `driver` does, or as the teacher where there is none, and
+/// keeps what it saw and what the teacher commanded.
 struct Recorder {
-    inner: Box<dyn Controller>,
+    teacher: Box<dyn Controller>,
+    driver: Option<Box<dyn Controller>>,
     limits: SpeedLimits,
     episode: Demonstration,
 }
 
 impl Controller for Recorder {
     fn name(&self) -> String {
-        self.inner.name()
+        self.driver.as_ref().unwrap_or(&self.teacher).name()
     }
 
     fn reset(&mut self, brief: &EpisodeBrief) -> Result<(), String> {
@@ -34,11 +36,14 @@ impl Controller for Recorder {
             seed: brief.seed,
             ..Default::default()
         };
-        self.inner.reset(brief)
+        if let Some(d) = &mut self.driver {
+            d.reset(brief)?;
+        }
+        self.teacher.reset(brief)
     }
 
     fn act(&mut self, percept: &Percept) -> BodyTwist {
-        let cmd = self.inner.act(percept);
+        let cmd = self.teacher.act(percept);
         self.episode
             .observations
             .extend_from_slice(percept.observation);
@@ -54,7 +59,10 @@ impl Controller for Recorder {
                 }
             }),
         );
-        cmd
+        match &mut self.driver {
+            Some(d) => d.act(percept),
+            None => cmd,
+        }
     }
 }
 
@@ -84,20 +92,66 @@ pub fn demonstrate(
 ) -> anyhow::Result<(Demonstrations, Vec<EpisodeRecord>)> {
     let teacher = Planner::shipped(&cfg.teacher)?;
     let seeds: Vec<u64> = (0..cfg.episodes as u64).map(|k| cfg.seed + k).collect();
-    let bar = progress.episodes(
-        &format!("{} demonstrating", teacher.name()),
-        seeds.len() as u64,
-    );
+    let (mut demos, records) = record(&teacher, None, env, &seeds, backend, jobs, progress)?;
+    demos.recipe = recipe(&teacher, cfg, env);
+    if cfg.successes_only {
+        demos.episodes.retain(|d| d.success);
+    }
+    Ok((demos, records))
+}
+
+/// DAgger round `round`: `student` drives the round's episodes
+/// ([`ImitationConfig::dagger_seeds`]) and the teacher labels every step; every episode
+/// is kept, and its record is the student's.
+pub fn dagger_round(
+    cfg: &ImitationConfig,
+    env: &OmniWheelConfig,
+    student: &Planner,
+    round: usize,
+    backend: Backend,
+    jobs: usize,
+    progress: &dyn Progress,
+) -> anyhow::Result<(Demonstrations, Vec<EpisodeRecord>)> {
+    let teacher = Planner::shipped(&cfg.teacher)?;
+    let seeds: Vec<u64> = cfg.dagger_seeds(round).collect();
+    record(
+        &teacher,
+        Some(student),
+        env,
+        &seeds,
+        backend,
+        jobs,
+        progress,
+    )
+}
+
+/// One episode per seed of `env` driven by `driver` (or the teacher), the teacher's
+/// command recorded at every step, spread over `jobs` threads; in seed order.
+fn record(
+    teacher: &Planner,
+    driver: Option<&Planner>,
+    env: &OmniWheelConfig,
+    seeds: &[u64],
+    backend: Backend,
+    jobs: usize,
+    progress: &dyn Progress,
+) -> anyhow::Result<(Demonstrations, Vec<EpisodeRecord>)> {
+    let label = match driver {
+        Some(d) => format!("{} driving, {} labelling", d.name(), teacher.name()),
+        None => format!("{} demonstrating", teacher.name()),
+    };
+    let bar = progress.episodes(&label, seeds.len() as u64);
     let jobs = jobs.clamp(1, seeds.len().max(1));
     let wins = Mutex::new((0usize, 0usize));
     type Done = (usize, EpisodeRecord, Demonstration);
     let results: Vec<anyhow::Result<Vec<Done>>> = std::thread::scope(|s| {
         let workers: Vec<_> = (0..jobs)
             .map(|w| {
-                let (wins, bar, seeds, teacher) = (&wins, &bar, &seeds, &teacher);
+                let (wins, bar) = (&wins, &bar);
                 s.spawn(move || -> anyhow::Result<Vec<Done>> {
                     let mut rec = Recorder {
-                        inner: teacher.build(backend, env)?,
+                        teacher: teacher.build(backend, env)?,
+                        driver: driver.map(|d| d.build(backend, env)).transpose()?,
                         limits: env.robot.limits,
                         episode: Demonstration::default(),
                     };
@@ -130,17 +184,12 @@ pub fn demonstrate(
     }
     done.sort_by_key(|d| d.0);
     let records = done.iter().map(|d| d.1.clone()).collect();
-    let episodes = done
-        .into_iter()
-        .map(|d| d.2)
-        .filter(|d| d.success || !cfg.successes_only)
-        .collect();
     Ok((
         Demonstrations {
-            recipe: recipe(&teacher, cfg, env),
+            recipe: String::new(),
             obs_dim: ObservationLayout::of(env).dim(),
             act_dim: ACTION_DIM,
-            episodes,
+            episodes: done.into_iter().map(|d| d.2).collect(),
         },
         records,
     ))

@@ -3,10 +3,13 @@
 //! with progress reported as it goes. `cargo xtask train` and the experiments' policies
 //! both train through [`train`].
 
+use crate::planner::{Planner, PolicyRef, records_csv};
 use crate::progress::Progress;
 use anyhow::Context;
 use omninav_agent::checkpoint;
-use omninav_agent::{AnyTrainer, Backend, ImitationConfig, TrainConfig, UpdateMetrics};
+use omninav_agent::{
+    AnyTrainer, Backend, Demonstrations, ImitationConfig, TrainConfig, UpdateMetrics,
+};
 use omninav_env::{Env, EnvError, FrameStack, OmniWheel, OmniWheelConfig, Snapshot, StepInfo};
 use std::io::Write;
 use std::path::Path;
@@ -55,24 +58,62 @@ where
         "the teacher {:?} left no demonstrations to clone",
         im.teacher
     );
-    let bar = progress.updates(im.epochs as u64);
-    progress.note(&format!(
-        "cloning {} for {} epochs on {} steps",
-        im.teacher,
-        im.epochs,
-        demos.steps()
-    ));
+    let mut history = Vec::new();
+    let mut pass = |trainer: &mut AnyTrainer<E>,
+                    demos: &Demonstrations,
+                    epochs: usize,
+                    round: usize|
+     -> anyhow::Result<()> {
+        let bar = progress.updates(epochs as u64);
+        progress.note(&format!(
+            "cloning {} for {epochs} epochs on {} steps",
+            im.teacher,
+            demos.steps()
+        ));
+        for e in trainer.imitate(demos, epochs, |e| {
+            bar.set_message(format!("mse {:.4}", e.mse));
+            bar.inc(1);
+        })? {
+            history.push((round, e));
+        }
+        bar.finish();
+        Ok(())
+    };
+    let mut demos = demos;
+    pass(trainer, &demos, im.epochs, 0)?;
+    let checkpoint = out.join("checkpoint");
+    for round in 0..im.dagger_rounds {
+        // The clone so far drives, as a policy on disk like any other.
+        trainer.save(&checkpoint)?;
+        let student = Planner::Policy(PolicyRef::open(&checkpoint, Some("clone"))?);
+        let (more, records) = crate::imitation::dagger_round(
+            im,
+            env_config,
+            &student,
+            round,
+            backend,
+            crate::default_jobs(),
+            progress,
+        )?;
+        let wins = records.iter().filter(|r| r.success).count();
+        progress.note(&format!(
+            "DAgger round {}: the clone finished {wins} of {} episodes",
+            round + 1,
+            records.len()
+        ));
+        std::fs::write(
+            out.join(format!("dagger-{}.csv", round + 1)),
+            records_csv(&records, &[]),
+        )?;
+        demos.episodes.extend(more.episodes);
+        pass(trainer, &demos, im.dagger_epochs, round + 1)?;
+    }
     let path = out.join("imitation.csv");
     let mut csv = std::fs::File::create(&path)?;
-    writeln!(csv, "epoch,mse,grad_norm")?;
-    let history = trainer.imitate(&demos, |e| {
-        bar.set_message(format!("mse {:.4}", e.mse));
-        bar.inc(1);
-    })?;
-    for e in &history {
-        writeln!(csv, "{},{:.6},{:.4}", e.epoch, e.mse, e.grad_norm)?;
+    writeln!(csv, "round,epoch,mse,grad_norm")?;
+    for (round, e) in &history {
+        writeln!(csv, "{round},{},{:.6},{:.4}", e.epoch, e.mse, e.grad_norm)?;
     }
-    bar.finish();
     progress.note(&format!("cloning:    {}", path.display()));
     Ok(())
 }
@@ -123,6 +164,12 @@ where
         && checkpoint::checkpoint_to_read(&checkpoint)
             .join(checkpoint::STATE_FILE)
             .exists();
+    // Before the trainer: a clone driving DAgger's episodes is opened from the checkpoint
+    // with the env.ron beside it, as any policy.
+    std::fs::write(
+        out.join("env.ron"),
+        ron::ser::to_string_pretty(&env_config, ron::ser::PrettyConfig::default())?,
+    )?;
     let mut trainer = if resuming {
         let mut t = AnyTrainer::<E>::resume(&checkpoint, envs()?, device)?;
         t.config_mut().total_steps = config.total_steps;
@@ -139,10 +186,6 @@ where
     std::fs::write(
         out.join("config.ron"),
         ron::ser::to_string_pretty(trainer.config(), pretty)?,
-    )?;
-    std::fs::write(
-        out.join("env.ron"),
-        ron::ser::to_string_pretty(&env_config, ron::ser::PrettyConfig::default())?,
     )?;
 
     let metrics_path = out.join("metrics.csv");

@@ -94,7 +94,7 @@ fn a_cloned_policy_drives_as_its_teacher_and_an_untrained_one_does_not() {
     assert!(records.iter().all(|r| r.success));
     let mut t = trainer(im.clone());
     let before = success(&mut t.controller());
-    let history = t.imitate(&demos, |_| {}).unwrap();
+    let history = t.imitate(&demos, 40, |_| {}).unwrap();
     let after = success(&mut t.controller());
     let (first, last) = (history[0].mse, history.last().unwrap().mse);
     eprintln!("success {before:.2} -> {after:.2}; mse {first:.4} -> {last:.4}");
@@ -111,7 +111,7 @@ fn a_cloned_policy_drives_as_its_teacher_and_an_untrained_one_does_not() {
 
     // The same run again gives the same network, bit for bit.
     let mut again = trainer(im);
-    again.imitate(&demos, |_| {}).unwrap();
+    again.imitate(&demos, 40, |_| {}).unwrap();
     let p = |t: &Trainer<GruActorCritic, OmniWheel>| {
         use omninav_agent::ActorCritic;
         t.model().host_params()
@@ -125,6 +125,65 @@ fn demonstrations_of_another_environment_are_refused() {
     env.lidar.sectors = 12;
     let im = imitation(1);
     let (demos, _) = demonstrate(&im, &env, Backend::default(), 1, &Quiet).unwrap();
-    let err = trainer(im).imitate(&demos, |_| {}).unwrap_err().to_string();
+    let err = trainer(im)
+        .imitate(&demos, 40, |_| {})
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("observations"), "{err}");
+}
+
+/// The whole path a training config takes: demonstrations, the clone, a DAgger round in
+/// which the clone drives and the teacher labels, and the checkpoint PPO would start from
+/// (`--steps 0`: the clone alone), which scores as a policy on disk.
+#[test]
+fn a_training_run_with_dagger_writes_its_rounds_and_a_clone_that_drives() {
+    let out = tempfile::tempdir().unwrap();
+    let mut cfg = TrainConfig {
+        policy: PolicyConfig {
+            kind: PolicyKind::Gru,
+            gru_hidden: 32,
+            initial_log_std: -1.6,
+            ..Default::default()
+        },
+        seed: 5,
+        total_steps: 0,
+        imitation: Some(ImitationConfig {
+            dagger_rounds: 1,
+            dagger_episodes: 6,
+            dagger_epochs: 10,
+            ..imitation(12)
+        }),
+        ..Default::default()
+    };
+    cfg.ppo.num_envs = 2;
+    omninav_lab::train::train(
+        cfg,
+        env_config(),
+        out.path(),
+        Backend::default(),
+        false,
+        &Quiet,
+    )
+    .unwrap();
+    let csv = std::fs::read_to_string(out.path().join("imitation.csv")).unwrap();
+    let rounds: Vec<&str> = csv.lines().skip(1).map(|l| &l[..2]).collect();
+    assert_eq!(rounds.iter().filter(|r| **r == "0,").count(), 40);
+    assert_eq!(rounds.iter().filter(|r| **r == "1,").count(), 10);
+    let dagger = std::fs::read_to_string(out.path().join("dagger-1.csv")).unwrap();
+    assert_eq!(dagger.lines().count(), 1 + 6);
+    assert!(out.path().join("demonstrations.bin").exists());
+
+    let clone = omninav_lab::PolicyRef::open(&out.path().join("checkpoint"), None).unwrap();
+    let seeds: Vec<u64> = (0..20).map(|k| 90_000 + k).collect();
+    let records = omninav_lab::planner::run_episodes(
+        &omninav_lab::Planner::Policy(clone),
+        &env_config(),
+        &seeds,
+        Backend::default(),
+        2,
+        &Quiet,
+    )
+    .unwrap();
+    let wins = records.iter().filter(|r| r.success).count();
+    assert!(wins >= 18, "the clone finished {wins} of 20");
 }
