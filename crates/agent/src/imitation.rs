@@ -19,9 +19,15 @@
 //! with the actor held, so the first policy-gradient steps do not act on an untrained
 //! value function.
 //!
-//! A recurrent policy is fitted on windows of `sequence_len` steps, each replayed from a
-//! zeroed state `burn_in` steps earlier with those steps outside the loss (Kapturowski
-//! et al. 2019's burn-in), so windows need no stored hidden state and stay independent.
+//! A recurrent policy is fitted on windows of `sequence_len` steps, each started from the
+//! state the network reaches over its episode so far (recomputed at every epoch's start,
+//! as PPO replays a rollout from the states it was collected with). Windows that each
+//! started from a zeroed state instead (with `burn_in` steps replayed outside the loss,
+//! Kapturowski et al. 2019) fitted MPPI to a per-dimension error of 0.015 on the windows,
+//! and the clone, run whole from each episode's start as a controller runs it, drove
+//! fast and aimlessly (0 of 50 Table 6 episodes): the layer had never been trained past
+//! `sequence_len + burn_in` steps of context. `burn_in` remains, for replaying a few steps
+//! before each window's loss.
 
 use crate::config::PpoConfig;
 use crate::host::{self, Adam, HostNet, ShardData};
@@ -47,7 +53,8 @@ pub struct ImitationConfig {
     pub successes_only: bool,
     /// Passes over the demonstrations.
     pub epochs: usize,
-    /// Steps per window in the loss, and the steps replayed before each (recurrent only).
+    /// Steps per window in the loss, and the steps replayed before each from the stored
+    /// state (recurrent only).
     pub sequence_len: usize,
     pub burn_in: usize,
     /// Windows per minibatch.
@@ -75,7 +82,7 @@ impl Default for ImitationConfig {
             successes_only: true,
             epochs: 20,
             sequence_len: 64,
-            burn_in: 32,
+            burn_in: 0,
             minibatch_sequences: 32,
             lr: 3e-4,
             dagger_rounds: 0,
@@ -260,7 +267,46 @@ pub struct CloneEpoch {
     /// Mean squared error per action dimension over the epoch's windows (before each
     /// minibatch's step).
     pub mse: f32,
+    /// The same error after the epoch with each of the first [`REPLAYED`] episodes run
+    /// whole from its start, as a controller runs it (no windows, no burn-in).
+    pub replay_mse: f32,
     pub grad_norm: f32,
+}
+
+/// Episodes [`CloneEpoch::replay_mse`] is measured on.
+pub const REPLAYED: usize = 32;
+
+/// Mean squared error per action dimension of the first [`REPLAYED`] episodes, each
+/// run whole from a zeroed state.
+fn replay_mse(net: &HostNet, params: &[f32], data: &CloneData) -> f32 {
+    let (d, a) = (net.obs_dim(), net.act_dim());
+    let parts: Vec<(f64, usize)> = (0..data.targets.len().min(REPLAYED))
+        .into_par_iter()
+        .map(|e| {
+            let steps = data.targets[e].len() / a;
+            let mut starts = vec![0.0f32; steps];
+            if let Some(s) = starts.first_mut() {
+                *s = 1.0;
+            }
+            let s = ShardData {
+                steps,
+                batch: 1,
+                obs: data.observations[e][..steps * d].to_vec(),
+                starts,
+                h0: vec![0.0; net.hidden()],
+                ..Default::default()
+            };
+            let (mean, _) = net.evaluate(params, &s);
+            let sq: f64 = mean
+                .iter()
+                .zip(&data.targets[e])
+                .map(|(m, t)| ((m - t) as f64).powi(2))
+                .sum();
+            (sq, steps * a)
+        })
+        .collect();
+    let (sq, n) = parts.iter().fold((0.0, 0), |(s, n), (x, k)| (s + x, n + k));
+    (sq / n.max(1) as f64) as f32
 }
 
 /// The cloning data: per episode the network's inputs (normalised observations) and
@@ -317,13 +363,19 @@ pub fn clone_behaviour(
     let mut history = Vec::with_capacity(cfg.epochs);
     let mut step = 0usize;
     for epoch in 0..cfg.epochs {
-        windows.shuffle(rng);
+        // Each window starts from the state the network reaches from its episode's start
+        // (with the parameters the epoch starts with, as PPO replays its rollouts from the
+        // states they were collected with), so the recurrent layer learns over whole
+        // episodes' contexts, not only the window's.
+        let h0 = stored_states(net, params, data, &windows);
+        let mut order: Vec<usize> = (0..windows.len()).collect();
+        order.shuffle(rng);
         let (mut sq, mut weight, mut norms, mut minibatches) = (0.0f64, 0.0f64, 0.0f64, 0usize);
-        for mb in windows.chunks(per_minibatch) {
+        for mb in order.chunks(per_minibatch) {
             let per = mb.len().div_ceil(ppo.shards.max(1)).max(1);
             let pieces: Vec<(ShardData, Vec<f32>, Vec<f32>)> = mb
                 .chunks(per)
-                .map(|ws| gather(data, ws, rows, len, d, a, net.hidden()))
+                .map(|ws| gather(data, &windows, ws, &h0, rows, len, d, a, net.hidden()))
                 .collect();
             let total: f64 = pieces
                 .iter()
@@ -383,6 +435,7 @@ pub fn clone_behaviour(
         let e = CloneEpoch {
             epoch,
             mse: (sq / weight.max(1.0) / a as f64) as f32,
+            replay_mse: replay_mse(net, params, data),
             grad_norm: (norms / minibatches.max(1) as f64) as f32,
         };
         on_epoch(&e);
@@ -391,12 +444,42 @@ pub fn clone_behaviour(
     Ok(history)
 }
 
-/// The windows' rows time-major, each window replayed from `from` and in the loss from
-/// `start` for `len` steps (`row = t·batch + b`), their targets, and their weights
+/// The states windows `ws` replay from: per window, the network's state entering step
+/// `from` of its episode (empty for a feed-forward network).
+fn stored_states(net: &HostNet, params: &[f32], data: &CloneData, windows: &[Window]) -> Vec<f32> {
+    let HostNet::Recurrent(rnn) = net else {
+        return Vec::new();
+    };
+    let (d, a, h) = (net.obs_dim(), net.act_dim(), net.hidden());
+    let per_episode: Vec<Vec<f32>> = (0..data.targets.len())
+        .into_par_iter()
+        .map(|e| {
+            let steps = data.targets[e].len() / a;
+            let mut starts = vec![0.0f32; steps];
+            if let Some(s) = starts.first_mut() {
+                *s = 1.0;
+            }
+            let obs = &data.observations[e][..steps * d];
+            rnn.states(params, obs, &starts, &vec![0.0; h], steps, 1, a)
+        })
+        .collect();
+    let mut out = Vec::with_capacity(windows.len() * h);
+    for w in windows {
+        out.extend_from_slice(&per_episode[w.episode][w.from * h..(w.from + 1) * h]);
+    }
+    out
+}
+
+/// The windows `ws` (indices into `windows`) as rows time-major, each window replayed
+/// from `from` (from its stored state `h0`, or a zeroed one at its episode's start) and in
+/// the loss from `start` for `len` steps (`row = t·batch + b`), their targets, and their weights
 /// (1 inside the loss; 0 in the burn-in and in the padding past an episode's end).
+#[allow(clippy::too_many_arguments)]
 fn gather(
     data: &CloneData,
-    ws: &[Window],
+    windows: &[Window],
+    ws: &[usize],
+    h0: &[f32],
     rows: usize,
     len: usize,
     d: usize,
@@ -412,9 +495,14 @@ fn gather(
         h0: vec![0.0; b * hidden],
         ..Default::default()
     };
+    if hidden > 0 {
+        for (j, &w) in ws.iter().enumerate() {
+            s.h0[j * hidden..(j + 1) * hidden].copy_from_slice(&h0[w * hidden..(w + 1) * hidden]);
+        }
+    }
     let mut target = vec![0.0f32; rows * b * a];
     let mut weight = vec![0.0f32; rows * b];
-    for (j, w) in ws.iter().enumerate() {
+    for (j, w) in ws.iter().map(|&w| windows[w]).enumerate() {
         let (obs, tgt) = (&data.observations[w.episode], &data.targets[w.episode]);
         let steps = tgt.len() / a;
         for t in 0..rows {
@@ -424,7 +512,8 @@ fn gather(
             }
             let r = t * b + j;
             s.obs[r * d..(r + 1) * d].copy_from_slice(&obs[k * d..(k + 1) * d]);
-            s.starts[r] = if t == 0 { 1.0 } else { 0.0 };
+            // Only an episode's first step resets; a later window goes on from its state.
+            s.starts[r] = if k == 0 { 1.0 } else { 0.0 };
             target[r * a..(r + 1) * a].copy_from_slice(&tgt[k * a..(k + 1) * a]);
             weight[r] = if k >= w.start { 1.0 } else { 0.0 };
         }

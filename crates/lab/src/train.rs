@@ -71,7 +71,7 @@ where
             demos.steps()
         ));
         for e in trainer.imitate(demos, epochs, |e| {
-            bar.set_message(format!("mse {:.4}", e.mse));
+            bar.set_message(format!("mse {:.4}, replayed {:.4}", e.mse, e.replay_mse));
             bar.inc(1);
         })? {
             history.push((round, e));
@@ -110,9 +110,13 @@ where
     }
     let path = out.join("imitation.csv");
     let mut csv = std::fs::File::create(&path)?;
-    writeln!(csv, "round,epoch,mse,grad_norm")?;
+    writeln!(csv, "round,epoch,mse,replay_mse,grad_norm")?;
     for (round, e) in &history {
-        writeln!(csv, "{round},{},{:.6},{:.4}", e.epoch, e.mse, e.grad_norm)?;
+        writeln!(
+            csv,
+            "{round},{},{:.6},{:.6},{:.4}",
+            e.epoch, e.mse, e.replay_mse, e.grad_norm
+        )?;
     }
     progress.note(&format!("cloning:    {}", path.display()));
     Ok(())

@@ -259,6 +259,31 @@ impl RecurrentNet {
         }
     }
 
+    /// The state `[T·B, state_size]` (`h | c`) each step of a forward pass started from,
+    /// after the reset mask: where a later window of the same sequences starts.
+    #[allow(clippy::too_many_arguments)]
+    pub fn states(
+        &self,
+        p: &[f32],
+        x: &[f32],
+        starts: &[f32],
+        s0: &[f32],
+        steps: usize,
+        batch: usize,
+        act_dim: usize,
+    ) -> Vec<f32> {
+        let rows = steps * batch;
+        let (mut mean, mut value) = (vec![0.0f32; rows * act_dim], vec![0.0f32; rows]);
+        let cache = self.forward(p, x, starts, s0, steps, batch, &mut mean, &mut value);
+        let (h, cw) = (self.hidden, self.state_size() - self.hidden);
+        let mut out = Vec::with_capacity(rows * (h + cw));
+        for r in 0..rows {
+            out.extend_from_slice(&cache.h_in[r * h..(r + 1) * h]);
+            out.extend_from_slice(&cache.c_in[r * cw..(r + 1) * cw]);
+        }
+        out
+    }
+
     /// Backpropagation through time. Given the gradients w.r.t. the means `[T·B, A]` and
     /// values `[T·B]`, writes the gradients of every parameter but log σ into `grad`
     /// (weights overwritten, biases accumulated into).
