@@ -51,6 +51,14 @@ pub struct ImitationConfig {
     pub seed: u64,
     /// Keep only the teacher's successful episodes.
     pub successes_only: bool,
+    /// Noise injected into the commands the teacher's demonstrations execute: Gaussian,
+    /// this standard deviation per action dimension (normalised units), drawn afresh each
+    /// step from a stream of the episode's seed; the label stays the teacher's clean
+    /// command (DART, Laskey et al. 2017). 0 (the default): none. Why: without it the
+    /// commands of a smooth teacher are nearly its current velocity, which the observation
+    /// holds, and a clone learns to copy its own velocity (the "copycat" of de Haan et al.
+    /// 2019); see docs/AGENT.md.
+    pub noise: f32,
     /// Passes over the demonstrations.
     pub epochs: usize,
     /// Steps per window in the loss, and the steps replayed before each from the stored
@@ -68,6 +76,9 @@ pub struct ImitationConfig {
     pub dagger_rounds: usize,
     pub dagger_episodes: usize,
     pub dagger_epochs: usize,
+    /// DAgger episodes are cut after this many steps (none: the environment's limit): a
+    /// clone that has lost its way teaches little after its first minutes.
+    pub dagger_max_steps: Option<u32>,
     /// PPO updates after the cloning in which the actor (the shared recurrent layer,
     /// actor head and log σ) is held and only the critic learns.
     pub critic_warmup: usize,
@@ -80,6 +91,7 @@ impl Default for ImitationConfig {
             episodes: 400,
             seed: 1 << 20,
             successes_only: true,
+            noise: 0.0,
             epochs: 20,
             sequence_len: 64,
             burn_in: 0,
@@ -88,6 +100,7 @@ impl Default for ImitationConfig {
             dagger_rounds: 0,
             dagger_episodes: 200,
             dagger_epochs: 10,
+            dagger_max_steps: None,
             critic_warmup: 10,
         }
     }
@@ -123,6 +136,20 @@ impl ImitationConfig {
                     "must be at least 1",
                 ));
             }
+        }
+        if !(self.noise.is_finite() && self.noise >= 0.0) {
+            return Err(ConfigError::invalid(
+                file,
+                field("noise"),
+                format!("must be finite and not negative, got {}", self.noise),
+            ));
+        }
+        if self.dagger_max_steps == Some(0) {
+            return Err(ConfigError::invalid(
+                file,
+                field("dagger_max_steps"),
+                "must be at least 1",
+            ));
         }
         if !(self.lr.is_finite() && self.lr > 0.0) {
             return Err(ConfigError::invalid(

@@ -11,9 +11,13 @@ use crate::planner::{Planner, records_csv};
 use crate::progress::Progress;
 use omninav_agent::Backend;
 use omninav_agent::imitation::{Demonstration, Demonstrations, ImitationConfig};
+use omninav_env::derive_seed;
 use omninav_env::harness::{Controller, EpisodeBrief, EpisodeRecord, Percept, evaluate};
 use omninav_env::{ACTION_DIM, ObservationLayout, OmniWheelConfig};
 use omninav_kinematics::{BodyTwist, SpeedLimits};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 use std::path::Path;
 use std::sync::Mutex;
 
@@ -24,7 +28,14 @@ struct Recorder {
     driver: Option<Box<dyn Controller>>,
     limits: SpeedLimits,
     episode: Demonstration,
+    /// The standard deviation of the noise added to a teacher's executed command
+    /// (normalised), and its generator, seeded from each episode's seed.
+    noise: f32,
+    rng: ChaCha8Rng,
 }
+
+/// The stream of `derive_seed(episode seed, ·)` a demonstration's noise is drawn from.
+const NOISE_STREAM: u64 = 0x0da7_0001;
 
 impl Controller for Recorder {
     fn name(&self) -> String {
@@ -36,6 +47,7 @@ impl Controller for Recorder {
             seed: brief.seed,
             ..Default::default()
         };
+        self.rng = ChaCha8Rng::seed_from_u64(derive_seed(brief.seed, NOISE_STREAM));
         if let Some(d) = &mut self.driver {
             d.reset(brief)?;
         }
@@ -61,6 +73,18 @@ impl Controller for Recorder {
         );
         match &mut self.driver {
             Some(d) => d.act(percept),
+            None if self.noise > 0.0 => {
+                let (noise, rng) = (self.noise, &mut self.rng);
+                let mut z = || {
+                    let x: f32 = StandardNormal.sample(rng);
+                    noise * x
+                };
+                BodyTwist {
+                    vx: cmd.vx + z() * l.linear,
+                    vy: cmd.vy + z() * l.linear,
+                    omega: cmd.omega + z() * l.angular,
+                }
+            }
             None => cmd,
         }
     }
@@ -74,6 +98,7 @@ pub fn recipe(teacher: &Planner, cfg: &ImitationConfig, env: &OmniWheelConfig) -
         "episodes": cfg.episodes,
         "seed": cfg.seed,
         "successes_only": cfg.successes_only,
+        "noise": cfg.noise,
         "env": env,
         "scoring_version": omninav_env::harness::SCORING_VERSION,
     })
@@ -92,7 +117,9 @@ pub fn demonstrate(
 ) -> anyhow::Result<(Demonstrations, Vec<EpisodeRecord>)> {
     let teacher = Planner::shipped(&cfg.teacher)?;
     let seeds: Vec<u64> = (0..cfg.episodes as u64).map(|k| cfg.seed + k).collect();
-    let (mut demos, records) = record(&teacher, None, env, &seeds, backend, jobs, progress)?;
+    let (mut demos, records) = record(
+        &teacher, None, cfg.noise, env, &seeds, backend, jobs, progress,
+    )?;
     demos.recipe = recipe(&teacher, cfg, env);
     if cfg.successes_only {
         demos.episodes.retain(|d| d.success);
@@ -114,10 +141,15 @@ pub fn dagger_round(
 ) -> anyhow::Result<(Demonstrations, Vec<EpisodeRecord>)> {
     let teacher = Planner::shipped(&cfg.teacher)?;
     let seeds: Vec<u64> = cfg.dagger_seeds(round).collect();
+    let mut env = env.clone();
+    if let Some(n) = cfg.dagger_max_steps {
+        env.episode.max_steps = env.episode.max_steps.min(n);
+    }
     record(
         &teacher,
         Some(student),
-        env,
+        0.0,
+        &env,
         &seeds,
         backend,
         jobs,
@@ -125,11 +157,13 @@ pub fn dagger_round(
     )
 }
 
-/// One episode per seed of `env` driven by `driver` (or the teacher), the teacher's
-/// command recorded at every step, spread over `jobs` threads; in seed order.
+/// One episode per seed of `env` driven by `driver` (or the teacher, its commands with
+/// `noise` added), the teacher's clean command recorded at every step, spread over `jobs` threads; in seed order.
+#[allow(clippy::too_many_arguments)]
 fn record(
     teacher: &Planner,
     driver: Option<&Planner>,
+    noise: f32,
     env: &OmniWheelConfig,
     seeds: &[u64],
     backend: Backend,
@@ -154,6 +188,8 @@ fn record(
                         driver: driver.map(|d| d.build(backend, env)).transpose()?,
                         limits: env.robot.limits,
                         episode: Demonstration::default(),
+                        noise,
+                        rng: ChaCha8Rng::seed_from_u64(0),
                     };
                     let mut out = Vec::new();
                     for (i, &seed) in seeds.iter().enumerate().skip(w).step_by(jobs) {

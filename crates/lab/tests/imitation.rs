@@ -187,3 +187,34 @@ fn a_training_run_with_dagger_writes_its_rounds_and_a_clone_that_drives() {
     let wins = records.iter().filter(|r| r.success).count();
     assert!(wins >= 18, "the clone finished {wins} of 20");
 }
+
+/// DART: the executed commands carry the noise, the labels stay the teacher's clean
+/// commands, and the noise is the episode seed's, so demonstrations still reproduce.
+#[test]
+fn noisy_demonstrations_label_the_clean_command_and_reproduce() {
+    let env = env_config();
+    let clean = demonstrate(&imitation(3), &env, Backend::default(), 2, &Quiet)
+        .unwrap()
+        .0;
+    let noisy_cfg = ImitationConfig {
+        noise: 0.3,
+        successes_only: false,
+        ..imitation(3)
+    };
+    let noisy = demonstrate(&noisy_cfg, &env, Backend::default(), 2, &Quiet)
+        .unwrap()
+        .0;
+    let again = demonstrate(&noisy_cfg, &env, Backend::default(), 1, &Quiet)
+        .unwrap()
+        .0;
+    assert_eq!(noisy, again);
+    let d = noisy.obs_dim;
+    for (c, n) in clean.episodes.iter().zip(&noisy.episodes) {
+        // Same start, then the noise moves the robot off the clean path.
+        assert_eq!(c.observations[..d], n.observations[..d]);
+        assert_ne!(c.observations[d..2 * d], n.observations[d..2 * d]);
+        for a in n.actions.chunks(3) {
+            assert!((a[0].hypot(a[1]) - 1.0).abs() < 1e-3, "a noisy label {a:?}");
+        }
+    }
+}
