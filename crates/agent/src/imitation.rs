@@ -21,13 +21,16 @@
 //!
 //! A recurrent policy is fitted on windows of `sequence_len` steps, each started from the
 //! state the network reaches over its episode so far (recomputed at every epoch's start,
-//! as PPO replays a rollout from the states it was collected with). Windows that each
-//! started from a zeroed state instead (with `burn_in` steps replayed outside the loss,
-//! Kapturowski et al. 2019) fitted MPPI to a per-dimension error of 0.015 on the windows,
-//! and the clone, run whole from each episode's start as a controller runs it, drove
-//! fast and aimlessly (0 of 50 Table 6 episodes): the layer had never been trained past
-//! `sequence_len + burn_in` steps of context. `burn_in` remains, for replaying a few steps
-//! before each window's loss.
+//! as PPO replays a rollout from the states it was collected with), so the layer learns
+//! over whole episodes' contexts; `burn_in` more steps may be replayed before each
+//! window's loss. [`CloneEpoch::replay_mse`] checks the fit as a controller runs it.
+//!
+//! What decides whether a clone drives is not the fit but what it fits: MPPI's command is
+//! nearly the velocity the observation already holds (correlation 0.975 on its 157k
+//! demonstrated steps), so copying it gives a per-dimension error of 0.012–0.013, and a
+//! clone at 0.0146 drove fast and aimlessly (0 of 50 Table 6 episodes). Noise on the
+//! executed commands with clean labels ([`ImitationConfig::noise`]) makes the copy
+//! expensive; docs/REPRODUCING.md has the pilots.
 
 use crate::config::PpoConfig;
 use crate::host::{self, Adam, HostNet, ShardData};
