@@ -314,6 +314,12 @@ const CHECKS: &[Check] = &[
     c(R, "[20.1–37.5] | 22.0% | 0.0% | {}% |", PG, "/results/families/7/rows/7/success_rate/mean", 100.0, 1),
     c(R, "[10.1–24.4] | 21.7% | {}% | 66.0% |", PG, "/results/families/8/rows/2/success_rate/mean", 100.0, 1),
     c(R, "[10.1–24.4] | 21.7% | 1.7% | {}% |", PG, "/results/families/8/rows/7/success_rate/mean", 100.0, 1),
+    // The imitation pilots' table: MPPI's column.
+    c(R, "| 75.0% | 65.0% | 78.0% | {}% |", PG, "/results/families/6/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| 80.0% | 77.0% | 85.7% | {}% |", PG, "/results/families/5/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| 24.0% | 20.0% | 22.0% | {}% |", PG, "/results/families/7/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| 3.0% | 0.0% | 21.7% | {}% |", PG, "/results/families/8/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| 52.9% | 46.6% | 60.7% | {}% |", PG, "/results/navigator/pooled_held_out/7/success_rate/mean", 100.0, 1),
     c(R, "| 59.4% | 60.7% | {}% | 93.4% |", PG, "/results/navigator/pooled_held_out/2/success_rate/mean", 100.0, 1),
     c(R, "| 59.4% | 60.7% | 54.1% | {}% |", PG, "/results/navigator/pooled_held_out/7/success_rate/mean", 100.0, 1),
     c(R, "against the navigator's {}% and MPPI's 93.4%", PG, "/results/navigator/pooled_held_out/2/success_rate/mean", 100.0, 1),
