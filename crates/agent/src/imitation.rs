@@ -357,7 +357,8 @@ struct Window {
 /// Fits the actor's mean to `data.targets` by minibatch Adam on the training engine:
 /// `cfg.epochs` passes, windows shuffled by `rng`, each minibatch cut into `ppo.shards`
 /// pieces summed in order (so the result does not depend on the thread count). The
-/// gradient is clipped to `ppo.max_grad_norm`; Adam takes PPO's ε. On a fault the caller must discard `params`.
+/// gradient is clipped to `ppo.max_grad_norm`; Adam takes PPO's ε. On a fault the caller
+/// must discard `params`.
 pub fn clone_behaviour(
     net: &HostNet,
     params: &mut [f32],

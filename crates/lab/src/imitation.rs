@@ -3,9 +3,12 @@
 //! episodes of the training environment, with the observation the policy would have seen
 //! and the teacher's command recorded at every step.
 //!
-//! The teacher drives the episodes exactly as `evaluate` scores it (the same harness,
-//! the same seeds give the same records), so its demonstrations' success rate is its
-//! score on them. What the agent does with them is [`omninav_agent::imitation`]'s.
+//! Without noise the teacher drives the episodes exactly as `evaluate` scores it (the
+//! same harness, the same seeds give the same records), so its demonstrations' success
+//! rate is its score on them; with `noise` its executed commands are perturbed and its
+//! labels are not ([`demonstrate`]). In a DAgger round the clone drives and the teacher
+//! only labels ([`dagger_round`]). What the agent does with them is
+//! [`omninav_agent::imitation`]'s.
 
 use crate::planner::{Planner, records_csv};
 use crate::progress::Progress;
