@@ -30,7 +30,8 @@ fn imitation(episodes: usize) -> ImitationConfig {
     }
 }
 
-fn trainer(im: ImitationConfig) -> Trainer<GruActorCritic, OmniWheel> {
+/// A small GRU run of `im` on two environments.
+fn train_config(im: ImitationConfig) -> TrainConfig {
     let mut cfg = TrainConfig {
         policy: PolicyConfig {
             kind: PolicyKind::Gru,
@@ -44,6 +45,11 @@ fn trainer(im: ImitationConfig) -> Trainer<GruActorCritic, OmniWheel> {
     };
     cfg.ppo.num_envs = 2;
     cfg.ppo.normalize_observations = true;
+    cfg
+}
+
+fn trainer(im: ImitationConfig) -> Trainer<GruActorCritic, OmniWheel> {
+    let cfg = train_config(im);
     let envs = (0..2)
         .map(|_| OmniWheel::new(env_config()).unwrap())
         .collect();
@@ -138,24 +144,13 @@ fn demonstrations_of_another_environment_are_refused() {
 #[test]
 fn a_training_run_with_dagger_writes_its_rounds_and_a_clone_that_drives() {
     let out = tempfile::tempdir().unwrap();
-    let mut cfg = TrainConfig {
-        policy: PolicyConfig {
-            kind: PolicyKind::Gru,
-            gru_hidden: 32,
-            initial_log_std: -1.6,
-            ..Default::default()
-        },
-        seed: 5,
-        total_steps: 0,
-        imitation: Some(ImitationConfig {
-            dagger_rounds: 1,
-            dagger_episodes: 6,
-            dagger_epochs: 10,
-            ..imitation(12)
-        }),
-        ..Default::default()
-    };
-    cfg.ppo.num_envs = 2;
+    let mut cfg = train_config(ImitationConfig {
+        dagger_rounds: 1,
+        dagger_episodes: 6,
+        dagger_epochs: 10,
+        ..imitation(12)
+    });
+    cfg.total_steps = 0;
     omninav_lab::train::train(
         cfg,
         env_config(),
