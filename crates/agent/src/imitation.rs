@@ -32,138 +32,15 @@
 //! executed commands with clean labels ([`ImitationConfig::noise`]) makes the copy
 //! expensive; docs/REPRODUCING.md has the pilots.
 
+pub use crate::config::ImitationConfig;
 use crate::config::PpoConfig;
 use crate::host::{self, Adam, HostNet, ShardData};
 use crate::ppo::NumericalFault;
-use omninav_env::config::ConfigError;
 use rand::Rng;
 use rand::seq::SliceRandom;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-
-/// Cloning a teacher before PPO. Not in the paper; off unless a config names it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ImitationConfig {
-    /// The teacher, by the name `cargo xtask evaluate --planner` takes (`mppi`, `dwa`, …),
-    /// driven with its shipped parameters (`configs/baselines/<name>.ron`).
-    pub teacher: String,
-    /// Demonstration episodes, seeds `seed..seed + episodes` of the training environment.
-    pub episodes: usize,
-    pub seed: u64,
-    /// Keep only the teacher's successful episodes.
-    pub successes_only: bool,
-    /// Noise injected into the commands the teacher's demonstrations execute: Gaussian,
-    /// this standard deviation per action dimension (normalised units), drawn afresh each
-    /// step from a stream of the episode's seed; the label stays the teacher's clean
-    /// command (DART, Laskey et al. 2017). 0 (the default): none. Why: without it the
-    /// commands of a smooth teacher are nearly its current velocity, which the observation
-    /// holds, and a clone learns to copy its own velocity (the "copycat" of de Haan et al.
-    /// 2019); see docs/AGENT.md.
-    pub noise: f32,
-    /// Passes over the demonstrations.
-    pub epochs: usize,
-    /// Steps per window in the loss, and the steps replayed before each from the stored
-    /// state (recurrent only).
-    pub sequence_len: usize,
-    pub burn_in: usize,
-    /// Windows per minibatch.
-    pub minibatch_sequences: usize,
-    /// Adam's learning rate for the cloning (every parameter).
-    pub lr: f64,
-    /// DAgger rounds after the first cloning (Ross et al. 2011): the clone drives
-    /// `dagger_episodes` new episodes (seeds after the demonstrations'), the teacher labels
-    /// every step it sees, and the clone is fitted again for `dagger_epochs` on everything
-    /// gathered so far. 0 (the default): plain behaviour cloning.
-    pub dagger_rounds: usize,
-    pub dagger_episodes: usize,
-    pub dagger_epochs: usize,
-    /// DAgger episodes are cut after this many steps (none: the environment's limit): a
-    /// clone that has lost its way teaches little after its first minutes.
-    pub dagger_max_steps: Option<u32>,
-    /// PPO updates after the cloning in which the actor (the shared recurrent layer,
-    /// actor head and log σ) is held and only the critic learns.
-    pub critic_warmup: usize,
-}
-
-impl Default for ImitationConfig {
-    fn default() -> Self {
-        Self {
-            teacher: "mppi".into(),
-            episodes: 400,
-            seed: 1 << 20,
-            successes_only: true,
-            noise: 0.0,
-            epochs: 20,
-            sequence_len: 64,
-            burn_in: 0,
-            minibatch_sequences: 32,
-            lr: 3e-4,
-            dagger_rounds: 0,
-            dagger_episodes: 200,
-            dagger_epochs: 10,
-            dagger_max_steps: None,
-            critic_warmup: 10,
-        }
-    }
-}
-
-impl ImitationConfig {
-    /// The seeds of DAgger round `round` (from 0), after the demonstrations' and the
-    /// earlier rounds'.
-    pub fn dagger_seeds(&self, round: usize) -> std::ops::Range<u64> {
-        let first = self.seed + (self.episodes + round * self.dagger_episodes) as u64;
-        first..first + self.dagger_episodes as u64
-    }
-
-    pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
-        let field = |f: &str| format!("imitation.{f}");
-        if self.teacher.trim().is_empty() {
-            return Err(ConfigError::invalid(
-                file,
-                field("teacher"),
-                "names no planner",
-            ));
-        }
-        for (name, v) in [
-            ("episodes", self.episodes),
-            ("sequence_len", self.sequence_len),
-            ("minibatch_sequences", self.minibatch_sequences),
-            ("dagger_episodes", self.dagger_episodes),
-        ] {
-            if v == 0 {
-                return Err(ConfigError::invalid(
-                    file,
-                    field(name),
-                    "must be at least 1",
-                ));
-            }
-        }
-        if !(self.noise.is_finite() && self.noise >= 0.0) {
-            return Err(ConfigError::invalid(
-                file,
-                field("noise"),
-                format!("must be finite and not negative, got {}", self.noise),
-            ));
-        }
-        if self.dagger_max_steps == Some(0) {
-            return Err(ConfigError::invalid(
-                file,
-                field("dagger_max_steps"),
-                "must be at least 1",
-            ));
-        }
-        if !(self.lr.is_finite() && self.lr > 0.0) {
-            return Err(ConfigError::invalid(
-                file,
-                field("lr"),
-                format!("must be positive and finite, got {}", self.lr),
-            ));
-        }
-        Ok(())
-    }
-}
 
 /// One demonstrated episode: the observation the policy would have seen at each step
 /// and the teacher's command there (normalised by the speed limits, as an action).
