@@ -153,6 +153,19 @@ where
         each!(self, t => t.imitate(demos, epochs, on_epoch))
     }
 
+    /// [`Trainer::demonstrations_needed`].
+    pub fn demonstrations_needed(&self) -> Option<crate::checkpoint::DemoFingerprint> {
+        each!(self, t => t.demonstrations_needed())
+    }
+
+    /// [`Trainer::attach_demonstrations`].
+    pub fn attach_demonstrations(
+        &mut self,
+        demos: &crate::imitation::Demonstrations,
+    ) -> Result<(), TrainError> {
+        each!(self, t => t.attach_demonstrations(demos))
+    }
+
     /// The current policy as a controller ([`Trainer::controller`]).
     pub fn controller(&self) -> AnyController {
         map_each!(self, t => t.controller())

@@ -73,7 +73,20 @@ pub struct CheckpointState<S = IgnoredAny> {
     pub episode_returns: Vec<f64>,
     /// `(raw return, success)` of the last `stats_window` episodes.
     pub recent: VecDeque<(f32, bool)>,
+    /// The demonstrations PPO's loss holds, where it holds some
+    /// ([`crate::ImitationConfig::ppo_coef`]; [`crate::imitation::DemoTerm`]): a resumed run must be given the same.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub demonstrations: Option<DemoFingerprint>,
     pub envs: S,
+}
+
+/// Which demonstrations a run's PPO loss holds: enough to refuse others on resume.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct DemoFingerprint {
+    pub episodes: usize,
+    pub steps: usize,
+    /// FNV-1a of every episode's seed, observations and commands.
+    pub hash: u64,
 }
 
 /// The state of the checkpoint in `dir` (the folder itself: pass it through
@@ -100,9 +113,17 @@ pub(crate) fn ck_err(path: &Path, e: impl std::fmt::Display) -> TrainError {
 
 /// 64-bit FNV-1a: enough to tell two sets of weights apart, with no dependency.
 pub fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
-    })
+    fnv1a_extend(FNV_OFFSET, bytes)
+}
+
+/// FNV-1a's starting value.
+pub const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// [`fnv1a`] of everything hashed into `h` so far followed by `bytes`.
+pub fn fnv1a_extend(h: u64, bytes: &[u8]) -> u64 {
+    bytes
+        .iter()
+        .fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
 }
 
 /// The name a policy's weights go by in caches and exported models: [`fnv1a`] of its

@@ -267,6 +267,18 @@ pub struct ImitationConfig {
     /// PPO updates after the cloning in which the actor (the shared recurrent layer,
     /// actor head and log σ) is held and only the critic learns.
     pub critic_warmup: usize,
+    /// Weight of the demonstrations' loss beside PPO's once the actor learns (Rajeswaran
+    /// et al. 2018's DAPG, with the cloning's squared error for its log-likelihood): at
+    /// every PPO minibatch, `ppo_coef · ppo_coef_decay^update` times the squared error
+    /// between the mean and the teacher's commands (summed over action dimensions,
+    /// averaged over `ppo_sequences` demonstrated windows) joins the loss. 0 (the
+    /// default): PPO alone after the cloning. Why: plain PPO from a clone forgets it
+    /// (docs/REPRODUCING.md, "imitation pilots").
+    pub ppo_coef: f64,
+    pub ppo_coef_decay: f64,
+    /// Demonstrated windows (`sequence_len` steps; single steps times `sequence_len` for
+    /// a feed-forward policy) per PPO minibatch.
+    pub ppo_sequences: usize,
 }
 
 impl Default for ImitationConfig {
@@ -287,6 +299,9 @@ impl Default for ImitationConfig {
             dagger_epochs: 10,
             dagger_max_steps: None,
             critic_warmup: 10,
+            ppo_coef: 0.0,
+            ppo_coef_decay: 1.0,
+            ppo_sequences: 8,
         }
     }
 }
@@ -313,6 +328,7 @@ impl ImitationConfig {
             ("sequence_len", self.sequence_len),
             ("minibatch_sequences", self.minibatch_sequences),
             ("dagger_episodes", self.dagger_episodes),
+            ("ppo_sequences", self.ppo_sequences),
         ] {
             if v == 0 {
                 return Err(ConfigError::invalid(
@@ -341,6 +357,20 @@ impl ImitationConfig {
                 file,
                 field("lr"),
                 format!("must be positive and finite, got {}", self.lr),
+            ));
+        }
+        if !(self.ppo_coef.is_finite() && self.ppo_coef >= 0.0) {
+            return Err(ConfigError::invalid(
+                file,
+                field("ppo_coef"),
+                format!("must be finite and not negative, got {}", self.ppo_coef),
+            ));
+        }
+        if !(self.ppo_coef_decay > 0.0 && self.ppo_coef_decay <= 1.0) {
+            return Err(ConfigError::invalid(
+                file,
+                field("ppo_coef_decay"),
+                format!("must be in (0, 1], got {}", self.ppo_coef_decay),
             ));
         }
         Ok(())

@@ -32,10 +32,12 @@
 //! executed commands with clean labels ([`ImitationConfig::noise`]) makes the copy
 //! expensive; docs/REPRODUCING.md has the pilots.
 
+use crate::checkpoint::{DemoFingerprint, FNV_OFFSET, fnv1a_extend};
 pub use crate::config::ImitationConfig;
 use crate::config::PpoConfig;
 use crate::host::{self, Adam, HostNet, ShardData};
 use crate::ppo::NumericalFault;
+use crate::prior::ActionPrior;
 use rand::Rng;
 use rand::seq::SliceRandom;
 use rayon::prelude::*;
@@ -249,17 +251,7 @@ pub fn clone_behaviour(
     let recurrent = net.hidden() > 0;
     let burn = if recurrent { cfg.burn_in } else { 0 };
     let len = if recurrent { cfg.sequence_len } else { 1 };
-    let mut windows = Vec::new();
-    for (e, t) in data.targets.iter().enumerate() {
-        let steps = t.len() / a;
-        for start in (0..steps).step_by(len) {
-            windows.push(Window {
-                episode: e,
-                start,
-                from: start.saturating_sub(burn),
-            });
-        }
-    }
+    let windows = windows_of(data.targets, a, len, burn);
     let rows = if recurrent { len + burn } else { 1 };
     let per_minibatch = if recurrent {
         cfg.minibatch_sequences
@@ -281,42 +273,13 @@ pub fn clone_behaviour(
         let (mut sq, mut weight, mut norms, mut minibatches) = (0.0f64, 0.0f64, 0.0f64, 0usize);
         for mb in order.chunks(per_minibatch) {
             let per = mb.len().div_ceil(ppo.shards.max(1)).max(1);
-            let pieces: Vec<(ShardData, Vec<f32>, Vec<f32>)> = mb
+            let pieces: Vec<WindowShard> = mb
                 .chunks(per)
                 .map(|ws| gather(data, &windows, ws, &h0, rows, len, d, a, net.hidden()))
                 .collect();
-            let total: f64 = pieces
-                .iter()
-                .map(|p| p.2.iter().map(|w| *w as f64).sum::<f64>())
-                .sum();
-            if total == 0.0 {
+            let Some((mut grad, s, total)) = window_gradient(net, params, &pieces) else {
                 continue;
-            }
-            let inv = (1.0 / total) as f32;
-            let parts: Vec<(Vec<f32>, f64)> = pieces
-                .par_iter()
-                .map(|(s, target, w)| {
-                    net.backprop(params, s, |mean, _value, d_mean, _d_value| {
-                        let mut sum = 0.0f64;
-                        for (r, &wr) in w.iter().enumerate() {
-                            for i in r * a..(r + 1) * a {
-                                let err = mean[i] - target[i];
-                                sum += (wr * err * err) as f64;
-                                d_mean[i] = 2.0 * wr * err * inv;
-                            }
-                        }
-                        sum
-                    })
-                })
-                .collect();
-            let mut parts = parts.into_iter();
-            let (mut grad, mut s) = parts.next().expect("a non-empty minibatch");
-            for (g, x) in parts {
-                for (a, b) in grad.iter_mut().zip(&g) {
-                    *a += b;
-                }
-                s += x;
-            }
+            };
             step += 1;
             if !s.is_finite() {
                 return Err(NumericalFault {
@@ -350,6 +313,250 @@ pub fn clone_behaviour(
         history.push(e);
     }
     Ok(history)
+}
+
+/// Every episode cut into windows of `len` steps, each replayed from `burn` steps before.
+fn windows_of(targets: &[Vec<f32>], a: usize, len: usize, burn: usize) -> Vec<Window> {
+    let mut windows = Vec::new();
+    for (e, t) in targets.iter().enumerate() {
+        let steps = t.len() / a;
+        for start in (0..steps).step_by(len) {
+            windows.push(Window {
+                episode: e,
+                start,
+                from: start.saturating_sub(burn),
+            });
+        }
+    }
+    windows
+}
+
+/// What the network is fitted to on a demonstrated episode: the teacher's commands
+/// clipped to the action box, less the action prior's (which reads the raw observations,
+/// `obs_dim` values a step).
+pub(crate) fn clone_targets(
+    e: &Demonstration,
+    prior: ActionPrior,
+    obs_dim: usize,
+    act_dim: usize,
+) -> Vec<f32> {
+    let n = e.actions.len() / act_dim;
+    let mut target: Vec<f32> = e.actions.iter().map(|x| x.clamp(-1.0, 1.0)).collect();
+    let mut prior_action = vec![0.0f32; n * act_dim];
+    prior.add(&e.observations, n, obs_dim, &mut prior_action);
+    for (t, p) in target.iter_mut().zip(&prior_action) {
+        *t -= p;
+    }
+    target
+}
+
+impl Demonstrations {
+    pub fn fingerprint(&self) -> DemoFingerprint {
+        let mut h = FNV_OFFSET;
+        for e in &self.episodes {
+            h = fnv1a_extend(h, &e.seed.to_le_bytes());
+            for x in e.observations.iter().chain(&e.actions) {
+                h = fnv1a_extend(h, &x.to_le_bytes());
+            }
+        }
+        DemoFingerprint {
+            episodes: self.episodes.len(),
+            steps: self.steps(),
+            hash: h,
+        }
+    }
+}
+
+/// The demonstrations kept beside PPO's loss ([`ImitationConfig::ppo_coef`]): the raw
+/// observations (normalised at each update by the normaliser PPO has then) and the
+/// cloning's targets, cut into the cloning's windows.
+pub struct DemoTerm {
+    observations: Vec<Vec<f32>>,
+    targets: Vec<Vec<f32>>,
+    windows: Vec<Window>,
+    fingerprint: DemoFingerprint,
+    /// Rows per window in the loss (`sequence_len` for a recurrent network, else 1),
+    /// windows per minibatch, and steps replayed before each window.
+    len: usize,
+    per_minibatch: usize,
+    burn: usize,
+}
+
+/// A shard of windows as [`gather`] makes it: the rows, their targets and weights.
+type WindowShard = (ShardData, Vec<f32>, Vec<f32>);
+
+/// One update's demonstrated windows, per PPO minibatch (within an epoch), as shards.
+pub struct DemoBatch {
+    minibatches: Vec<Vec<WindowShard>>,
+}
+
+impl DemoTerm {
+    pub fn new(
+        demos: &Demonstrations,
+        prior: ActionPrior,
+        cfg: &ImitationConfig,
+        recurrent: bool,
+    ) -> Self {
+        let (d, a) = (demos.obs_dim, demos.act_dim);
+        let targets: Vec<Vec<f32>> = demos
+            .episodes
+            .iter()
+            .map(|e| clone_targets(e, prior, d, a))
+            .collect();
+        let (len, burn) = if recurrent {
+            (cfg.sequence_len, cfg.burn_in)
+        } else {
+            (1, 0)
+        };
+        Self {
+            observations: demos
+                .episodes
+                .iter()
+                .map(|e| e.observations.clone())
+                .collect(),
+            windows: windows_of(&targets, a, len, burn),
+            targets,
+            fingerprint: demos.fingerprint(),
+            len,
+            per_minibatch: if recurrent {
+                cfg.ppo_sequences
+            } else {
+                cfg.ppo_sequences * cfg.sequence_len
+            },
+            burn,
+        }
+    }
+
+    pub fn fingerprint(&self) -> DemoFingerprint {
+        self.fingerprint
+    }
+
+    /// Draws the windows of one update, `per_minibatch` for each of `minibatches` (fewer
+    /// when the demonstrations hold fewer), normalised by `normalize`, each starting from
+    /// the state `params` reach over its episode (the update's start, as PPO's rollout).
+    pub fn draw(
+        &self,
+        net: &HostNet,
+        params: &[f32],
+        normalize: &(dyn Fn(&mut [f32]) + Sync),
+        minibatches: usize,
+        shards: usize,
+        rng: &mut impl Rng,
+    ) -> DemoBatch {
+        let (d, a) = (net.obs_dim(), net.act_dim());
+        let count = (self.per_minibatch * minibatches).min(self.windows.len());
+        let picked = rand::seq::index::sample(rng, self.windows.len(), count).into_vec();
+        // Only the drawn windows' episodes are normalised and replayed.
+        let mut local_of = std::collections::BTreeMap::new();
+        let mut episodes = Vec::new();
+        let windows: Vec<Window> = picked
+            .iter()
+            .map(|&k| {
+                let w = self.windows[k];
+                let local = *local_of.entry(w.episode).or_insert_with(|| {
+                    episodes.push(w.episode);
+                    episodes.len() - 1
+                });
+                Window {
+                    episode: local,
+                    ..w
+                }
+            })
+            .collect();
+        let observations: Vec<Vec<f32>> = episodes
+            .iter()
+            .map(|&e| {
+                let mut o = self.observations[e].clone();
+                normalize(&mut o);
+                o
+            })
+            .collect();
+        let targets: Vec<Vec<f32>> = episodes.iter().map(|&e| self.targets[e].clone()).collect();
+        let data = CloneData {
+            observations: &observations,
+            targets: &targets,
+        };
+        let h0 = stored_states(net, params, &data, &windows);
+        let rows = self.len + self.burn;
+        let order: Vec<usize> = (0..windows.len()).collect();
+        let minibatches = order
+            .chunks(self.per_minibatch.max(1))
+            .map(|mb| {
+                let per = mb.len().div_ceil(shards.max(1)).max(1);
+                mb.chunks(per)
+                    .map(|ws| gather(&data, &windows, ws, &h0, rows, self.len, d, a, net.hidden()))
+                    .collect()
+            })
+            .collect();
+        DemoBatch { minibatches }
+    }
+}
+
+impl DemoBatch {
+    /// `coef` times the gradient of minibatch `index`'s squared error (summed over action
+    /// dimensions, averaged over its rows), and its error per dimension; `None` when the
+    /// batch is empty.
+    pub fn gradient(
+        &self,
+        net: &HostNet,
+        params: &[f32],
+        index: usize,
+        coef: f32,
+    ) -> Option<(Vec<f32>, f32)> {
+        if self.minibatches.is_empty() {
+            return None;
+        }
+        let pieces = &self.minibatches[index % self.minibatches.len()];
+        let (mut grad, sq, total) = window_gradient(net, params, pieces)?;
+        for g in &mut grad {
+            *g *= coef;
+        }
+        Some((grad, (sq / total / net.act_dim() as f64) as f32))
+    }
+}
+
+/// Gradient of `Σ w·|mean − target|² / Σ w` over `pieces` (a minibatch's shards, from
+/// [`gather`]), summed in order, with the squared-error sum and the weight; `None` when
+/// every row's weight is 0.
+fn window_gradient(
+    net: &HostNet,
+    params: &[f32],
+    pieces: &[WindowShard],
+) -> Option<(Vec<f32>, f64, f64)> {
+    let a = net.act_dim();
+    let total: f64 = pieces
+        .iter()
+        .map(|p| p.2.iter().map(|w| *w as f64).sum::<f64>())
+        .sum();
+    if total == 0.0 {
+        return None;
+    }
+    let inv = (1.0 / total) as f32;
+    let parts: Vec<(Vec<f32>, f64)> = pieces
+        .par_iter()
+        .map(|(s, target, w)| {
+            net.backprop(params, s, |mean, _value, d_mean, _d_value| {
+                let mut sum = 0.0f64;
+                for (r, &wr) in w.iter().enumerate() {
+                    for i in r * a..(r + 1) * a {
+                        let err = mean[i] - target[i];
+                        sum += (wr * err * err) as f64;
+                        d_mean[i] = 2.0 * wr * err * inv;
+                    }
+                }
+                sum
+            })
+        })
+        .collect();
+    let mut parts = parts.into_iter();
+    let (mut grad, mut s) = parts.next()?;
+    for (g, x) in parts {
+        for (a, b) in grad.iter_mut().zip(&g) {
+            *a += b;
+        }
+        s += x;
+    }
+    Some((grad, s, total))
 }
 
 /// The states windows `ws` replay from: per window, the network's state entering step
@@ -393,7 +600,7 @@ fn gather(
     d: usize,
     a: usize,
     hidden: usize,
-) -> (ShardData, Vec<f32>, Vec<f32>) {
+) -> WindowShard {
     let b = ws.len();
     let mut s = ShardData {
         steps: rows,

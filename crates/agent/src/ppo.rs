@@ -45,7 +45,16 @@ pub struct UpdateStats {
     pub explained_variance: f32,
     pub epochs_run: usize,
     pub minibatches: usize,
+    /// Mean squared error per action dimension on the demonstrations beside PPO's loss
+    /// ([`ExtraLoss`]; NaN when there is none).
+    #[serde(default)]
+    pub demo_mse: f32,
 }
+
+/// A loss joining PPO's at every minibatch step: given the parameters and the step's
+/// index within its epoch, the gradient to add (already weighted) and a diagnostic (the
+/// demonstrations' error, averaged into [`UpdateStats::demo_mse`]); `None` adds nothing.
+pub type ExtraLoss<'a> = &'a mut dyn FnMut(&[f32], usize) -> Option<(Vec<f32>, f32)>;
 
 /// A NaN or infinity met during an update, and where.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,7 +80,10 @@ pub struct NumericalFault {
 /// - loss `L = −L_CLIP + c1·L_VF − c2·S` (Eq. 19), its gradient clipped to a global L2
 ///   norm of `max_grad_norm`, then one Adam step (actor and critic rates apart).
 ///
+/// `extra`'s gradient, where given, is added to `L`'s before the clipping.
+///
 /// An epoch loop stops early once the minibatch's approximate KL exceeds `target_kl`.
+#[allow(clippy::too_many_arguments)]
 pub fn update(
     net: &HostNet,
     params: &mut [f32],
@@ -80,6 +92,7 @@ pub fn update(
     cfg: &PpoConfig,
     lr_scale: f64,
     rng: &mut impl Rng,
+    mut extra: Option<ExtraLoss>,
 ) -> Result<UpdateStats, NumericalFault> {
     let recurrent = net.hidden() > 0;
     let critic_start = net.layout().critic_start;
@@ -88,9 +101,13 @@ pub fn update(
         explained_variance: explained_variance(&batch.values, &batch.returns),
         ..Default::default()
     };
+    let (mut extra_sum, mut extra_n) = (0.0f64, 0usize);
     'epochs: for _ in 0..cfg.epochs {
         stats.epochs_run += 1;
-        for mb in minibatches(batch, cfg, recurrent, rng) {
+        for (index, mb) in minibatches(batch, cfg, recurrent, rng)
+            .into_iter()
+            .enumerate()
+        {
             let shards = shard_data(batch, &mb, cfg.shards);
             let r = net.minibatch_gradient(params, &shards, cfg);
             let LossTerms {
@@ -110,6 +127,13 @@ pub fn update(
                 });
             }
             let mut grad = r.grad;
+            if let Some((g, diagnostic)) = extra.as_mut().and_then(|f| f(params, index)) {
+                for (a, b) in grad.iter_mut().zip(&g) {
+                    *a += b;
+                }
+                extra_sum += diagnostic as f64;
+                extra_n += 1;
+            }
             let norm = host::clip_global_norm(&mut grad, cfg.max_grad_norm);
             if !norm.is_finite() {
                 return Err(NumericalFault {
@@ -144,6 +168,11 @@ pub fn update(
     stats.approx_kl /= m;
     stats.clip_fraction /= m;
     stats.grad_norm /= m;
+    stats.demo_mse = if extra_n > 0 {
+        (extra_sum / extra_n as f64) as f32
+    } else {
+        f32::NAN
+    };
     let norm = params
         .iter()
         .map(|p| (*p as f64).powi(2))
@@ -157,6 +186,17 @@ pub fn update(
         });
     }
     Ok(stats)
+}
+
+/// How many minibatches one epoch of `batch` is cut into (see [`update`]).
+pub fn minibatches_per_epoch(batch: &Batch, cfg: &PpoConfig, recurrent: bool) -> usize {
+    if recurrent {
+        let per = (cfg.minibatch_size / batch.steps.max(1)).clamp(1, batch.envs.max(1));
+        batch.envs.div_ceil(per)
+    } else {
+        let rows = batch.steps * batch.envs;
+        rows.div_ceil(cfg.minibatch_size.min(rows).max(1))
+    }
 }
 
 /// One minibatch as sequences: which `(env, t_start, len)` windows it holds.

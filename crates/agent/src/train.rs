@@ -24,6 +24,9 @@ use std::path::Path;
 /// The stream of `derive_seed(config seed, ·)` that shuffles the cloning's windows, apart
 /// from PPO's (`1 << 32`).
 const IMITATION_STREAM: u64 = 2 << 32;
+/// The stream (plus the update's number) that draws the demonstrated windows beside PPO's
+/// loss: one per update, so a resumed run draws what the unbroken one would.
+const DEMO_STREAM: u64 = 3 << 32;
 
 /// Whether a finished episode counts as a success, read from its last step's info.
 pub trait EpisodeOutcome {
@@ -79,6 +82,11 @@ pub struct Trainer<P: BuildPolicy, E: Env + Snapshot + Send> {
     /// passes run: both only before the first update, never saved.
     imitated: std::collections::BTreeSet<u64>,
     imitations: usize,
+    /// The demonstrations beside PPO's loss (`imitation.ppo_coef` > 0): the last ones
+    /// cloned, or on resume the ones [`Trainer::attach_demonstrations`] is given, which
+    /// must match `demo_needed` (the checkpoint's).
+    demo_term: Option<crate::imitation::DemoTerm>,
+    demo_needed: Option<crate::checkpoint::DemoFingerprint>,
 }
 
 impl<P, E> Trainer<P, E>
@@ -119,6 +127,8 @@ where
             config,
             imitated: Default::default(),
             imitations: 0,
+            demo_term: None,
+            demo_needed: None,
         })
     }
 
@@ -356,16 +366,9 @@ where
             .episodes
             .iter()
             .map(|e| {
-                let n = e.actions.len() / a;
-                let mut target: Vec<f32> = e.actions.iter().map(|x| x.clamp(-1.0, 1.0)).collect();
-                let mut prior_action = vec![0.0f32; n * a];
-                prior.add(&e.observations, n, d, &mut prior_action);
-                for (t, p) in target.iter_mut().zip(&prior_action) {
-                    *t -= p;
-                }
                 let mut obs = e.observations.clone();
                 self.obs_norm.normalize(&mut obs);
-                (obs, target)
+                (obs, crate::imitation::clone_targets(e, prior, d, a))
             })
             .unzip();
         // A stream per call, so each DAgger round shuffles afresh.
@@ -395,7 +398,50 @@ where
         })?;
         self.params = params;
         self.model = self.model.clone().with_host_params(&self.params);
+        if cfg.ppo_coef > 0.0 {
+            self.demo_term = Some(crate::imitation::DemoTerm::new(
+                demos,
+                prior,
+                &cfg,
+                self.net.hidden() > 0,
+            ));
+        }
         Ok(history)
+    }
+
+    /// Whether the run's PPO loss holds demonstrations it has not been given: a resumed
+    /// run of `imitation.ppo_coef` > 0 needs [`Trainer::attach_demonstrations`] before its
+    /// next update.
+    pub fn demonstrations_needed(&self) -> Option<crate::checkpoint::DemoFingerprint> {
+        self.demo_needed
+            .filter(|f| self.demo_term.as_ref().map(|t| t.fingerprint()) != Some(*f))
+    }
+
+    /// Gives a resumed run the demonstrations its PPO loss held: exactly those it was
+    /// saved with (all cloned ones, DAgger's rounds included), or an error.
+    pub fn attach_demonstrations(&mut self, demos: &Demonstrations) -> Result<(), TrainError> {
+        let im =
+            self.config.imitation.clone().ok_or_else(|| {
+                TrainError::Imitation("the config has no imitation section".into())
+            })?;
+        let found = demos.fingerprint();
+        if let Some(need) = self.demo_needed
+            && need != found
+        {
+            return Err(TrainError::Imitation(format!(
+                "the checkpoint's PPO loss held {} demonstrated episodes ({} steps, hash \
+                 {:016x}), but these are {} ({} steps, hash {:016x})",
+                need.episodes, need.steps, need.hash, found.episodes, found.steps, found.hash
+            )));
+        }
+        self.demo_term = Some(crate::imitation::DemoTerm::new(
+            demos,
+            self.config.policy.prior,
+            &im,
+            self.net.hidden() > 0,
+        ));
+        self.demo_needed = Some(found);
+        Ok(())
     }
 
     /// One PPO update (all epochs) on a collected batch. On a numerical fault the
@@ -414,6 +460,49 @@ where
         let lr_scale = self.lr_scale(self.updates);
         let mut params = self.params.clone();
         let mut adam = self.adam.clone();
+        let coef = self
+            .config
+            .imitation
+            .as_ref()
+            .filter(|_| self.updates >= warmup)
+            .map_or(0.0, |i| {
+                i.ppo_coef * i.ppo_coef_decay.powi(self.updates as i32)
+            });
+        let demos = if coef > 0.0 {
+            let term = self.demo_term.as_ref().ok_or_else(|| {
+                TrainError::Imitation(
+                    "the PPO loss holds demonstrations (imitation.ppo_coef > 0) but the \
+                     trainer was given none: attach them after resuming"
+                        .into(),
+                )
+            })?;
+            if self.demonstrations_needed().is_some() {
+                return Err(TrainError::Imitation(
+                    "the PPO loss holds other demonstrations than the checkpoint's".into(),
+                ));
+            }
+            let mut rng = ChaCha8Rng::seed_from_u64(omninav_env::derive_seed(
+                self.config.seed,
+                DEMO_STREAM + self.updates as u64,
+            ));
+            let norm = &self.obs_norm;
+            Some(term.draw(
+                &self.net,
+                &self.params,
+                &|x: &mut [f32]| norm.normalize(x),
+                ppo::minibatches_per_epoch(batch, &cfg, self.net.hidden() > 0),
+                cfg.shards,
+                &mut rng,
+            ))
+        } else {
+            None
+        };
+        let net = &self.net;
+        let mut demo_loss = |p: &[f32], index: usize| {
+            demos
+                .as_ref()
+                .and_then(|d| d.gradient(net, p, index, coef as f32))
+        };
         let result = ppo::update(
             &self.net,
             &mut params,
@@ -422,6 +511,11 @@ where
             &cfg,
             lr_scale,
             &mut self.rng,
+            if demos.is_some() {
+                Some(&mut demo_loss)
+            } else {
+                None
+            },
         );
         match result {
             Ok(stats) => {
@@ -477,6 +571,11 @@ where
             starts: self.starts.clone(),
             episode_returns: self.episode_returns.clone(),
             recent: self.recent.clone(),
+            demonstrations: self
+                .demo_term
+                .as_ref()
+                .map(|t| t.fingerprint())
+                .or(self.demo_needed),
             envs: self.envs.snapshot(),
         };
         let state_path = staging.join(STATE_FILE);
@@ -533,6 +632,7 @@ where
         t.starts = state.starts;
         t.episode_returns = state.episode_returns;
         t.recent = state.recent;
+        t.demo_needed = state.demonstrations;
         Ok(t)
     }
 

@@ -14,12 +14,12 @@ use omninav_env::{Env, EnvError, FrameStack, OmniWheel, OmniWheelConfig, Snapsho
 use std::io::Write;
 use std::path::Path;
 
-const CSV_HEADER: &str = "update,steps,episodes,mean_return,success_rate,steps_per_second,actor_lr,log_std_mean,policy_loss,value_loss,entropy,approx_kl,clip_fraction,grad_norm,explained_variance,epochs_run";
+const CSV_HEADER: &str = "update,steps,episodes,mean_return,success_rate,steps_per_second,actor_lr,log_std_mean,policy_loss,value_loss,entropy,approx_kl,clip_fraction,grad_norm,explained_variance,epochs_run,demo_mse";
 
 fn csv_row(m: &UpdateMetrics) -> String {
     let p = &m.ppo;
     format!(
-        "{},{},{},{:.3},{:.4},{:.1},{:.3e},{:.4},{:.5},{:.5},{:.4},{:.6},{:.4},{:.4},{:.4},{}",
+        "{},{},{},{:.3},{:.4},{:.1},{:.3e},{:.4},{:.5},{:.5},{:.4},{:.6},{:.4},{:.4},{:.4},{},{}",
         m.update,
         m.steps,
         m.episodes,
@@ -35,7 +35,13 @@ fn csv_row(m: &UpdateMetrics) -> String {
         p.clip_fraction,
         p.grad_norm,
         p.explained_variance,
-        p.epochs_run
+        p.epochs_run,
+        // Empty without demonstrations beside PPO's loss.
+        if p.demo_mse.is_nan() {
+            String::new()
+        } else {
+            format!("{:.6}", p.demo_mse)
+        }
     )
 }
 
@@ -105,6 +111,8 @@ where
             out.join(format!("dagger-{}.csv", round + 1)),
             records_csv(&records, &[]),
         )?;
+        // Kept: a resumed run whose PPO loss holds the demonstrations reads them back.
+        more.save(&dagger_file(out, round + 1))?;
         demos.episodes.extend(more.episodes);
         pass(trainer, &demos, im.dagger_epochs, round + 1)?;
     }
@@ -120,6 +128,29 @@ where
     }
     progress.note(&format!("cloning:    {}", path.display()));
     Ok(())
+}
+
+/// Where DAgger round `round` (from 1) keeps the episodes the teacher labelled.
+fn dagger_file(out: &Path, round: usize) -> std::path::PathBuf {
+    out.join(format!("dagger-{round}.bin"))
+}
+
+/// Everything a run in `out` cloned, in the order it was cloned: the teacher's
+/// demonstrations, then each DAgger round's.
+fn cloned_demonstrations(
+    im: &ImitationConfig,
+    env_config: &OmniWheelConfig,
+    out: &Path,
+    backend: Backend,
+    progress: &dyn Progress,
+) -> anyhow::Result<Demonstrations> {
+    let mut demos = crate::imitation::demonstrations_for(im, env_config, out, backend, progress)?;
+    for round in 1..=im.dagger_rounds {
+        let path = dagger_file(out, round);
+        let more = Demonstrations::load(&path).map_err(anyhow::Error::msg)?;
+        demos.episodes.extend(more.episodes);
+    }
+    Ok(demos)
 }
 
 /// Trains `config` on `env_config` into `out` (metrics.csv, config.ron, env.ron,
@@ -177,6 +208,15 @@ where
     let mut trainer = if resuming {
         let mut t = AnyTrainer::<E>::resume(&checkpoint, envs()?, device)?;
         t.config_mut().total_steps = config.total_steps;
+        if t.demonstrations_needed().is_some() {
+            let im = t
+                .config()
+                .imitation
+                .clone()
+                .expect("demonstrations come from it");
+            let demos = cloned_demonstrations(&im, &env_config, out, backend, progress)?;
+            t.attach_demonstrations(&demos)?;
+        }
         t
     } else {
         let mut t = AnyTrainer::<E>::new(config.clone(), envs()?, device)?;

@@ -213,3 +213,66 @@ fn noisy_demonstrations_label_the_clean_command_and_reproduce() {
         }
     }
 }
+
+/// metrics.csv without its wall-clock column (`steps_per_second`).
+fn metrics(out: &std::path::Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(out.join("metrics.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .filter(|(i, _)| *i != 5)
+                .map(|(_, c)| c.to_string())
+                .collect()
+        })
+        .collect()
+}
+
+/// Demonstrations beside PPO's loss (DAPG): the term's error is logged once the actor
+/// learns, and a run stopped halfway resumes, DAgger's episodes read back from disk, to
+/// the numbers of the unbroken run; without its demonstrations it refuses to go on.
+#[test]
+fn demonstrations_beside_the_ppo_loss_resume_exactly() {
+    let mut cfg = train_config(ImitationConfig {
+        epochs: 4,
+        dagger_rounds: 1,
+        dagger_episodes: 2,
+        dagger_epochs: 2,
+        critic_warmup: 1,
+        ppo_coef: 1.0,
+        ppo_coef_decay: 0.9,
+        ppo_sequences: 2,
+        ..imitation(4)
+    });
+    cfg.ppo.steps_per_update = 128;
+    cfg.ppo.minibatch_size = 64;
+    cfg.ppo.epochs = 2;
+    cfg.checkpoint_every = 1;
+    let run = |out: &std::path::Path, steps: u64, resume: bool| {
+        let mut c = cfg.clone();
+        c.total_steps = steps;
+        omninav_lab::train::train(c, env_config(), out, Backend::default(), resume, &Quiet)
+    };
+    let straight = tempfile::tempdir().unwrap();
+    run(straight.path(), 4 * 128, false).unwrap();
+    let broken = tempfile::tempdir().unwrap();
+    run(broken.path(), 2 * 128, false).unwrap();
+    run(broken.path(), 4 * 128, true).unwrap();
+    let (a, b) = (metrics(straight.path()), metrics(broken.path()));
+    assert_eq!(a.len(), 5);
+    assert_eq!(a, b, "the resumed run differs from the unbroken one");
+    let demo = a[0].iter().position(|h| h == "demo_mse").unwrap();
+    assert_eq!(
+        a[1][demo], "",
+        "the critic's warm-up has no demonstration term"
+    );
+    for row in &a[2..] {
+        let e: f64 = row[demo].parse().unwrap();
+        assert!(e.is_finite() && e > 0.0, "demo_mse {e}");
+    }
+
+    std::fs::remove_file(broken.path().join("dagger-1.bin")).unwrap();
+    let err = run(broken.path(), 5 * 128, true).unwrap_err();
+    assert!(format!("{err:#}").contains("dagger-1.bin"), "{err:#}");
+}
