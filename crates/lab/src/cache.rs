@@ -7,13 +7,17 @@
 //! and a local run) compute it once: the second waits and then reads the first's output.
 
 use crate::files::{claim, write_atomic};
-use crate::units::ASSEMBLE_HINT;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::{Value, json};
 use std::cell::Cell;
 use std::path::Path;
 use std::time::Instant;
+
+/// How a refusal of `--assemble` ends: what to do about the missing unit (here, where
+/// the cache refuses to compute, so the cache needs nothing of the units' planning).
+pub const ASSEMBLE_HINT: &str =
+    "--assemble computes nothing: run its unit, `cargo xtask plan` lists them";
 
 /// The evaluation cache of one process; its count of seconds restarts with each
 /// experiment.

@@ -136,9 +136,7 @@ impl Plan {
     }
 }
 
-/// How a refusal of `--assemble` ends: what to do about the missing unit.
-pub const ASSEMBLE_HINT: &str =
-    "--assemble computes nothing: run its unit, `cargo xtask plan` lists them";
+pub use crate::cache::ASSEMBLE_HINT;
 
 /// The training unit a placeholder policy stands for; `None` for a trained policy.
 pub fn pending_unit(p: &PolicyRef) -> Option<&str> {
