@@ -214,19 +214,21 @@ fn noisy_demonstrations_label_the_clean_command_and_reproduce() {
     }
 }
 
-/// metrics.csv without its wall-clock column (`steps_per_second`).
+/// metrics.csv as cells, its wall-clock column (`steps_per_second`, found by name) dropped.
 fn metrics(out: &std::path::Path) -> Vec<Vec<String>> {
-    std::fs::read_to_string(out.join("metrics.csv"))
-        .unwrap()
+    let text = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    let mut rows: Vec<Vec<String>> = text
         .lines()
-        .map(|l| {
-            l.split(',')
-                .enumerate()
-                .filter(|(i, _)| *i != 5)
-                .map(|(_, c)| c.to_string())
-                .collect()
-        })
-        .collect()
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    let wall = rows[0]
+        .iter()
+        .position(|h| h == "steps_per_second")
+        .unwrap();
+    for r in &mut rows {
+        r.remove(wall);
+    }
+    rows
 }
 
 /// Demonstrations beside PPO's loss (DAPG): the term's error is logged once the actor
