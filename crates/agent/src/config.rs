@@ -209,18 +209,29 @@ impl PpoConfig {
                 ));
             }
         }
-        for (name, v) in [
-            ("num_envs", self.num_envs),
-            ("steps_per_update", self.steps_per_update),
-            ("minibatch_size", self.minibatch_size),
-            ("epochs", self.epochs),
-            ("shards", self.shards),
-        ] {
-            if v == 0 {
-                return Err(ConfigError::invalid(file, name, "must be at least 1"));
-            }
-        }
-        Ok(())
+        at_least_one(
+            file,
+            "",
+            &[
+                ("num_envs", self.num_envs),
+                ("steps_per_update", self.steps_per_update),
+                ("minibatch_size", self.minibatch_size),
+                ("epochs", self.epochs),
+                ("shards", self.shards),
+            ],
+        )
+    }
+}
+
+/// The first of `fields` (named `prefix` + name) that is 0, as the error.
+fn at_least_one(file: &Path, prefix: &str, fields: &[(&str, usize)]) -> Result<(), ConfigError> {
+    match fields.iter().find(|(_, v)| *v == 0) {
+        Some((name, _)) => Err(ConfigError::invalid(
+            file,
+            format!("{prefix}{name}"),
+            "must be at least 1",
+        )),
+        None => Ok(()),
     }
 }
 
@@ -323,21 +334,17 @@ impl ImitationConfig {
                 "names no planner",
             ));
         }
-        for (name, v) in [
-            ("episodes", self.episodes),
-            ("sequence_len", self.sequence_len),
-            ("minibatch_sequences", self.minibatch_sequences),
-            ("dagger_episodes", self.dagger_episodes),
-            ("ppo_sequences", self.ppo_sequences),
-        ] {
-            if v == 0 {
-                return Err(ConfigError::invalid(
-                    file,
-                    field(name),
-                    "must be at least 1",
-                ));
-            }
-        }
+        at_least_one(
+            file,
+            "imitation.",
+            &[
+                ("episodes", self.episodes),
+                ("sequence_len", self.sequence_len),
+                ("minibatch_sequences", self.minibatch_sequences),
+                ("dagger_episodes", self.dagger_episodes),
+                ("ppo_sequences", self.ppo_sequences),
+            ],
+        )?;
         if !(self.noise.is_finite() && self.noise >= 0.0) {
             return Err(ConfigError::invalid(
                 file,

@@ -249,15 +249,13 @@ pub fn clone_behaviour(
 ) -> Result<Vec<CloneEpoch>, NumericalFault> {
     let (d, a) = (net.obs_dim(), net.act_dim());
     let recurrent = net.hidden() > 0;
-    let burn = if recurrent { cfg.burn_in } else { 0 };
-    let len = if recurrent { cfg.sequence_len } else { 1 };
+    let WindowShape {
+        len,
+        burn,
+        per_minibatch,
+    } = WindowShape::of(cfg, recurrent, cfg.minibatch_sequences);
     let windows = windows_of(data.targets, a, len, burn);
-    let rows = if recurrent { len + burn } else { 1 };
-    let per_minibatch = if recurrent {
-        cfg.minibatch_sequences
-    } else {
-        cfg.minibatch_sequences * cfg.sequence_len
-    };
+    let rows = len + burn;
     let mut adam = Adam::new(params.len(), ppo.adam_epsilon);
     let critic_start = net.layout().critic_start;
     let mut history = Vec::with_capacity(cfg.epochs);
@@ -313,6 +311,34 @@ pub fn clone_behaviour(
         history.push(e);
     }
     Ok(history)
+}
+
+/// How the demonstrations are cut: steps per window in the loss and steps replayed
+/// before it (a recurrent network's `sequence_len` and `burn_in`; single steps for a
+/// feed-forward one), and windows per minibatch (`sequences`, or as many single steps as
+/// that many windows hold).
+struct WindowShape {
+    len: usize,
+    burn: usize,
+    per_minibatch: usize,
+}
+
+impl WindowShape {
+    fn of(cfg: &ImitationConfig, recurrent: bool, sequences: usize) -> Self {
+        if recurrent {
+            Self {
+                len: cfg.sequence_len,
+                burn: cfg.burn_in,
+                per_minibatch: sequences,
+            }
+        } else {
+            Self {
+                len: 1,
+                burn: 0,
+                per_minibatch: sequences * cfg.sequence_len,
+            }
+        }
+    }
 }
 
 /// Every episode cut into windows of `len` steps, each replayed from `burn` steps before.
@@ -403,11 +429,11 @@ impl DemoTerm {
             .iter()
             .map(|e| clone_targets(e, prior, d, a))
             .collect();
-        let (len, burn) = if recurrent {
-            (cfg.sequence_len, cfg.burn_in)
-        } else {
-            (1, 0)
-        };
+        let WindowShape {
+            len,
+            burn,
+            per_minibatch,
+        } = WindowShape::of(cfg, recurrent, cfg.ppo_sequences);
         Self {
             observations: demos
                 .episodes
@@ -418,11 +444,7 @@ impl DemoTerm {
             targets,
             fingerprint: demos.fingerprint(),
             len,
-            per_minibatch: if recurrent {
-                cfg.ppo_sequences
-            } else {
-                cfg.ppo_sequences * cfg.sequence_len
-            },
+            per_minibatch,
             burn,
         }
     }

@@ -188,15 +188,23 @@ pub fn update(
     Ok(stats)
 }
 
+/// What one minibatch of `batch` holds: env sequences (recurrent) or transitions.
+fn minibatch_units(batch: &Batch, cfg: &PpoConfig, recurrent: bool) -> usize {
+    if recurrent {
+        (cfg.minibatch_size / batch.steps).clamp(1, batch.envs)
+    } else {
+        cfg.minibatch_size.min(batch.steps * batch.envs)
+    }
+}
+
 /// How many minibatches one epoch of `batch` is cut into (see [`update`]).
 pub fn minibatches_per_epoch(batch: &Batch, cfg: &PpoConfig, recurrent: bool) -> usize {
-    if recurrent {
-        let per = (cfg.minibatch_size / batch.steps.max(1)).clamp(1, batch.envs.max(1));
-        batch.envs.div_ceil(per)
+    let units = if recurrent {
+        batch.envs
     } else {
-        let rows = batch.steps * batch.envs;
-        rows.div_ceil(cfg.minibatch_size.min(rows).max(1))
-    }
+        batch.steps * batch.envs
+    };
+    units.div_ceil(minibatch_units(batch, cfg, recurrent))
 }
 
 /// One minibatch as sequences: which `(env, t_start, len)` windows it holds.
@@ -220,8 +228,7 @@ fn minibatches(
     if recurrent {
         let mut envs: Vec<usize> = (0..batch.envs).collect();
         envs.shuffle(rng);
-        let per = (cfg.minibatch_size / batch.steps).clamp(1, batch.envs);
-        envs.chunks(per)
+        envs.chunks(minibatch_units(batch, cfg, recurrent))
             .map(|c| Minibatch {
                 sequences: c.iter().map(|e| (*e, 0)).collect(),
                 len: batch.steps,
@@ -231,7 +238,7 @@ fn minibatches(
     } else {
         let mut idx: Vec<usize> = (0..batch.steps * batch.envs).collect();
         idx.shuffle(rng);
-        idx.chunks(cfg.minibatch_size.min(idx.len()))
+        idx.chunks(minibatch_units(batch, cfg, recurrent))
             .map(|c| Minibatch {
                 sequences: c.iter().map(|k| (k % batch.envs, k / batch.envs)).collect(),
                 len: 1,
