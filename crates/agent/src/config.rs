@@ -290,6 +290,35 @@ pub struct ImitationConfig {
     /// Demonstrated windows (`sequence_len` steps; single steps times `sequence_len` for
     /// a feed-forward policy) per PPO minibatch.
     pub ppo_sequences: usize,
+    /// Steps near a tracked mover weigh more in the cloning's loss (and in the
+    /// demonstrations' term beside PPO's): a step whose nearest tracked mover's edge lies
+    /// within `within` metres counts `weight` times. None (the default): every step counts
+    /// once. Why: the clones' failures are contacts with movers, but only 2.6% of MPPI's
+    /// demonstrated steps have a mover within 2 m (docs/REPRODUCING.md, "imitation
+    /// pilots"), so the mean squared error is mostly free driving. Needs the environment's
+    /// `observation.movers`, whose slots it reads.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub near_movers: Option<NearMovers>,
+}
+
+/// How [`ImitationConfig::near_movers`] weighs a step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NearMovers {
+    /// Metres from the robot's centre to the nearest tracked mover's edge.
+    pub within: f32,
+    pub weight: f32,
+}
+
+impl NearMovers {
+    /// The loss weight of a step whose nearest tracked mover's edge is `edge` metres
+    /// away (None: no mover tracked).
+    pub fn weight_at(&self, edge: Option<f32>) -> f32 {
+        match edge {
+            Some(e) if e <= self.within => self.weight,
+            _ => 1.0,
+        }
+    }
 }
 
 impl Default for ImitationConfig {
@@ -313,6 +342,7 @@ impl Default for ImitationConfig {
             ppo_coef: 0.0,
             ppo_coef_decay: 1.0,
             ppo_sequences: 8,
+            near_movers: None,
         }
     }
 }
@@ -379,6 +409,22 @@ impl ImitationConfig {
                 field("ppo_coef_decay"),
                 format!("must be in (0, 1], got {}", self.ppo_coef_decay),
             ));
+        }
+        if let Some(n) = self.near_movers {
+            if !(n.within.is_finite() && n.within > 0.0) {
+                return Err(ConfigError::invalid(
+                    file,
+                    field("near_movers.within"),
+                    format!("must be positive and finite, got {}", n.within),
+                ));
+            }
+            if !(n.weight.is_finite() && n.weight > 0.0) {
+                return Err(ConfigError::invalid(
+                    file,
+                    field("near_movers.weight"),
+                    format!("must be positive and finite, got {}", n.weight),
+                ));
+            }
         }
         Ok(())
     }

@@ -33,8 +33,8 @@
 //! expensive; docs/REPRODUCING.md has the pilots.
 
 use crate::checkpoint::{DemoFingerprint, FNV_OFFSET, fnv1a_extend};
-pub use crate::config::ImitationConfig;
 use crate::config::PpoConfig;
+pub use crate::config::{ImitationConfig, NearMovers};
 use crate::host::{self, Adam, HostNet, ShardData};
 use crate::ppo::NumericalFault;
 use crate::prior::ActionPrior;
@@ -52,6 +52,9 @@ pub struct Demonstration {
     pub success: bool,
     pub observations: Vec<f32>,
     pub actions: Vec<f32>,
+    /// Each step's weight in the loss ([`ImitationConfig::near_movers`]); empty: 1 each.
+    /// Not saved: the runner gives them from the observations and the config.
+    pub weights: Vec<f32>,
 }
 
 /// A teacher's episodes, with the recipe that made them (the runner's words, compared
@@ -128,6 +131,7 @@ impl Demonstrations {
                 success,
                 observations,
                 actions,
+                weights: Vec::new(),
             });
         }
         if r.at != bytes.len() {
@@ -174,7 +178,7 @@ impl<'a> Reader<'a> {
 pub struct CloneEpoch {
     pub epoch: usize,
     /// Mean squared error per action dimension over the epoch's windows (before each
-    /// minibatch's step).
+    /// minibatch's step), each step weighted as the loss weighs it.
     pub mse: f32,
     /// The same error after the epoch with each of the first [`REPLAYED`] episodes run
     /// whole from its start, as a controller runs it (no windows, no burn-in).
@@ -223,6 +227,8 @@ fn replay_mse(net: &HostNet, params: &[f32], data: &CloneData) -> f32 {
 pub struct CloneData<'a> {
     pub observations: &'a [Vec<f32>],
     pub targets: &'a [Vec<f32>],
+    /// Per episode each step's weight in the loss; an empty one weighs every step 1.
+    pub weights: &'a [Vec<f32>],
 }
 
 /// One window: episode, first step in the loss, first step replayed.
@@ -399,6 +405,7 @@ impl Demonstrations {
 pub struct DemoTerm {
     observations: Vec<Vec<f32>>,
     targets: Vec<Vec<f32>>,
+    weights: Vec<Vec<f32>>,
     windows: Vec<Window>,
     fingerprint: DemoFingerprint,
     /// Rows per window in the loss (`sequence_len` for a recurrent network, else 1),
@@ -442,6 +449,7 @@ impl DemoTerm {
                 .collect(),
             windows: windows_of(&targets, a, len, burn),
             targets,
+            weights: demos.episodes.iter().map(|e| e.weights.clone()).collect(),
             fingerprint: demos.fingerprint(),
             len,
             per_minibatch,
@@ -494,9 +502,11 @@ impl DemoTerm {
             })
             .collect();
         let targets: Vec<Vec<f32>> = episodes.iter().map(|&e| self.targets[e].clone()).collect();
+        let weights: Vec<Vec<f32>> = episodes.iter().map(|&e| self.weights[e].clone()).collect();
         let data = CloneData {
             observations: &observations,
             targets: &targets,
+            weights: &weights,
         };
         let h0 = stored_states(net, params, &data, &windows);
         let rows = self.len + self.burn;
@@ -610,7 +620,8 @@ fn stored_states(net: &HostNet, params: &[f32], data: &CloneData, windows: &[Win
 /// The windows `ws` (indices into `windows`) as rows time-major, each window replayed
 /// from `from` (from its stored state `h0`, or a zeroed one at its episode's start) and in
 /// the loss from `start` for `len` steps (`row = t·batch + b`), their targets, and their weights
-/// (1 inside the loss; 0 in the burn-in and in the padding past an episode's end).
+/// (the step's inside the loss, 1 unless `data.weights` says; 0 in the burn-in and in the
+/// padding past an episode's end).
 #[allow(clippy::too_many_arguments)]
 fn gather(
     data: &CloneData,
@@ -652,7 +663,15 @@ fn gather(
             // Only an episode's first step resets; a later window goes on from its state.
             s.starts[r] = if k == 0 { 1.0 } else { 0.0 };
             target[r * a..(r + 1) * a].copy_from_slice(&tgt[k * a..(k + 1) * a]);
-            weight[r] = if k >= w.start { 1.0 } else { 0.0 };
+            weight[r] = if k < w.start {
+                0.0
+            } else {
+                data.weights
+                    .get(w.episode)
+                    .and_then(|ws| ws.get(k))
+                    .copied()
+                    .unwrap_or(1.0)
+            };
         }
     }
     (s, target, weight)
@@ -673,12 +692,14 @@ mod tests {
                     success: true,
                     observations: vec![0.5, -1.0, 2.0, 3.0],
                     actions: vec![0.1, 0.2, 0.3, -0.1, -0.2, -0.3],
+                    weights: vec![],
                 },
                 Demonstration {
                     seed: 9,
                     success: false,
                     observations: vec![],
                     actions: vec![],
+                    weights: vec![],
                 },
             ],
         }

@@ -46,7 +46,7 @@ pub use backend::Backend;
 pub use checkpoint::{CheckpointState, TrainError, read_state};
 pub use config::{Activation, PolicyConfig, PolicyKind, PpoConfig, TrainConfig};
 pub use controller::{ActionMode, HostView, PolicyController};
-pub use imitation::{CloneEpoch, Demonstrations, ImitationConfig};
+pub use imitation::{CloneEpoch, Demonstrations, ImitationConfig, NearMovers};
 pub use policy::{ActorCritic, BuildPolicy, GruActorCritic, LstmActorCritic, MlpActorCritic};
 pub use prior::ActionPrior;
 pub use train::{EpisodeOutcome, Trainer, UpdateMetrics};

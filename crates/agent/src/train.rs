@@ -371,6 +371,7 @@ where
                 (obs, crate::imitation::clone_targets(e, prior, d, a))
             })
             .unzip();
+        let weights: Vec<Vec<f32>> = demos.episodes.iter().map(|e| e.weights.clone()).collect();
         // A stream per call, so each DAgger round shuffles afresh.
         let mut rng = ChaCha8Rng::seed_from_u64(omninav_env::derive_seed(
             self.config.seed,
@@ -384,6 +385,7 @@ where
             &crate::imitation::CloneData {
                 observations: &observations,
                 targets: &targets,
+                weights: &weights,
             },
             &cfg,
             &self.config.ppo,

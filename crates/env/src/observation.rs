@@ -83,6 +83,15 @@ impl TrackedMovers {
     /// Numbers per mover slot.
     pub const SLOT: usize = 6;
 
+    /// The metres from the robot's centre to the nearest tracked mover's edge, read from
+    /// an observation's slots (`slots` starts at the first); None when no mover is tracked.
+    pub fn nearest_edge(&self, slots: &[f32]) -> Option<f32> {
+        match slots {
+            [present, _, _, _, _, clearance, ..] if *present > 0.5 => Some(clearance * self.reach),
+            _ => None,
+        }
+    }
+
     /// Appends the slots for a robot at `pose` seeing `tracks` to `out`.
     pub fn write(&self, tracks: &[Track], pose: &Pose, linear_limit: f32, out: &mut Vec<f32>) {
         let here = pose.position();

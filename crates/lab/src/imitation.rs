@@ -13,9 +13,10 @@
 use crate::planner::{Planner, records_csv};
 use crate::progress::Progress;
 use omninav_agent::Backend;
-use omninav_agent::imitation::{Demonstration, Demonstrations, ImitationConfig};
+use omninav_agent::imitation::{Demonstration, Demonstrations, ImitationConfig, NearMovers};
 use omninav_env::derive_seed;
 use omninav_env::harness::{Controller, EpisodeBrief, EpisodeRecord, Percept, evaluate};
+use omninav_env::observation::TrackedMovers;
 use omninav_env::{ACTION_DIM, ObservationLayout, OmniWheelConfig};
 use omninav_kinematics::{BodyTwist, SpeedLimits};
 use rand::SeedableRng;
@@ -270,4 +271,43 @@ pub fn demonstrations_for(
         path.display()
     ));
     Ok(demos)
+}
+
+/// Each demonstrated step's weight in the cloning's loss, as `imitation.near_movers` asks
+/// ([`ImitationConfig::near_movers`]), read from the observation's mover slots.
+pub struct Weigher {
+    near: Option<(NearMovers, TrackedMovers, usize)>,
+}
+
+impl Weigher {
+    /// Refuses `near_movers` on an environment whose observation has no mover slots.
+    pub fn new(cfg: &ImitationConfig, env: &OmniWheelConfig) -> anyhow::Result<Self> {
+        let Some(near) = cfg.near_movers else {
+            return Ok(Self { near: None });
+        };
+        let movers = env.observation.movers.ok_or_else(|| {
+            anyhow::anyhow!(
+                "imitation.near_movers reads the tracked movers, but the training \
+                 environment has no observation.movers"
+            )
+        })?;
+        Ok(Self {
+            near: Some((near, movers, ObservationLayout::of(env).movers_start())),
+        })
+    }
+
+    /// Sets every episode's `weights` (left empty, 1 each, without `near_movers`).
+    pub fn weigh(&self, demos: &mut Demonstrations) {
+        let Some((near, movers, start)) = self.near else {
+            return;
+        };
+        let d = demos.obs_dim.max(1);
+        for e in &mut demos.episodes {
+            e.weights = e
+                .observations
+                .chunks_exact(d)
+                .map(|o| near.weight_at(movers.nearest_edge(&o[start.min(o.len())..])))
+                .collect();
+        }
+    }
 }

@@ -58,7 +58,9 @@ fn clone_teacher<E>(
 where
     E: Env<Info = StepInfo> + Snapshot + Send,
 {
-    let demos = crate::imitation::demonstrations_for(im, env_config, out, backend, progress)?;
+    let weigher = crate::imitation::Weigher::new(im, env_config)?;
+    let mut demos = crate::imitation::demonstrations_for(im, env_config, out, backend, progress)?;
+    weigher.weigh(&mut demos);
     anyhow::ensure!(
         !demos.episodes.is_empty(),
         "the teacher {:?} left no demonstrations to clone",
@@ -85,14 +87,13 @@ where
         bar.finish();
         Ok(())
     };
-    let mut demos = demos;
     pass(trainer, &demos, im.epochs, 0)?;
     let checkpoint = out.join("checkpoint");
     for round in 0..im.dagger_rounds {
         // The clone so far drives, as a policy on disk like any other.
         trainer.save(&checkpoint)?;
         let student = Planner::Policy(PolicyRef::open(&checkpoint, Some("clone"))?);
-        let (more, records) = crate::imitation::dagger_round(
+        let (mut more, records) = crate::imitation::dagger_round(
             im,
             env_config,
             &student,
@@ -113,6 +114,7 @@ where
         )?;
         // Kept: a resumed run whose PPO loss holds the demonstrations reads them back.
         more.save(&dagger_file(out, round + 1))?;
+        weigher.weigh(&mut more);
         demos.episodes.extend(more.episodes);
         pass(trainer, &demos, im.dagger_epochs, round + 1)?;
     }
@@ -144,12 +146,14 @@ fn cloned_demonstrations(
     backend: Backend,
     progress: &dyn Progress,
 ) -> anyhow::Result<Demonstrations> {
+    let weigher = crate::imitation::Weigher::new(im, env_config)?;
     let mut demos = crate::imitation::demonstrations_for(im, env_config, out, backend, progress)?;
     for round in 1..=im.dagger_rounds {
         let path = dagger_file(out, round);
         let more = Demonstrations::load(&path).map_err(anyhow::Error::msg)?;
         demos.episodes.extend(more.episodes);
     }
+    weigher.weigh(&mut demos);
     Ok(demos)
 }
 

@@ -278,3 +278,93 @@ fn demonstrations_beside_the_ppo_loss_resume_exactly() {
     let err = run(broken.path(), 5 * 128, true).unwrap_err();
     assert!(format!("{err:#}").contains("dagger-1.bin"), "{err:#}");
 }
+
+/// `near_movers`' weights enter the loss: a step weighted 0 adds nothing (the cloned
+/// network is bit for bit the same whatever its label says) and one weighted 1 does.
+#[test]
+fn a_step_weighted_zero_leaves_the_clone_as_it_is_and_a_weighted_one_moves_it() {
+    let im = imitation(4);
+    let (demos, _) = demonstrate(&im, &env_config(), Backend::default(), 2, &Quiet).unwrap();
+    // Every other step of the first episode weighted 0; those steps' labels then changed.
+    let mut weighted = demos.clone();
+    let first = &mut weighted.episodes[0];
+    let steps = first.actions.len() / 3;
+    first.weights = (0..steps).map(|k| (k % 2) as f32).collect();
+    let mut relabelled = weighted.clone();
+    for (k, a) in relabelled.episodes[0].actions.chunks_mut(3).enumerate() {
+        if k % 2 == 0 {
+            a.copy_from_slice(&[-1.0, 1.0, 0.5]);
+        }
+    }
+    let cloned = |d: &omninav_agent::Demonstrations| {
+        use omninav_agent::ActorCritic;
+        let mut t = trainer(im.clone());
+        t.imitate(d, 3, |_| {}).unwrap();
+        t.model().host_params()
+    };
+    let base = cloned(&weighted);
+    assert_eq!(
+        base,
+        cloned(&relabelled),
+        "a 0-weighted label moved the clone"
+    );
+    let mut counted = relabelled.clone();
+    counted.episodes[0].weights.clear();
+    assert_ne!(
+        base,
+        cloned(&counted),
+        "the relabelled steps, weighted 1, changed nothing"
+    );
+}
+
+/// `near_movers` reads the nearest tracked mover's edge from the observation's slots and
+/// is refused on an environment without them.
+#[test]
+fn near_movers_weighs_the_steps_a_tracked_mover_is_near() {
+    use omninav_agent::NearMovers;
+    use omninav_lab::imitation::Weigher;
+    let im = ImitationConfig {
+        near_movers: Some(NearMovers {
+            within: 3.0,
+            weight: 5.0,
+        }),
+        ..imitation(1)
+    };
+    let err = Weigher::new(&im, &env_config()).err().unwrap().to_string();
+    assert!(err.contains("imitation.near_movers") && err.contains("observation.movers"));
+
+    let env =
+        OmniWheelConfig::load(&omninav_lab::configs_dir().join("env/train-navigator-movers.ron"))
+            .unwrap();
+    let movers = env.observation.movers.unwrap();
+    let layout = omninav_env::ObservationLayout::of(&env);
+    let d = layout.dim();
+    // Three steps: a mover 1 m off, one at exactly 3 m, and none tracked.
+    let mut obs = vec![0.0f32; 3 * d];
+    let slot = |obs: &mut [f32], step: usize, present: f32, edge: f32| {
+        let s = step * d + layout.movers_start();
+        obs[s] = present;
+        obs[s + 5] = edge / movers.reach;
+    };
+    slot(&mut obs, 0, 1.0, 1.0);
+    slot(&mut obs, 1, 1.0, 3.0);
+    slot(&mut obs, 2, 0.0, 1.0);
+    let mut demos = omninav_agent::Demonstrations {
+        obs_dim: d,
+        act_dim: 3,
+        episodes: vec![omninav_agent::imitation::Demonstration {
+            observations: obs,
+            actions: vec![0.0; 9],
+            ..Default::default()
+        }],
+        ..Default::default()
+    };
+    Weigher::new(&im, &env).unwrap().weigh(&mut demos);
+    assert_eq!(demos.episodes[0].weights, [5.0, 5.0, 1.0]);
+    demos.episodes[0].weights.clear();
+    Weigher::new(&imitation(1), &env).unwrap().weigh(&mut demos);
+    assert!(
+        demos.episodes[0].weights.is_empty(),
+        "without near_movers every step weighs 1"
+    );
+}
