@@ -19,6 +19,10 @@
 //! with the actor held, so the first policy-gradient steps do not act on an untrained
 //! value function.
 //!
+//! Each step may weigh more than 1 ([`Demonstration::weights`]): the runner gives the
+//! steps near a tracked mover [`ImitationConfig::near_movers`]' weight, since the clones
+//! fail by contacts with movers that few demonstrated steps come near.
+//!
 //! A recurrent policy is fitted on windows of `sequence_len` steps, each started from the
 //! state the network reaches over its episode so far (recomputed at every epoch's start,
 //! as PPO replays a rollout from the states it was collected with), so the layer learns
