@@ -171,17 +171,7 @@ impl PpoConfig {
     }
 
     pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ConfigError::invalid(
-                    file,
-                    name,
-                    format!("must be positive and finite, got {v}"),
-                ))
-            }
-        };
+        let pos = |name: &str, v: f64| positive(file, name, v);
         pos("actor_lr", self.actor_lr)?;
         pos("critic_lr", self.critic_lr)?;
         pos("clip_epsilon", self.clip_epsilon as f64)?;
@@ -197,18 +187,8 @@ impl PpoConfig {
                 ));
             }
         }
-        for (name, v) in [
-            ("value_coef", self.value_coef),
-            ("entropy_coef", self.entropy_coef),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ConfigError::invalid(
-                    file,
-                    name,
-                    format!("must be finite and not negative, got {v}"),
-                ));
-            }
-        }
+        not_negative(file, "value_coef", self.value_coef)?;
+        not_negative(file, "entropy_coef", self.entropy_coef)?;
         at_least_one(
             file,
             "",
@@ -220,6 +200,42 @@ impl PpoConfig {
                 ("shards", self.shards),
             ],
         )
+    }
+}
+
+/// Fails with a field-named error unless `v` is finite and positive.
+fn positive<T: Copy + Into<f64> + std::fmt::Display>(
+    file: &Path,
+    field: &str,
+    v: T,
+) -> Result<(), ConfigError> {
+    let x: f64 = v.into();
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            file,
+            field,
+            format!("must be positive and finite, got {v}"),
+        ))
+    }
+}
+
+/// Fails with a field-named error unless `v` is finite and not negative.
+fn not_negative<T: Copy + Into<f64> + std::fmt::Display>(
+    file: &Path,
+    field: &str,
+    v: T,
+) -> Result<(), ConfigError> {
+    let x: f64 = v.into();
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            file,
+            field,
+            format!("must be finite and not negative, got {v}"),
+        ))
     }
 }
 
@@ -375,13 +391,7 @@ impl ImitationConfig {
                 ("ppo_sequences", self.ppo_sequences),
             ],
         )?;
-        if !(self.noise.is_finite() && self.noise >= 0.0) {
-            return Err(ConfigError::invalid(
-                file,
-                field("noise"),
-                format!("must be finite and not negative, got {}", self.noise),
-            ));
-        }
+        not_negative(file, &field("noise"), self.noise)?;
         if self.dagger_max_steps == Some(0) {
             return Err(ConfigError::invalid(
                 file,
@@ -389,20 +399,8 @@ impl ImitationConfig {
                 "must be at least 1",
             ));
         }
-        if !(self.lr.is_finite() && self.lr > 0.0) {
-            return Err(ConfigError::invalid(
-                file,
-                field("lr"),
-                format!("must be positive and finite, got {}", self.lr),
-            ));
-        }
-        if !(self.ppo_coef.is_finite() && self.ppo_coef >= 0.0) {
-            return Err(ConfigError::invalid(
-                file,
-                field("ppo_coef"),
-                format!("must be finite and not negative, got {}", self.ppo_coef),
-            ));
-        }
+        positive(file, &field("lr"), self.lr)?;
+        not_negative(file, &field("ppo_coef"), self.ppo_coef)?;
         if !(self.ppo_coef_decay > 0.0 && self.ppo_coef_decay <= 1.0) {
             return Err(ConfigError::invalid(
                 file,
@@ -411,20 +409,8 @@ impl ImitationConfig {
             ));
         }
         if let Some(n) = self.near_movers {
-            if !(n.within.is_finite() && n.within > 0.0) {
-                return Err(ConfigError::invalid(
-                    file,
-                    field("near_movers.within"),
-                    format!("must be positive and finite, got {}", n.within),
-                ));
-            }
-            if !(n.weight.is_finite() && n.weight > 0.0) {
-                return Err(ConfigError::invalid(
-                    file,
-                    field("near_movers.weight"),
-                    format!("must be positive and finite, got {}", n.weight),
-                ));
-            }
+            positive(file, &field("near_movers.within"), n.within)?;
+            positive(file, &field("near_movers.weight"), n.weight)?;
         }
         Ok(())
     }
