@@ -2,7 +2,7 @@
 """How well a teacher's demonstrations cover the states a clone must learn, by how near the
 nearest tracked mover is (docs/REPRODUCING.md, "imitation pilots").
 
-    scripts/demo-coverage.py RUN/demonstrations.bin [--sectors 36] [--reach 8] [--range 20]
+    scripts/demo-coverage.py RUN/demonstrations.bin [--sectors 36] [--reach 8]
         [--queries 6000] [--k 10] [--seed 0]
 
 Reads the file `cargo xtask train` writes for an `imitation` config (the observations and
@@ -62,7 +62,6 @@ def main():
     p.add_argument("demonstrations")
     p.add_argument("--sectors", type=int, default=36)
     p.add_argument("--reach", type=float, default=8.0)
-    p.add_argument("--range", type=float, default=20.0)
     p.add_argument("--queries", type=int, default=6000)
     p.add_argument("--k", type=int, default=10)
     p.add_argument("--seed", type=int, default=0)
@@ -119,8 +118,10 @@ def main():
     print("| neighbour distance | near: queries | near: error | rest: queries | rest: error |")
     print("|---|---|---|---|---|")
     edges = np.quantile(dist, [0.0, 0.25, 0.5, 0.75, 1.0])
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        sel = (dist >= lo) & (dist <= hi)
+    # Half-open quartiles, the last one closed: each query falls in exactly one.
+    quartile = np.clip(np.searchsorted(edges, dist, side="right") - 1, 0, 3)
+    for i, (lo, hi) in enumerate(zip(edges[:-1], edges[1:])):
+        sel = quartile == i
         near, rest = sel & (e < 3.0), sel & (e >= 3.0)
         ne = f"{err[near].mean():.4f}" if near.any() else "—"
         re_ = f"{err[rest].mean():.4f}" if rest.any() else "—"
