@@ -88,11 +88,14 @@ where
         Ok(())
     };
     pass(trainer, &demos, im.epochs, 0)?;
-    let checkpoint = out.join("checkpoint");
+    // Not `checkpoint/`: a run killed in a round would otherwise resume from the clone so
+    // far as if its cloning were done. Without `checkpoint/` it clones again, from the
+    // demonstrations on disk.
+    let student_dir = out.join("student");
     for round in 0..im.dagger_rounds {
         // The clone so far drives, as a policy on disk like any other.
-        trainer.save(&checkpoint)?;
-        let student = Planner::Policy(PolicyRef::open(&checkpoint, Some("clone"))?);
+        trainer.save(&student_dir)?;
+        let student = Planner::Policy(PolicyRef::open(&student_dir, Some("clone"))?);
         let (mut more, records) = crate::imitation::dagger_round(
             im,
             env_config,
@@ -117,6 +120,11 @@ where
         weigher.weigh(&mut more);
         demos.episodes.extend(more.episodes);
         pass(trainer, &demos, im.dagger_epochs, round + 1)?;
+    }
+    for dir in [student_dir.clone(), out.join(".student.previous")] {
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir)?;
+        }
     }
     let path = out.join("imitation.csv");
     let mut csv = std::fs::File::create(&path)?;

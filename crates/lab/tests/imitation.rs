@@ -183,6 +183,75 @@ fn a_training_run_with_dagger_writes_its_rounds_and_a_clone_that_drives() {
     assert!(wins >= 18, "the clone finished {wins} of 20");
 }
 
+/// Stops the run, as a kill would, when a DAgger round has been driven.
+struct StopAfterRound;
+
+impl omninav_lab::progress::Progress for StopAfterRound {
+    fn episodes(&self, label: &str, len: u64) -> Box<dyn omninav_lab::progress::Task> {
+        Quiet.episodes(label, len)
+    }
+    fn updates(&self, len: u64) -> Box<dyn omninav_lab::progress::Task> {
+        Quiet.updates(len)
+    }
+    fn note(&self, line: &str) {
+        assert!(!line.starts_with("DAgger round 1:"), "stopped");
+    }
+}
+
+/// A run stopped in its first DAgger round and resumed clones again (from the
+/// demonstrations on disk) to the clone of the unbroken run, rather than resuming from
+/// the half-cloned student as if its cloning were done.
+#[test]
+fn a_run_stopped_in_a_dagger_round_resumes_to_the_unbroken_clone() {
+    let mut cfg = train_config(ImitationConfig {
+        epochs: 6,
+        dagger_rounds: 2,
+        dagger_episodes: 2,
+        dagger_epochs: 3,
+        ..imitation(4)
+    });
+    cfg.total_steps = 0;
+    let run =
+        |out: &std::path::Path, resume: bool, progress: &dyn omninav_lab::progress::Progress| {
+            omninav_lab::train::train(
+                cfg.clone(),
+                env_config(),
+                out,
+                Backend::default(),
+                resume,
+                progress,
+            )
+        };
+    let straight = tempfile::tempdir().unwrap();
+    run(straight.path(), false, &Quiet).unwrap();
+    let broken = tempfile::tempdir().unwrap();
+    let stopped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run(broken.path(), false, &StopAfterRound)
+    }));
+    assert!(stopped.is_err(), "the run was not stopped in its round");
+    assert!(!broken.path().join("checkpoint").exists());
+    run(broken.path(), true, &Quiet).unwrap();
+    let cloning =
+        |out: &std::path::Path| std::fs::read_to_string(out.join("imitation.csv")).unwrap();
+    assert_eq!(cloning(straight.path()), cloning(broken.path()));
+    let params = |out: &std::path::Path| {
+        use omninav_agent::ActorCritic;
+        let envs = (0..2)
+            .map(|_| OmniWheel::new(env_config()).unwrap())
+            .collect();
+        Trainer::<GruActorCritic, OmniWheel>::resume(
+            &out.join("checkpoint"),
+            envs,
+            Backend::default().device(),
+        )
+        .unwrap()
+        .model()
+        .host_params()
+    };
+    assert_eq!(params(straight.path()), params(broken.path()));
+    assert!(!broken.path().join("student").exists());
+}
+
 /// DART: the executed commands carry the noise, the labels stay the teacher's clean
 /// commands, and the noise is the episode seed's, so demonstrations still reproduce.
 #[test]
