@@ -15,7 +15,8 @@
 # stopped and started again.
 #
 # Usage: scripts/paper-train.sh [SLUG...]   (default: ppo-gru ppo; also ppo-gru-navigator,
-# ppo-gru-navigator-residual, ppo-gru-navigator-time-limit and ppo-gru-navigator-movers)
+# ppo-gru-navigator-residual, ppo-gru-navigator-time-limit, ppo-gru-navigator-movers and
+# ppo-gru-navigator-imitation-data2)
 # XTASK overrides the runner (default: cargo run --release -q -p xtask --), SEEDS the
 # seeds ("0 1 2 3 4"), ARM_PPO_GRU / ARM_PPO the study arm a run starts from.
 set -euo pipefail
@@ -39,7 +40,10 @@ for slug in $slugs; do
     ppo-gru-navigator-time-limit) config=configs/train/ppo-gru-navigator-time-limit.ron; arm=none ;;
     # The residual navigator that also sees the nearest scan-tracked movers (SEEDS="0 1 2").
     ppo-gru-navigator-movers) config=configs/train/ppo-gru-navigator-movers.ron; arm=none ;;
-    *) echo "unknown policy $slug (ppo-gru, ppo, ppo-gru-navigator, ppo-gru-navigator-residual, ppo-gru-navigator-time-limit or ppo-gru-navigator-movers)"; exit 2 ;;
+    # Issue 31's clone of MPPI on twice the demonstrations (SEEDS="1000 1001 1002": the
+    # config's seed is 1000). Training-time imitation: demonstrations, DAgger, no PPO.
+    ppo-gru-navigator-imitation-data2) config=configs/train/ppo-gru-navigator-imitation-data2.ron; arm=none ;;
+    *) echo "unknown policy $slug (ppo-gru, ppo, ppo-gru-navigator, ppo-gru-navigator-residual, ppo-gru-navigator-time-limit, ppo-gru-navigator-movers or ppo-gru-navigator-imitation-data2)"; exit 2 ;;
   esac
   for seed in $seeds; do
     run="$runs/$slug-seed$seed"
@@ -65,6 +69,10 @@ for slug in $slugs; do
     rm -rf "$tmp" && mkdir -p "$tmp"
     cp "$run/checkpoint/model.bpk" "$run/checkpoint/state.json" "$run/config.ron" \
       "$run/env.ron" "$run/metrics.csv" "$tmp/"
+    # A clone's fit by epoch and its DAgger rounds' episodes (not their labelled steps).
+    for f in "$run"/imitation.csv "$run"/dagger-*.csv; do
+      if [ -f "$f" ]; then cp "$f" "$tmp/"; fi
+    done
     rm -rf "$out" && mv "$tmp" "$out"
     # The ONNX graph beside it (docs/DEPLOYING.md), checked against the engine first.
     # A failed export is reported and the next run goes on: the policy is shipped already.

@@ -9,6 +9,20 @@ use omninav_env::OmniWheelConfig;
 use std::path::Path;
 use std::process::Command;
 
+/// `config` at the training seed a folder `<slug>-seed<seed>` holds: the profile's
+/// k-th seed is the config's `seed` + k, and its folder is named by that sum
+/// (Ctx::trained), so a folder below the config's seed is of no seed the profile trains.
+fn seed_of(mut config: TrainConfig, name: &str, seed: &str) -> TrainConfig {
+    let seed: u64 = seed.parse().unwrap();
+    assert!(
+        seed >= config.seed,
+        "{name}: seed {seed} is below its config's first, {}",
+        config.seed
+    );
+    config.seed = seed;
+    config
+}
+
 #[test]
 fn the_shipped_paper_policies_load_act_and_match_their_configs() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -58,8 +72,7 @@ fn the_shipped_paper_policies_load_act_and_match_their_configs() {
                 ck.join("adam.bin").exists(),
                 "{name}: neither a policy nor a resumable run"
             );
-            let mut config = TrainConfig::load(&cfg_path).unwrap();
-            config.seed += seed.parse::<u64>().unwrap();
+            let config = seed_of(TrainConfig::load(&cfg_path).unwrap(), &name, seed);
             let state: serde_json::Value =
                 serde_json::from_slice(&std::fs::read(ck.join("state.json")).unwrap()).unwrap();
             let trained: TrainConfig = serde_json::from_value(state["config"].clone()).unwrap();
@@ -67,9 +80,8 @@ fn the_shipped_paper_policies_load_act_and_match_their_configs() {
             assert!(state["steps"].as_u64().unwrap() < config.total_steps);
             continue;
         }
-        // What the paper profile would train for this seed (Ctx::policy).
-        let mut config = TrainConfig::load(&cfg_path).unwrap();
-        config.seed += seed.parse::<u64>().unwrap();
+        // What the paper profile would train for this seed (Ctx::trained).
+        let config = seed_of(TrainConfig::load(&cfg_path).unwrap(), &name, seed);
         let env = OmniWheelConfig::load(&config.env_path(&cfg_path)).unwrap();
         let state: serde_json::Value =
             serde_json::from_slice(&std::fs::read(dir.join("state.json")).unwrap()).unwrap();
