@@ -320,6 +320,12 @@ const CHECKS: &[Check] = &[
     c(R, "| 34.0% | 42.0% | 22.0% | {}% |", PG, "/results/families/7/rows/7/success_rate/mean", 100.0, 1),
     c(R, "| 3.0% | 3.0% | 21.7% | {}% |", PG, "/results/families/8/rows/7/success_rate/mean", 100.0, 1),
     c(R, "| 59.9% | 63.3% | 60.7% | {}% |", PG, "/results/navigator/pooled_held_out/7/success_rate/mean", 100.0, 1),
+    // The clone's three seeds: MPPI's column.
+    c(R, "| 95.3% | 96.0% | 78.0% | {}% |", PG, "/results/families/6/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| 87.3% | 85.0% | 85.7% | {}% |", PG, "/results/families/5/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| 44.7% | 31.5% | 22.0% | {}% |", PG, "/results/families/7/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| 4.0% | 3.0% | 21.7% | {}% |", PG, "/results/families/8/rows/7/success_rate/mean", 100.0, 1),
+    c(R, "| 65.7% | 58.2% | 60.7% | {}% |", PG, "/results/navigator/pooled_held_out/7/success_rate/mean", 100.0, 1),
     c(R, "| 59.4% | 60.7% | {}% | 93.4% |", PG, "/results/navigator/pooled_held_out/2/success_rate/mean", 100.0, 1),
     c(R, "| 59.4% | 60.7% | 54.1% | {}% |", PG, "/results/navigator/pooled_held_out/7/success_rate/mean", 100.0, 1),
     c(R, "against the navigator's {}% and MPPI's 93.4%", PG, "/results/navigator/pooled_held_out/2/success_rate/mean", 100.0, 1),
