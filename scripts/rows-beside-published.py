@@ -30,16 +30,6 @@ import math
 import os
 import statistics
 
-FAMILIES = [
-    None,  # E2a's fixed U-trap: no movers, not in the navigator's comparison
-    "movers-u-trap-far", "movers-u-trap-mouth", "movers-u-trap-inside",
-    "movers-corridor-outside", "movers-corridor-inside", "table6", "doorways", "rooms",
-    "held-out-v-traps", "held-out-deep-u-traps", "held-out-long-corridors",
-    "held-out-three-doorways", "held-out-rooms-3x3", "held-out-fast-crowd",
-    "held-out-physics",
-]
-
-
 def wilson(hits, n, z=1.959963984540054):
     """The Wilson score interval, as omninav_env::harness::Summary gives it."""
     p = hits / n
@@ -80,10 +70,13 @@ def main():
     a = ap.parse_args()
     pub = json.load(open(a.published))
     out = {"families": {}, "e2d": {}}
-    for i, fam in enumerate(FAMILIES):
-        if fam is None:
+    for family in pub["results"]["families"]:
+        # The family's environment file names its evaluation folder; E2a's fixed U-trap
+        # has no movers and is not in the navigator's comparison.
+        fam = os.path.splitext(os.path.basename(family["env"]))[0]
+        if fam == "u-trap":
             continue
-        rival = pub["results"]["families"][i]["rows"][a.rival_row]
+        rival = family["rows"][a.rival_row]
         counts = []
         for d in a.evaluations:
             rows = list(csv.DictReader(open(os.path.join(d, fam, "episodes.csv"))))
