@@ -135,20 +135,47 @@ pub fn model_hash(dir: &Path) -> Result<String, TrainError> {
     Ok(format!("{:016x}", fnv1a(&bytes)))
 }
 
+/// The sibling of `dir` that a save of it goes through: `.<name>.<suffix>`, beside it.
+fn sibling(dir: &Path, suffix: &str) -> PathBuf {
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "checkpoint".into());
+    dir.with_file_name(format!(".{name}.{suffix}"))
+}
+
+/// Where a save of `dir` moves the checkpoint it replaces until the new one is in place.
+pub fn previous_dir(dir: &Path) -> PathBuf {
+    sibling(dir, "previous")
+}
+
+/// Where a save of `dir` writes its files before renaming them into place.
+pub(crate) fn staging_dir(dir: &Path) -> PathBuf {
+    sibling(dir, "writing")
+}
+
 /// The folder holding the newest complete checkpoint saved as `dir`: `dir` itself, or
 /// the previous checkpoint if a save was interrupted between its two renames.
 pub fn checkpoint_to_read(dir: &Path) -> PathBuf {
     if dir.join(STATE_FILE).exists() {
         return dir.to_path_buf();
     }
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let previous = dir.with_file_name(format!(".{name}.previous"));
+    let previous = previous_dir(dir);
     if previous.join(STATE_FILE).exists() {
         previous
     } else {
         dir.to_path_buf()
     }
+}
+
+/// Deletes the checkpoint saved as `dir` together with what an interrupted save of it
+/// leaves beside it (the previous checkpoint and the staging folder), so that no later
+/// [`checkpoint_to_read`] of `dir` finds any of them.
+pub fn remove_checkpoint(dir: &Path) -> std::io::Result<()> {
+    for d in [dir.to_path_buf(), previous_dir(dir), staging_dir(dir)] {
+        if d.exists() {
+            std::fs::remove_dir_all(&d)?;
+        }
+    }
+    Ok(())
 }

@@ -3,7 +3,7 @@
 
 use crate::checkpoint::{
     ADAM_FILE, CheckpointState, MODEL_FILE, STATE_FILE, TrainError, checkpoint_to_read, ck_err,
-    read_state_with,
+    previous_dir, read_state_with, staging_dir,
 };
 use crate::config::TrainConfig;
 use crate::gae::{self, GaeInput};
@@ -542,12 +542,8 @@ where
     /// renames (the old one moved aside first), so a kill at any moment leaves either
     /// the new checkpoint or the previous one whole; [`checkpoint_to_read`] finds it.
     pub fn save(&self, dir: &Path) -> Result<(), TrainError> {
-        let name = dir
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "checkpoint".into());
-        let staging = dir.with_file_name(format!(".{name}.writing"));
-        let previous = dir.with_file_name(format!(".{name}.previous"));
+        let staging = staging_dir(dir);
+        let previous = previous_dir(dir);
         if staging.exists() {
             std::fs::remove_dir_all(&staging)?;
         }

@@ -164,6 +164,26 @@ fn an_interrupted_save_leaves_the_previous_checkpoint_usable() {
 }
 
 #[test]
+fn removing_a_checkpoint_also_removes_what_an_interrupted_save_left() {
+    use omninav_agent::checkpoint::{checkpoint_to_read, previous_dir, remove_checkpoint};
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("student");
+    let t =
+        Trainer::<MlpActorCritic, CueMemory>::new(config(PolicyKind::Mlp), envs(), dev()).unwrap();
+    t.save(&dir).unwrap();
+    // Interrupted between the renames: only the moved-aside copy is whole, and a
+    // staging folder is left beside it.
+    std::fs::rename(&dir, previous_dir(&dir)).unwrap();
+    std::fs::create_dir_all(root.path().join(".student.writing")).unwrap();
+    assert_eq!(checkpoint_to_read(&dir), previous_dir(&dir));
+    remove_checkpoint(&dir).unwrap();
+    assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 0);
+    assert!(Trainer::<MlpActorCritic, CueMemory>::resume(&dir, envs(), dev()).is_err());
+    // Nothing there is not an error.
+    remove_checkpoint(&dir).unwrap();
+}
+
+#[test]
 fn a_checkpoint_of_another_architecture_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
     let t =

@@ -121,11 +121,7 @@ where
         demos.episodes.extend(more.episodes);
         pass(trainer, &demos, im.dagger_epochs, round + 1)?;
     }
-    for dir in [student_dir.clone(), out.join(".student.previous")] {
-        if dir.exists() {
-            std::fs::remove_dir_all(&dir)?;
-        }
-    }
+    checkpoint::remove_checkpoint(&student_dir)?;
     let path = out.join("imitation.csv");
     let mut csv = std::fs::File::create(&path)?;
     writeln!(csv, "round,epoch,mse,replay_mse,grad_norm")?;
