@@ -52,10 +52,12 @@ fn smoke_generalise_scores_every_planner_on_every_family() {
     assert_eq!(e2d[0]["planner"], "PPO-GRU navigator");
     assert_eq!(e2d[4]["rows"].as_array().unwrap().len(), 2);
     assert!(r["pooled"]["structured"].is_array());
-    // The generalist, the open-map policy and the navigator over the 2 × 2 grid.
+    // The generalist, the open-map policy, the navigator and the PPO beside it over the
+    // 2 × 2 grid.
     let e4a = r["e4a"].as_array().unwrap();
-    assert_eq!(e4a.len(), 3);
+    assert_eq!(e4a.len(), 4);
     assert_eq!(e4a[2]["policy"], "PPO-GRU navigator");
+    assert_eq!(e4a[3]["policy"], "PPO");
     assert_eq!(e4a[0]["cells"].as_array().unwrap().len(), 4);
     let csv = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
     assert!(csv.starts_with("family,planner,"));

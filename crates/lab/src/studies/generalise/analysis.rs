@@ -54,7 +54,7 @@ impl Grid2 {
     }
 }
 
-/// The E4a grid for the generalist and the open-map policy.
+/// The E4a grid for each of `who`, in that order.
 pub(super) fn e4a_grids(
     ctx: &Ctx,
     out: &mut Outputs,

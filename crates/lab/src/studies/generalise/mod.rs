@@ -317,8 +317,11 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
     let scores = score_families(ctx, &mut out, &sec, &who, &mut replays)?;
     fig_success_per_family(&mut out, &sec, &who, &scores)?;
     let mut gridded: Vec<&Contestant> = who[..2].iter().collect();
+    // The navigator's grid third (N6 and the docs read it there), then the policies beside
+    // it: the E4a target is one of the issue's, so every candidate navigator is judged on it.
+    let nav_grid = sec.navigator.is_some().then_some(gridded.len());
     if sec.navigator.is_some() {
-        gridded.push(&who[nav]);
+        gridded.extend(who[nav..].iter().filter(|c| c.trained.is_some()));
     }
     let grids = e4a_grids(ctx, &mut out, &sec, &gridded)?;
     let movers = sec
@@ -372,7 +375,7 @@ pub fn run(ctx: &Ctx, sec: &Generalise) -> anyhow::Result<()> {
             &scores,
             &movers,
             speeds,
-            grids.last(),
+            nav_grid.map(|i| &grids[i]),
             nav,
             *rival,
         ));
