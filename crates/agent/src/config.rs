@@ -315,13 +315,25 @@ pub struct ImitationConfig {
     /// `observation.movers`, whose slots it reads.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub near_movers: Option<NearMovers>,
+    /// Steps near anything the scan shows weigh more, as [`Self::near_movers`] does for
+    /// the tracked movers: a step whose nearest LiDAR return (the smallest sector range,
+    /// from the sensor at the robot's centre) lies within `within` metres counts `weight`
+    /// times; with `near_movers` too a step counts the larger of its two weights. None
+    /// (the default): every step counts once. Why: the clones' failures in rooms are wall
+    /// contacts, most of them before the first target, while MPPI's demonstrations drive
+    /// within 0.3 m of a wall or mover on only 7% of their steps (docs/REPRODUCING.md,
+    /// "imitation pilots").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub near_walls: Option<NearMovers>,
 }
 
-/// How [`ImitationConfig::near_movers`] weighs a step.
+/// How [`ImitationConfig::near_movers`] (and [`ImitationConfig::near_walls`]) weighs a
+/// step.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NearMovers {
-    /// Metres from the robot's centre to the nearest tracked mover's edge.
+    /// Metres from the robot's centre to the nearest tracked mover's edge (for
+    /// `near_walls`, to the nearest LiDAR return).
     pub within: f32,
     pub weight: f32,
 }
@@ -359,6 +371,7 @@ impl Default for ImitationConfig {
             ppo_coef_decay: 1.0,
             ppo_sequences: 8,
             near_movers: None,
+            near_walls: None,
         }
     }
 }
@@ -411,6 +424,10 @@ impl ImitationConfig {
         if let Some(n) = self.near_movers {
             positive(file, &field("near_movers.within"), n.within)?;
             positive(file, &field("near_movers.weight"), n.weight)?;
+        }
+        if let Some(n) = self.near_walls {
+            positive(file, &field("near_walls.within"), n.within)?;
+            positive(file, &field("near_walls.weight"), n.weight)?;
         }
         Ok(())
     }

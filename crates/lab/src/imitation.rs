@@ -273,17 +273,23 @@ pub fn demonstrations_for(
     Ok(demos)
 }
 
-/// Each demonstrated step's weight in the cloning's loss, as `imitation.near_movers` asks
-/// ([`ImitationConfig::near_movers`]), read from the observation's mover slots.
+/// Each demonstrated step's weight in the cloning's loss, as `imitation.near_movers` and
+/// `imitation.near_walls` ask ([`ImitationConfig::near_movers`]), read from the
+/// observation's mover slots and LiDAR sectors.
 pub struct Weigher {
     near: Option<(NearMovers, TrackedMovers, usize)>,
+    /// The rule, the LiDAR's range (sectors are normalised by it) and the sector count.
+    walls: Option<(NearMovers, f32, usize)>,
 }
 
 impl Weigher {
     /// Refuses `near_movers` on an environment whose observation has no mover slots.
     pub fn new(cfg: &ImitationConfig, env: &OmniWheelConfig) -> anyhow::Result<Self> {
+        let walls = cfg
+            .near_walls
+            .map(|w| (w, env.lidar.range, ObservationLayout::of(env).sectors));
         let Some(near) = cfg.near_movers else {
-            return Ok(Self { near: None });
+            return Ok(Self { near: None, walls });
         };
         let movers = env.observation.movers.ok_or_else(|| {
             anyhow::anyhow!(
@@ -293,20 +299,34 @@ impl Weigher {
         })?;
         Ok(Self {
             near: Some((near, movers, ObservationLayout::of(env).movers_start())),
+            walls,
         })
     }
 
-    /// Sets every episode's `weights` (left empty, 1 each, without `near_movers`).
+    /// Sets every episode's `weights` (left empty, 1 each, with neither rule).
     pub fn weigh(&self, demos: &mut Demonstrations) {
-        let Some((near, movers, start)) = self.near else {
+        if self.near.is_none() && self.walls.is_none() {
             return;
-        };
+        }
         let d = demos.obs_dim.max(1);
+        let scan = ObservationLayout::SCAN_START;
         for e in &mut demos.episodes {
             e.weights = e
                 .observations
                 .chunks_exact(d)
-                .map(|o| near.weight_at(movers.nearest_edge(&o[start.min(o.len())..])))
+                .map(|o| {
+                    let movers = self.near.map_or(1.0, |(near, movers, start)| {
+                        near.weight_at(movers.nearest_edge(&o[start.min(o.len())..]))
+                    });
+                    let walls = self.walls.map_or(1.0, |(rule, range, sectors)| {
+                        let nearest = o[scan.min(o.len())..(scan + sectors).min(o.len())]
+                            .iter()
+                            .copied()
+                            .reduce(f32::min);
+                        rule.weight_at(nearest.map(|v| v * range))
+                    });
+                    movers.max(walls)
+                })
                 .collect();
         }
     }

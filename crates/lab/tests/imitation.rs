@@ -437,3 +437,54 @@ fn near_movers_weighs_the_steps_a_tracked_mover_is_near() {
         "without near_movers every step weighs 1"
     );
 }
+
+/// `near_walls` reads the nearest return from the observation's LiDAR sectors, and with
+/// `near_movers` too a step weighs the larger of its two weights.
+#[test]
+fn near_walls_weighs_the_steps_the_scan_shows_something_near() {
+    use omninav_agent::NearMovers;
+    use omninav_lab::imitation::Weigher;
+    let rule = |within, weight| Some(NearMovers { within, weight });
+    let env =
+        OmniWheelConfig::load(&omninav_lab::configs_dir().join("env/train-navigator-movers.ron"))
+            .unwrap();
+    let layout = omninav_env::ObservationLayout::of(&env);
+    let (d, range) = (layout.dim(), env.lidar.range);
+    let scan = omninav_env::ObservationLayout::SCAN_START;
+    // Four steps, every sector clear but one: its return 0.5 m, 0.8 m and 5 m off, then
+    // nothing near but a tracked mover 1 m off.
+    let mut obs = vec![0.0f32; 4 * d];
+    for (step, nearest) in [0.5, 0.8, 5.0, range].into_iter().enumerate() {
+        let s = step * d + scan;
+        obs[s..s + layout.sectors].fill(1.0);
+        obs[s + layout.sectors / 3] = nearest / range;
+    }
+    let m = 3 * d + layout.movers_start();
+    obs[m] = 1.0;
+    obs[m + 5] = 1.0 / env.observation.movers.unwrap().reach;
+    let mut demos = omninav_agent::Demonstrations {
+        obs_dim: d,
+        act_dim: 3,
+        episodes: vec![omninav_agent::imitation::Demonstration {
+            observations: obs,
+            actions: vec![0.0; 12],
+            ..Default::default()
+        }],
+        ..Default::default()
+    };
+    let walls = ImitationConfig {
+        near_walls: rule(0.8, 4.0),
+        ..imitation(1)
+    };
+    // No mover slots needed for the scan alone.
+    Weigher::new(&walls, &env_config()).unwrap();
+    Weigher::new(&walls, &env).unwrap().weigh(&mut demos);
+    assert_eq!(demos.episodes[0].weights, [4.0, 4.0, 1.0, 1.0]);
+    let both = ImitationConfig {
+        near_movers: rule(3.0, 5.0),
+        near_walls: rule(0.8, 4.0),
+        ..imitation(1)
+    };
+    Weigher::new(&both, &env).unwrap().weigh(&mut demos);
+    assert_eq!(demos.episodes[0].weights, [4.0, 4.0, 1.0, 5.0]);
+}
