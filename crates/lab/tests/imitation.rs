@@ -386,6 +386,21 @@ fn a_step_weighted_zero_leaves_the_clone_as_it_is_and_a_weighted_one_moves_it() 
     );
 }
 
+/// One demonstrated episode of the observations `obs` (`d` each), every command zero.
+fn one_episode(obs: Vec<f32>, d: usize) -> omninav_agent::Demonstrations {
+    let steps = obs.len() / d;
+    omninav_agent::Demonstrations {
+        obs_dim: d,
+        act_dim: 3,
+        episodes: vec![omninav_agent::imitation::Demonstration {
+            observations: obs,
+            actions: vec![0.0; 3 * steps],
+            ..Default::default()
+        }],
+        ..Default::default()
+    }
+}
+
 /// `near_movers` reads the nearest tracked mover's edge from the observation's slots and
 /// is refused on an environment without them.
 #[test]
@@ -418,16 +433,7 @@ fn near_movers_weighs_the_steps_a_tracked_mover_is_near() {
     slot(&mut obs, 0, 1.0, 1.0);
     slot(&mut obs, 1, 1.0, 3.0);
     slot(&mut obs, 2, 0.0, 1.0);
-    let mut demos = omninav_agent::Demonstrations {
-        obs_dim: d,
-        act_dim: 3,
-        episodes: vec![omninav_agent::imitation::Demonstration {
-            observations: obs,
-            actions: vec![0.0; 9],
-            ..Default::default()
-        }],
-        ..Default::default()
-    };
+    let mut demos = one_episode(obs, d);
     Weigher::new(&im, &env).unwrap().weigh(&mut demos);
     assert_eq!(demos.episodes[0].weights, [5.0, 5.0, 1.0]);
     demos.episodes[0].weights.clear();
@@ -462,16 +468,7 @@ fn near_walls_weighs_the_steps_the_scan_shows_something_near() {
     let m = 3 * d + layout.movers_start();
     obs[m] = 1.0;
     obs[m + 5] = 1.0 / env.observation.movers.unwrap().reach;
-    let mut demos = omninav_agent::Demonstrations {
-        obs_dim: d,
-        act_dim: 3,
-        episodes: vec![omninav_agent::imitation::Demonstration {
-            observations: obs,
-            actions: vec![0.0; 12],
-            ..Default::default()
-        }],
-        ..Default::default()
-    };
+    let mut demos = one_episode(obs, d);
     let walls = ImitationConfig {
         near_walls: rule(0.8, 4.0),
         ..imitation(1)
