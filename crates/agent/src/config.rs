@@ -291,6 +291,14 @@ pub struct ImitationConfig {
     /// DAgger episodes are cut after this many steps (none: the environment's limit): a
     /// clone that has lost its way teaches little after its first minutes.
     pub dagger_max_steps: Option<u32>,
+    /// DAgger episodes go on after a contact, as evaluation episodes do (the move into the
+    /// obstacle is undone and the robot stops), so the teacher labels the steps in and
+    /// after contact too. False (the default): they end at the first contact, as training
+    /// episodes do. Why: a clone that touched a wall in a room stayed there, commanding
+    /// into it, to the time limit, and no round had ever labelled a step in contact or
+    /// the rest of such an episode (docs/REPRODUCING.md, "imitation pilots").
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub dagger_through_contacts: bool,
     /// PPO updates after the cloning in which the actor (the shared recurrent layer,
     /// actor head and log σ) is held and only the critic learns.
     pub critic_warmup: usize,
@@ -366,6 +374,7 @@ impl Default for ImitationConfig {
             dagger_episodes: 200,
             dagger_epochs: 10,
             dagger_max_steps: None,
+            dagger_through_contacts: false,
             critic_warmup: 10,
             ppo_coef: 0.0,
             ppo_coef_decay: 1.0,

@@ -17,7 +17,7 @@ use omninav_agent::imitation::{Demonstration, Demonstrations, ImitationConfig, N
 use omninav_env::derive_seed;
 use omninav_env::harness::{Controller, EpisodeBrief, EpisodeRecord, Percept, evaluate};
 use omninav_env::observation::TrackedMovers;
-use omninav_env::{ACTION_DIM, ObservationLayout, OmniWheelConfig};
+use omninav_env::{ACTION_DIM, EpisodeMode, ObservationLayout, OmniWheelConfig};
 use omninav_kinematics::{BodyTwist, SpeedLimits};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -133,7 +133,8 @@ pub fn demonstrate(
 
 /// DAgger round `round`: `student` drives the round's episodes
 /// ([`ImitationConfig::dagger_seeds`]) and the teacher labels every step; every episode
-/// is kept, and its record is the student's.
+/// is kept, and its record is the student's. An episode ends at its first contact unless
+/// `dagger_through_contacts` lets it go on as an evaluation episode does.
 pub fn dagger_round(
     cfg: &ImitationConfig,
     env: &OmniWheelConfig,
@@ -148,6 +149,9 @@ pub fn dagger_round(
     let mut env = env.clone();
     if let Some(n) = cfg.dagger_max_steps {
         env.episode.max_steps = env.episode.max_steps.min(n);
+    }
+    if cfg.dagger_through_contacts {
+        env.episode.mode = EpisodeMode::Evaluation;
     }
     record(
         &teacher,

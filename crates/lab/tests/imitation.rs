@@ -485,3 +485,45 @@ fn near_walls_weighs_the_steps_the_scan_shows_something_near() {
     Weigher::new(&both, &env).unwrap().weigh(&mut demos);
     assert_eq!(demos.episodes[0].weights, [4.0, 4.0, 1.0, 5.0]);
 }
+
+/// A DAgger round's episodes end at the first contact, as training episodes do, unless
+/// `dagger_through_contacts` lets them go on: then the teacher labels the steps in and
+/// after the contact, every one of the episode's steps.
+#[test]
+fn dagger_episodes_go_on_after_a_contact_only_when_asked() {
+    // Go-to-goal drives straight at the targets, through the rooms' walls.
+    let mut env = OmniWheelConfig::load(&omninav_lab::configs_dir().join("env/rooms.ron")).unwrap();
+    env.episode.mode = omninav_env::EpisodeMode::Training;
+    let student = omninav_lab::Planner::shipped("go-to-goal").unwrap();
+    let round = |through: bool| {
+        let im = ImitationConfig {
+            dagger_episodes: 4,
+            dagger_max_steps: Some(300),
+            dagger_through_contacts: through,
+            ..imitation(1)
+        };
+        omninav_lab::imitation::dagger_round(&im, &env, &student, 0, Backend::default(), 2, &Quiet)
+            .unwrap()
+    };
+    let (cut, cut_records) = round(false);
+    let (on, on_records) = round(true);
+    let mut went_on = 0;
+    for (k, (c, o)) in cut_records.iter().zip(&on_records).enumerate() {
+        assert_eq!(c.seed, o.seed);
+        let steps = |d: &omninav_agent::Demonstrations| d.episodes[k].actions.len() / 3;
+        assert_eq!(steps(&cut), c.steps as usize);
+        assert_eq!(steps(&on), o.steps as usize);
+        if c.contact_steps > 0 {
+            assert!(!c.success && !o.success);
+            assert_eq!(c.contact_steps, 1, "a training episode ends at its contact");
+            assert!(
+                o.steps > c.steps,
+                "episode {k}: {} against {}",
+                o.steps,
+                c.steps
+            );
+            went_on += (o.contact_steps > 1) as usize;
+        }
+    }
+    assert!(went_on > 0, "no episode stayed in contact: {on_records:?}");
+}
